@@ -1,0 +1,27 @@
+# The two commands of the README:
+#   make serve   set up .venv and serve the app on http://localhost:5006
+#   make test    set up .venv (with test extras and chromium) and run the whole test suite
+.PHONY: serve test bench warmup clean
+
+PORT ?= 5006
+
+serve:
+	scripts/bootstrap.sh app
+	.venv/bin/bearing-app serve --port $(PORT)
+
+test:
+	scripts/bootstrap.sh test
+	.venv/bin/bearing-app warmup --quiet
+	.venv/bin/python -m pytest
+
+bench:
+	scripts/bootstrap.sh test
+	for b in benchmarks/*.py; do .venv/bin/python $$b || exit 1; done
+
+warmup:
+	scripts/bootstrap.sh app
+	.venv/bin/bearing-app warmup
+
+clean:
+	rm -rf .venv .pytest_cache .hypothesis
+	find . -name __pycache__ -prune -exec rm -rf {} +

@@ -1,0 +1,51 @@
+"""bearing_app — radial internal clearance and ball-bearing vibration, through recurrence analysis.
+
+The public API is re-exported here and imported lazily (PEP 562), so ``import bearing_app`` is
+cheap and importing one part (e.g. the RQA engine) does not compile the simulator's kernels.
+Nothing in the core imports panel or holoviews; only :mod:`bearing_app.ui` does.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from ._version import __version__
+
+# public name -> module that defines it
+_EXPORTS = {
+    # parameters and units
+    "ModelParams": "params", "SimConfig": "params", "Bearing": "params",
+    "OperatingPoint": "units", "to_model": "units", "to_physical": "units", "scales": "units",
+    # damping laws
+    "damping_law": "damping", "as_law": "damping", "c_tilde": "damping",
+    "ConstantDamping": "damping", "SteppedDamping": "damping", "LinearDamping": "damping",
+    "TableDamping": "damping",
+    # simulator
+    "simulate": "simulate", "Trajectory": "simulate",
+    "characteristic_frequencies": "frequencies", "CharacteristicFrequencies": "frequencies",
+    # recurrence analysis
+    "embed": "embedding",
+    "FixedThreshold": "recurrence", "FixedRecurrenceRate": "recurrence",
+    "recurrence_matrix": "recurrence", "RecurrenceMatrix": "recurrence",
+    "rqa": "rqa", "rqa_from_matrix": "rqa", "RQAResult": "rqa", "MEASURES": "rqa",
+    "Convention": "conventions", "CRP": "conventions", "PYUNICORN": "conventions",
+    # sweep, classes, cache
+    "sweep": "sweep", "SweepResult": "sweep", "RQASettings": "sweep",
+    "CLEARANCE_CLASSES": "classes", "ClearanceClass": "classes", "classes_containing": "classes",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'bearing_app' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(__all__)

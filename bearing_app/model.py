@@ -1,0 +1,127 @@
+"""The right-hand side of the dimensionless 2-DOF model (MODEL.md §3), and nothing else.
+
+    δ̃_i = X cos ψ_i + Y sin ψ_i − ric − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
+    ψ_i  = 2π(i − 1)/Z + ω̃_c τ,         ω̃_c = (ω̃/2)(1 − γ)
+    X″  = fx + ecc ω̃² cos(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) cos ψ_i − c̃ X′
+    Y″  = fy + ecc ω̃² sin(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) sin ψ_i − c̃ Y′
+
+The kernel :func:`_accel` returns (X″, Y″, number of balls in contact). It calls no trig per ball:
+with θ = ω̃_c τ, cos ψ_i and sin ψ_i follow from cos θ, sin θ and the fixed ball offsets
+φ_i = 2π(i − 1)/Z by the angle-addition formulas, and likewise the waviness phases
+n_out ψ_i = n_out θ + n_out φ_i and n_in(ψ_i − ω̃τ) = n_in(θ − ω̃τ) + n_in φ_i. So one right-hand
+side costs at most four sin/cos pairs whatever Z is, and [δ]^(3/2) is δ·sqrt(δ).
+
+Parameters travel to kernels as one float64 array (:func:`pack`) plus a (6, Z) table of the ball
+offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import float64, int64, types
+
+from .params import ModelParams
+
+__all__ = ["pack", "ball_table", "accel", "contact_deflections"]
+
+# Layout of the packed parameter array.
+P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT = range(11)
+N_PACKED = 11
+
+
+def pack(params: ModelParams) -> np.ndarray:
+    """ModelParams → the float64 parameter array the kernels read."""
+    p = np.empty(N_PACKED)
+    p[P_FX], p[P_FY], p[P_ECC], p[P_RIC], p[P_C] = params.fx, params.fy, params.ecc, params.ric, params.c
+    p[P_OMEGA], p[P_OMEGA_C] = params.omega, params.cage_speed
+    p[P_A_IN], p[P_N_IN], p[P_A_OUT], p[P_N_OUT] = params.a_in, params.n_in, params.a_out, params.n_out
+    return p
+
+
+def ball_table(params: ModelParams) -> np.ndarray:
+    """(6, Z) table: cos/sin of φ_i, of n_in·φ_i and of n_out·φ_i, φ_i = 2π(i − 1)/Z."""
+    phi = 2.0 * np.pi * np.arange(params.z) / params.z
+    return np.ascontiguousarray(np.stack([
+        np.cos(phi), np.sin(phi),
+        np.cos(params.n_in * phi), np.sin(params.n_in * phi),
+        np.cos(params.n_out * phi), np.sin(params.n_out * phi),
+    ]))
+
+
+@numba.njit(types.Tuple((float64, float64, int64))(
+    float64, float64, float64, float64, float64, float64[::1], float64[:, ::1]),
+    cache=True, nogil=True)
+def _accel(t, x, y, vx, vy, p, balls):
+    """(X″, Y″, balls in contact) at time ``t`` and state (x, y, vx, vy)."""
+    omega = p[P_OMEGA]
+    th = p[P_OMEGA_C] * t
+    ct, st = math.cos(th), math.sin(th)
+    a_in, a_out = p[P_A_IN], p[P_A_OUT]
+    ci = si = co = so = 0.0
+    if a_in != 0.0:
+        ph = p[P_N_IN] * (th - omega * t)
+        ci, si = math.cos(ph), math.sin(ph)
+    if a_out != 0.0:
+        ph = p[P_N_OUT] * th
+        co, so = math.cos(ph), math.sin(ph)
+    ric = p[P_RIC]
+    fx_c = 0.0
+    fy_c = 0.0
+    n_contact = 0
+    for i in range(balls.shape[1]):
+        cb, sb = balls[0, i], balls[1, i]
+        cpsi = cb * ct - sb * st
+        spsi = sb * ct + cb * st
+        d = x * cpsi + y * spsi - ric
+        if a_in != 0.0:
+            d -= a_in * (si * balls[2, i] + ci * balls[3, i])
+        if a_out != 0.0:
+            d -= a_out * (so * balls[4, i] + co * balls[5, i])
+        if d > 0.0:
+            q = d * math.sqrt(d)
+            fx_c += q * cpsi
+            fy_c += q * spsi
+            n_contact += 1
+    ecc_w2 = p[P_ECC] * omega * omega
+    wt = omega * t
+    c = p[P_C]
+    ax = p[P_FX] + ecc_w2 * math.cos(wt) - fx_c - c * vx
+    ay = p[P_FY] + ecc_w2 * math.sin(wt) - fy_c - c * vy
+    return ax, ay, n_contact
+
+
+@numba.njit(float64[:, ::1](float64[::1], float64[:, ::1], float64[::1], float64[:, ::1]),
+            cache=True, nogil=True)
+def _accel_many(t, state, p, balls):
+    """(3, n) array of X″, Y″ and contact count at n states (rows of ``state``: x, y, vx, vy)."""
+    n = t.shape[0]
+    out = np.empty((3, n))
+    for k in range(n):
+        ax, ay, nc = _accel(t[k], state[0, k], state[1, k], state[2, k], state[3, k], p, balls)
+        out[0, k] = ax
+        out[1, k] = ay
+        out[2, k] = nc
+    return out
+
+
+def accel(params: ModelParams, t, x, y, vx, vy):
+    """X″, Y″ and the number of balls in contact at given times and states (arrays).
+
+    The public face of the kernel, for plots and for checking a trajectory against the equations.
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    state = np.ascontiguousarray(np.broadcast_arrays(
+        *(np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (x, y, vx, vy)), t)[:4])
+    out = _accel_many(np.ascontiguousarray(t), state, pack(params), ball_table(params))
+    return out[0], out[1], out[2].astype(np.int64)
+
+
+def contact_deflections(params: ModelParams, t: float, x: float, y: float) -> np.ndarray:
+    """δ̃_i of every ball at one instant (not clipped), for teaching plots of the contact law."""
+    psi = 2.0 * np.pi * np.arange(params.z) / params.z + params.cage_speed * t
+    return (x * np.cos(psi) + y * np.sin(psi) - params.ric
+            - params.a_in * np.sin(params.n_in * (psi - params.omega * t))
+            - params.a_out * np.sin(params.n_out * psi))

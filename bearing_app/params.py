@@ -1,0 +1,190 @@
+"""Parameter sets as frozen dataclasses; bounds, units and labels live in the field metadata.
+
+* :class:`ModelParams` — the dimensionless model of MODEL.md §3 (what the integrator solves).
+* :class:`SimConfig` — the simulation protocol of MODEL.md §5 (sampling, transient, tolerances).
+* :class:`Bearing` — geometry, contact constant, mass and length scale (SI side, MODEL.md §1).
+
+:class:`bearing_app.units.OperatingPoint` is the same set as ModelParams in engineering units
+(µm, rpm, N, N·s/m); :mod:`bearing_app.units` converts between the two.
+
+Every field carries ``metadata["spec"]``, a :class:`FieldSpec` with its allowed range, unit and
+label; the UI builds its sliders from the same specs, so controls and validation never disagree.
+Validation happens in ``__post_init__``: an instance that exists is valid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ._validation import check_int, check_real
+
+__all__ = [
+    "FieldSpec",
+    "ModelParams",
+    "SimConfig",
+    "Bearing",
+    "field_specs",
+    "GAMMA_6309",
+    "is_close_params",
+]
+
+#: D/d_p of the 6309 (MODEL.md §1): 17.462 mm / 72.5 mm.
+GAMMA_6309 = 17.462 / 72.5
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """Allowed range, unit and human label of one parameter."""
+
+    lo: float
+    hi: float
+    unit: str = ""
+    label: str = ""
+    integer: bool = False
+    lo_open: bool = False
+    hi_open: bool = False
+    doc: str = ""
+
+    def check(self, name: str, value):
+        if self.integer:
+            return check_int(name, value, int(self.lo), int(self.hi), unit=self.unit)
+        return check_real(name, value, self.lo, self.hi,
+                          lo_open=self.lo_open, hi_open=self.hi_open, unit=self.unit)
+
+
+def _f(default, lo, hi, unit="", label="", *, integer=False, lo_open=False, hi_open=False, doc=""):
+    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc)
+    return field(default=default, metadata={"spec": spec})
+
+
+def field_specs(cls_or_obj) -> dict[str, FieldSpec]:
+    """``{field name: FieldSpec}`` of a parameter dataclass (class or instance)."""
+    return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls_or_obj) if "spec" in f.metadata}
+
+
+def _validate(obj) -> None:
+    """Check and normalise every field of a frozen parameter dataclass (ints stay ints)."""
+    prefix = type(obj).__name__
+    for name, spec in field_specs(obj).items():
+        value = spec.check(f"{prefix}.{name}", getattr(obj, name))
+        object.__setattr__(obj, name, value)
+
+
+class _Params:
+    """Mixin: validation on construction, ``replace`` and plain-dict round trip."""
+
+    def __post_init__(self):
+        _validate(self)
+
+    def replace(self, **changes):
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]):
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise ValueError(f"{cls.__name__}: unknown parameter(s) {sorted(unknown)}; "
+                             f"known: {sorted(names)}")
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class ModelParams(_Params):
+    """The dimensionless 2-DOF model (MODEL.md §3). Lengths in units of x0 = 20 µm, time in 1/ω0.
+
+    Defaults: the 6309 at the app's default operating point (see ``bearing_app.presets``).
+    """
+
+    z: int = _f(8, 3, 64, "", "number of balls Z", integer=True)
+    gamma: float = _f(GAMMA_6309, 0.0, 1.0, "", "D/d_p (ball / pitch diameter)",
+                      lo_open=True, hi_open=True)
+    omega: float = _f(0.4, 0.0, 10.0, "", "shaft speed ω̃ = Ω/ω0")
+    fx: float = _f(0.1, -20.0, 20.0, "", "vertical load fx = W_x/F0")
+    fy: float = _f(0.0, -20.0, 20.0, "", "horizontal load fy = W_y/F0")
+    ecc: float = _f(0.1, 0.0, 5.0, "", "eccentricity ecc = e/x0")
+    ric: float = _f(0.75, 0.0, 5.0, "", "radial internal clearance ric = RIC/x0")
+    c: float = _f(0.01, 0.0, 5.0, "", "damping c̃ = c/(m·ω0)")
+    a_in: float = _f(0.0, 0.0, 2.5, "", "inner-race waviness amplitude a_in = A_in/x0")
+    n_in: int = _f(9, 0, 200, "", "inner-race waviness order n_in", integer=True)
+    a_out: float = _f(0.0, 0.0, 2.5, "", "outer-race waviness amplitude a_out = A_out/x0")
+    n_out: int = _f(9, 0, 200, "", "outer-race waviness order n_out", integer=True)
+
+    @property
+    def cage_speed(self) -> float:
+        """Dimensionless cage angular velocity ω̃_c = (ω̃/2)(1 − γ) (paper Eq. 1)."""
+        return 0.5 * self.omega * (1.0 - self.gamma)
+
+
+@dataclass(frozen=True)
+class SimConfig(_Params):
+    """Simulation protocol (MODEL.md §5), all in dimensionless time.
+
+    ``t_transient`` defaults to 1000: the free response decays like exp(−c̃τ/2), so with the
+    smallest damping of the paper (c̃ = 0.01) 1000 time units are five e-folding times 2/c̃
+    (residual amplitude e⁻⁵ ≈ 0.7 %), and far more for the larger damping of the variable laws.
+
+    Default tolerances (rtol 1e-8, atol 1e-11) make the sampled X″ agree with a DOP853 run at
+    rtol 1e-12 to about 1e-6 relative on short horizons (see tests/test_simulate_reference.py).
+    """
+
+    dt: float = _f(0.01, 0.0, 10.0, "", "sampling step Δτ", lo_open=True)
+    n_samples: int = _f(1500, 100, 1_000_000, "", "number of kept samples N", integer=True)
+    t_transient: float = _f(1000.0, 0.0, 1.0e6, "", "discarded transient τ_transient")
+    rtol: float = _f(1e-8, 1e-13, 1e-2, "", "relative tolerance")
+    atol: float = _f(1e-11, 1e-16, 1.0, "", "absolute tolerance")
+    max_steps: int = _f(2_000_000, 1, 100_000_000, "", "step budget (accepted + rejected)",
+                        integer=True)
+
+    @property
+    def t_end(self) -> float:
+        """Time of the last kept sample."""
+        return self.t_transient + (self.n_samples - 1) * self.dt
+
+
+@dataclass(frozen=True)
+class Bearing(_Params):
+    """The bearing and the scales of the dimensionless form (defaults: 6309, MODEL.md §1)."""
+
+    z: int = _f(8, 3, 64, "", "number of balls Z", integer=True)
+    ball_diameter_mm: float = _f(17.462, 0.0, 1000.0, "mm", "ball diameter D", lo_open=True)
+    pitch_diameter_mm: float = _f(72.5, 0.0, 5000.0, "mm", "pitch diameter d_p", lo_open=True)
+    k_b: float = _f(1.32e10, 0.0, 1e14, "N/m^1.5", "Hertz contact constant K_b", lo_open=True)
+    mass_kg: float = _f(11.96, 0.0, 1e5, "kg", "rotor + inner-ring mass m", lo_open=True)
+    x0_um: float = _f(20.0, 0.0, 1e4, "µm", "length scale x0", lo_open=True)
+    limiting_speed_rpm: float = _f(8500.0, 0.0, 1e6, "rpm",
+                                   "limiting speed (warning threshold)", lo_open=True,
+                                   doc="SKF catalogue limiting speed of an open 6309")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.ball_diameter_mm >= self.pitch_diameter_mm:
+            raise ValueError(
+                f"Bearing.ball_diameter_mm = {self.ball_diameter_mm:g} must be smaller than "
+                f"pitch_diameter_mm = {self.pitch_diameter_mm:g} (D/d_p must lie in (0, 1))")
+
+    @property
+    def gamma(self) -> float:
+        """D/d_p."""
+        return self.ball_diameter_mm / self.pitch_diameter_mm
+
+
+def is_close_params(a, b, rel: float = 1e-12) -> bool:
+    """Field-wise closeness of two parameter dataclasses of the same type (for round-trip tests)."""
+    if type(a) is not type(b):
+        return False
+    for f in dataclasses.fields(a):
+        va, vb = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(va, float) or isinstance(vb, float):
+            if not math.isclose(va, vb, rel_tol=rel, abs_tol=1e-300):
+                return False
+        elif va != vb:
+            return False
+    return True
