@@ -1,8 +1,11 @@
 """bearing_app — radial internal clearance and ball-bearing vibration, through recurrence analysis.
 
-The public API is re-exported here and imported lazily (PEP 562), so ``import bearing_app`` is
-cheap and importing one part (e.g. the RQA engine) does not compile the simulator's kernels.
-Nothing in the core imports panel or holoviews; only :mod:`bearing_app.ui` does.
+The public API is re-exported here, mostly imported lazily (PEP 562) so that using one part does
+not load the others' kernels. Three functions share their module's name (``simulate``, ``rqa``,
+``sweep``); those are bound eagerly, because importing a submodule sets the package attribute to
+the module and would otherwise shadow the function. In code, import such modules' contents with
+``from bearing_app.simulate import ...``. Nothing in the core imports panel or holoviews; only
+:mod:`bearing_app.ui` does.
 """
 
 from __future__ import annotations
@@ -49,3 +52,7 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(__all__)
+
+
+# Functions named like their modules: bind the function (see the module docstring).
+from .simulate import simulate  # noqa: E402

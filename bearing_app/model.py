@@ -9,7 +9,12 @@ The kernel :func:`_accel` returns (X″, Y″, number of balls in contact). It c
 with θ = ω̃_c τ, cos ψ_i and sin ψ_i follow from cos θ, sin θ and the fixed ball offsets
 φ_i = 2π(i − 1)/Z by the angle-addition formulas, and likewise the waviness phases
 n_out ψ_i = n_out θ + n_out φ_i and n_in(ψ_i − ω̃τ) = n_in(θ − ω̃τ) + n_in φ_i. So one right-hand
-side costs at most four sin/cos pairs whatever Z is, and [δ]^(3/2) is δ·sqrt(δ).
+side costs at most four sin/cos pairs whatever Z is (:func:`_phases`), and [δ]^(3/2) is δ·sqrt(δ).
+
+Inside an integration step the integrator goes further: it takes the phases at the start of the
+step from libm once and turns them to each stage time with :func:`_advance` (angle addition with
+a short Taylor polynomial for the small stage angles), then calls :func:`_forces`. Rounding
+differences to evaluating cos(θ(τ)) directly are of the order of the ulp of θ.
 
 Parameters travel to kernels as one float64 array (:func:`pack`) plus a (6, Z) table of the ball
 offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices.
@@ -51,22 +56,68 @@ def ball_table(params: ModelParams) -> np.ndarray:
     ]))
 
 
-@numba.njit(types.Tuple((float64, float64, int64))(
-    float64, float64, float64, float64, float64, float64[::1], float64[:, ::1]),
-    cache=True, nogil=True)
-def _accel(t, x, y, vx, vy, p, balls):
-    """(X″, Y″, balls in contact) at time ``t`` and state (x, y, vx, vy)."""
+#: The phases of one instant, as cos/sin pairs: cage angle θ = ω̃_c τ, shaft angle ω̃τ,
+#: inner-race waviness phase n_in(θ − ω̃τ), outer-race waviness phase n_out θ.
+Phases = types.UniTuple(float64, 8)
+
+
+@numba.njit(Phases(float64, float64[::1]), cache=True, nogil=True)
+def _phases(t, p):
+    """Phases at time ``t`` from libm's cos/sin."""
     omega = p[P_OMEGA]
     th = p[P_OMEGA_C] * t
-    ct, st = math.cos(th), math.sin(th)
-    a_in, a_out = p[P_A_IN], p[P_A_OUT]
+    wt = omega * t
     ci = si = co = so = 0.0
-    if a_in != 0.0:
-        ph = p[P_N_IN] * (th - omega * t)
+    if p[P_A_IN] != 0.0:
+        ph = p[P_N_IN] * (th - wt)
         ci, si = math.cos(ph), math.sin(ph)
-    if a_out != 0.0:
+    if p[P_A_OUT] != 0.0:
         ph = p[P_N_OUT] * th
         co, so = math.cos(ph), math.sin(ph)
+    return math.cos(th), math.sin(th), math.cos(wt), math.sin(wt), ci, si, co, so
+
+
+# Reciprocals of the Taylor denominators (multiplications, not a chain of divisions).
+_R2, _R6, _R12, _R20, _R30, _R42, _R56, _R72, _R90 = (1.0 / k for k in (2, 6, 12, 20, 30, 42, 56, 72, 90))
+
+
+@numba.njit(types.UniTuple(float64, 2)(float64), cache=True, nogil=True)
+def _cos_sin_small(a):
+    """(cos a, sin a); Taylor polynomials for |a| < 1/8 (truncation < 1e-19), libm otherwise."""
+    if abs(a) >= 0.125:
+        return math.cos(a), math.sin(a)
+    a2 = a * a
+    c = 1.0 - a2 * _R2 * (1.0 - a2 * _R12 * (1.0 - a2 * _R30 * (1.0 - a2 * _R56 * (1.0 - a2 * _R90))))
+    s = a * (1.0 - a2 * _R6 * (1.0 - a2 * _R20 * (1.0 - a2 * _R42 * (1.0 - a2 * _R72))))
+    return c, s
+
+
+@numba.njit(Phases(Phases, float64, float64[::1]), cache=True, nogil=True)
+def _advance(ph, dt, p):
+    """The phases ``dt`` later than ``ph``, by the angle-addition formulas (no libm call for
+    the small angles of one integration step). Each phase turns at a constant rate."""
+    ct, st, cw, sw, ci, si, co, so = ph
+    wc, w = p[P_OMEGA_C], p[P_OMEGA]
+    c1, s1 = _cos_sin_small(wc * dt)
+    c2, s2 = _cos_sin_small(w * dt)
+    ct, st = ct * c1 - st * s1, st * c1 + ct * s1
+    cw, sw = cw * c2 - sw * s2, sw * c2 + cw * s2
+    if p[P_A_IN] != 0.0:
+        c3, s3 = _cos_sin_small(p[P_N_IN] * (wc - w) * dt)
+        ci, si = ci * c3 - si * s3, si * c3 + ci * s3
+    if p[P_A_OUT] != 0.0:
+        c4, s4 = _cos_sin_small(p[P_N_OUT] * wc * dt)
+        co, so = co * c4 - so * s4, so * c4 + co * s4
+    return ct, st, cw, sw, ci, si, co, so
+
+
+@numba.njit(types.Tuple((float64, float64, int64))(
+    float64, float64, float64, float64, float64[::1], float64[:, ::1], Phases),
+    cache=True, nogil=True)
+def _forces(x, y, vx, vy, p, balls, ph):
+    """(X″, Y″, balls in contact) for the state (x, y, vx, vy) at the instant of phases ``ph``."""
+    ct, st, cw, sw, ci, si, co, so = ph
+    a_in, a_out = p[P_A_IN], p[P_A_OUT]
     ric = p[P_RIC]
     fx_c = 0.0
     fy_c = 0.0
@@ -85,12 +136,20 @@ def _accel(t, x, y, vx, vy, p, balls):
             fx_c += q * cpsi
             fy_c += q * spsi
             n_contact += 1
+    omega = p[P_OMEGA]
     ecc_w2 = p[P_ECC] * omega * omega
-    wt = omega * t
     c = p[P_C]
-    ax = p[P_FX] + ecc_w2 * math.cos(wt) - fx_c - c * vx
-    ay = p[P_FY] + ecc_w2 * math.sin(wt) - fy_c - c * vy
+    ax = p[P_FX] + ecc_w2 * cw - fx_c - c * vx
+    ay = p[P_FY] + ecc_w2 * sw - fy_c - c * vy
     return ax, ay, n_contact
+
+
+@numba.njit(types.Tuple((float64, float64, int64))(
+    float64, float64, float64, float64, float64, float64[::1], float64[:, ::1]),
+    cache=True, nogil=True)
+def _accel(t, x, y, vx, vy, p, balls):
+    """(X″, Y″, balls in contact) at time ``t`` and state (x, y, vx, vy)."""
+    return _forces(x, y, vx, vy, p, balls, _phases(t, p))
 
 
 @numba.njit(float64[:, ::1](float64[::1], float64[:, ::1], float64[::1], float64[:, ::1]),

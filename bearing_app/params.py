@@ -131,15 +131,18 @@ class SimConfig(_Params):
     smallest damping of the paper (c̃ = 0.01) 1000 time units are five e-folding times 2/c̃
     (residual amplitude e⁻⁵ ≈ 0.7 %), and far more for the larger damping of the variable laws.
 
-    Default tolerances (rtol 1e-8, atol 1e-11) make the sampled X″ agree with a DOP853 run at
-    rtol 1e-12 to about 1e-6 relative on short horizons (see tests/test_simulate_reference.py).
+    Default tolerances (rtol 1e-10, atol 1e-13) make the sampled X″ agree with scipy's DOP853 at
+    rtol 1e-12 to ≤ 1.4e-7 relative over τ ∈ [30, 40] on five parameter sets
+    (tests/test_simulate.py); rtol 1e-9 gives up to 2.4e-6 there, rtol 1e-8 up to 8e-6. Over long horizons the impacting dynamics are sensitive to initial
+    conditions: two runs at different tolerances agree statistically, not sample by sample,
+    after τ ≈ 1000 (two runs with the same settings are bitwise identical).
     """
 
     dt: float = _f(0.01, 0.0, 10.0, "", "sampling step Δτ", lo_open=True)
     n_samples: int = _f(1500, 100, 1_000_000, "", "number of kept samples N", integer=True)
     t_transient: float = _f(1000.0, 0.0, 1.0e6, "", "discarded transient τ_transient")
-    rtol: float = _f(1e-8, 1e-13, 1e-2, "", "relative tolerance")
-    atol: float = _f(1e-11, 1e-16, 1.0, "", "absolute tolerance")
+    rtol: float = _f(1e-10, 1e-13, 1e-2, "", "relative tolerance")
+    atol: float = _f(1e-13, 1e-16, 1.0, "", "absolute tolerance")
     max_steps: int = _f(2_000_000, 1, 100_000_000, "", "step budget (accepted + rejected)",
                         integer=True)
 

@@ -15,7 +15,8 @@
   diverging / non-finite state (|X| or |Y| > 1e6, i.e. 20 m at x0 = 20 µm).
 
 The state is kept in four scalars (x, y, vx, vy); position stages are the velocities, so each
-stage costs one :func:`bearing_app.model._accel` call.
+stage costs one evaluation of the forces. The trigonometric phases come from libm once per step
+and are turned to the stage times by angle addition (:func:`bearing_app.model._advance`).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numba
 import numpy as np
 from numba import float64, int64, types
 
-from .model import _accel, ball_table, pack
+from .model import _accel, _advance, _forces, _phases, ball_table, pack
 from .params import ModelParams, SimConfig
 
 __all__ = ["simulate", "Trajectory", "STATUS_MESSAGES"]
@@ -134,6 +135,7 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
             status = STATUS_MAX_STEPS
             break
         min_step = 10.0 * (np.nextafter(t, np.inf) - t)
+        ph0 = _phases(t, p)
         rejected = False
         while True:
             if h < min_step:
@@ -148,37 +150,38 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
             y2 = y + h * (_A21 * k1y)
             vx2 = vx + h * (_A21 * k1vx)
             vy2 = vy + h * (_A21 * k1vy)
-            a2x, a2y, nc = _accel(t + _C2 * h, x2, y2, vx2, vy2, p, balls)
+            a2x, a2y, nc = _forces(x2, y2, vx2, vy2, p, balls, _advance(ph0, _C2 * h, p))
             # Stage 3
             x3 = x + h * (_A31 * k1x + _A32 * vx2)
             y3 = y + h * (_A31 * k1y + _A32 * vy2)
             vx3 = vx + h * (_A31 * k1vx + _A32 * a2x)
             vy3 = vy + h * (_A31 * k1vy + _A32 * a2y)
-            a3x, a3y, nc = _accel(t + _C3 * h, x3, y3, vx3, vy3, p, balls)
+            a3x, a3y, nc = _forces(x3, y3, vx3, vy3, p, balls, _advance(ph0, _C3 * h, p))
             # Stage 4
             x4 = x + h * (_A41 * k1x + _A42 * vx2 + _A43 * vx3)
             y4 = y + h * (_A41 * k1y + _A42 * vy2 + _A43 * vy3)
             vx4 = vx + h * (_A41 * k1vx + _A42 * a2x + _A43 * a3x)
             vy4 = vy + h * (_A41 * k1vy + _A42 * a2y + _A43 * a3y)
-            a4x, a4y, nc = _accel(t + _C4 * h, x4, y4, vx4, vy4, p, balls)
+            a4x, a4y, nc = _forces(x4, y4, vx4, vy4, p, balls, _advance(ph0, _C4 * h, p))
             # Stage 5
             x5 = x + h * (_A51 * k1x + _A52 * vx2 + _A53 * vx3 + _A54 * vx4)
             y5 = y + h * (_A51 * k1y + _A52 * vy2 + _A53 * vy3 + _A54 * vy4)
             vx5 = vx + h * (_A51 * k1vx + _A52 * a2x + _A53 * a3x + _A54 * a4x)
             vy5 = vy + h * (_A51 * k1vy + _A52 * a2y + _A53 * a3y + _A54 * a4y)
-            a5x, a5y, nc = _accel(t + _C5 * h, x5, y5, vx5, vy5, p, balls)
+            a5x, a5y, nc = _forces(x5, y5, vx5, vy5, p, balls, _advance(ph0, _C5 * h, p))
             # Stage 6
             x6 = x + h * (_A61 * k1x + _A62 * vx2 + _A63 * vx3 + _A64 * vx4 + _A65 * vx5)
             y6 = y + h * (_A61 * k1y + _A62 * vy2 + _A63 * vy3 + _A64 * vy4 + _A65 * vy5)
             vx6 = vx + h * (_A61 * k1vx + _A62 * a2x + _A63 * a3x + _A64 * a4x + _A65 * a5x)
             vy6 = vy + h * (_A61 * k1vy + _A62 * a2y + _A63 * a3y + _A64 * a4y + _A65 * a5y)
-            a6x, a6y, nc = _accel(t + h, x6, y6, vx6, vy6, p, balls)
+            ph1 = _advance(ph0, h, p)
+            a6x, a6y, nc = _forces(x6, y6, vx6, vy6, p, balls, ph1)
             # 5th-order solution
             xn = x + h * (_B1 * k1x + _B3 * vx3 + _B4 * vx4 + _B5 * vx5 + _B6 * vx6)
             yn = y + h * (_B1 * k1y + _B3 * vy3 + _B4 * vy4 + _B5 * vy5 + _B6 * vy6)
             vxn = vx + h * (_B1 * k1vx + _B3 * a3x + _B4 * a4x + _B5 * a5x + _B6 * a6x)
             vyn = vy + h * (_B1 * k1vy + _B3 * a3y + _B4 * a4y + _B5 * a5y + _B6 * a6y)
-            a7x, a7y, nc7 = _accel(t_new, xn, yn, vxn, vyn, p, balls)
+            a7x, a7y, nc7 = _forces(xn, yn, vxn, vyn, p, balls, ph1)
             n_rhs += 6
             # Error estimate and norm
             ex = h * (_E1 * k1x + _E3 * vx3 + _E4 * vx4 + _E5 * vx5 + _E6 * vx6 + _E7 * vxn)
