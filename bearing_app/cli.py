@@ -75,19 +75,16 @@ def _cmd_simulate(args) -> int:
     import numpy as np
 
     from .simulate import simulate
-    from .units import accel_si, scales, time_s
 
     op, params, config = _model_from_args(args)
     tr = simulate(params, config)
     if not tr.success:
         print(f"bearing-app simulate: simulation failed: {tr.message}", file=sys.stderr)
         return 1
-    s = scales()
-    cols = {
-        "t": tr.t, "t_s": time_s(tr.t), "x": tr.x, "x_um": tr.x * s.x0 * 1e6,
-        "y": tr.y, "y_um": tr.y * s.x0 * 1e6, "ax": tr.ax, "ax_m_s2": accel_si(tr.ax),
-        "ay": tr.ay, "ay_m_s2": accel_si(tr.ay), "contacts": tr.contacts,
-    }
+    si = tr.physical()
+    cols = {"t": tr.t, "t_s": si["t_s"], "x": tr.x, "x_um": si["x_um"], "y": tr.y,
+            "y_um": si["y_um"], "ax": tr.ax, "ax_m_s2": si["ax_m_s2"], "ay": tr.ay,
+            "ay_m_s2": si["ay_m_s2"], "contacts": tr.contacts}
     header = ",".join(cols)
     data = np.column_stack([np.asarray(v, dtype=float) for v in cols.values()])
     import io

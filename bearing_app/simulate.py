@@ -295,7 +295,17 @@ class Trajectory:
         return float(np.mean(self.contacts[: self.n_valid] == 0))
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The dimensionless sample arrays by name."""
         return {k: getattr(self, k) for k in ("t", "x", "y", "vx", "vy", "ax", "ay", "contacts")}
+
+    def physical(self, bearing=None) -> dict[str, np.ndarray]:
+        """The samples in engineering units: t [s], x, y [µm], vx, vy [m/s], ax, ay [m/s²]."""
+        from .units import scales
+        s = scales() if bearing is None else scales(bearing)
+        um = s.x0 * 1e6
+        return {"t_s": self.t / s.omega0, "x_um": self.x * um, "y_um": self.y * um,
+                "vx_m_s": self.vx * s.x0 * s.omega0, "vy_m_s": self.vy * s.x0 * s.omega0,
+                "ax_m_s2": self.ax * s.a0, "ay_m_s2": self.ay * s.a0}
 
 
 def _run(p: np.ndarray, balls: np.ndarray, config: SimConfig):

@@ -1,0 +1,45 @@
+"""Structure rules: the core never imports panel/holoviews/bokeh; kernels follow the numba rules."""
+
+import importlib
+import pkgutil
+import subprocess
+import sys
+
+import numba
+
+import bearing_app
+
+CORE = sorted(m.name for m in pkgutil.iter_modules(bearing_app.__path__)
+              if m.name not in {"ui", "__main__"})
+
+
+def test_core_imports_no_panel_or_holoviews():
+    code = ("import sys, importlib\n"
+            f"for m in {CORE!r}: importlib.import_module('bearing_app.' + m)\n"
+            "bad = [m for m in ('panel', 'holoviews', 'bokeh') if m in sys.modules]\n"
+            "print(','.join(bad))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "", f"core pulled in: {out.stdout.strip()}"
+    assert "simulate" in CORE and "params" in CORE
+
+
+def test_kernels_cache_nogil_single_signature_no_fastmath():
+    kernels = []
+    for name in CORE:
+        mod = importlib.import_module(f"bearing_app.{name}")
+        for attr, obj in vars(mod).items():
+            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == mod.__name__:
+                kernels.append((f"{name}.{attr}", obj))
+    assert kernels
+    for qual, k in kernels:
+        assert type(k._cache).__name__ == "FunctionCache", qual  # cache=True
+        assert k.targetoptions.get("nogil") is True, qual
+        assert not k.targetoptions.get("fastmath"), qual
+        assert len(k.signatures) == 1, (qual, k.signatures)
+
+
+def test_public_names_resolve():
+    for name in ("ModelParams", "SimConfig", "simulate", "Trajectory", "to_model", "to_physical",
+                 "damping_law", "characteristic_frequencies"):
+        assert getattr(bearing_app, name) is not None
+    assert callable(bearing_app.simulate) and not isinstance(bearing_app.simulate, type(sys))
