@@ -60,3 +60,248 @@ def contact_count(p, t, X, Y):
 # ----------------------------------------------------------------------------------------------
 # Recurrence analysis (RQA.md). Owned by the RQA work; appended below this line.
 # ----------------------------------------------------------------------------------------------
+#
+# Each function below is a literal transcription of one rule of RQA.md (section numbers in the
+# docstrings), written with plain loops over a dense 0/1 matrix so that it is easy to check by
+# eye. The two conventions are spelled out as explicit branches on the name ("crp" or
+# "pyunicorn"), independently of bearing_app.conventions.
+
+
+def rqa_zscore(x, ddof):
+    """(x − mean)/std with mean = fsum(x)/n, std = sqrt(fsum((x − mean)²)/(n − ddof))."""
+    n = len(x)
+    mean = math.fsum(float(v) for v in x) / n
+    devs = [float(v) - mean for v in x]
+    std = math.sqrt(math.fsum(d * d for d in devs) / (n - ddof))
+    return np.array([d / std for d in devs])
+
+
+def rqa_embed(x, m, tau):
+    """v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n − (m−1)τ (RQA.md §1)."""
+    n_vec = len(x) - (m - 1) * tau
+    return np.array([[float(x[i + k * tau]) for k in range(m)] for i in range(n_vec)])
+
+
+def rqa_distance(u, v, metric):
+    """‖u − v‖: a sequential loop over the coordinates, then sqrt for the Euclidean norm."""
+    s = 0.0
+    for a, b in zip(u, v):
+        d = abs(float(a) - float(b))
+        if metric == "euclidean":
+            s += d * d
+        elif metric == "manhattan":
+            s += d
+        elif metric == "max":
+            s = max(s, d)
+        else:
+            raise ValueError(metric)
+    return math.sqrt(s) if metric == "euclidean" else s
+
+
+def rqa_distance_matrix(emb, metric):
+    n = len(emb)
+    dist = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            dist[i, j] = rqa_distance(emb[i], emb[j], metric)
+    return dist
+
+
+def rqa_recurrence_matrix(x, m, tau, *, eps=None, rate=None, metric="euclidean", theiler=1,
+                          convention="crp", normalize=None):
+    """R^w and the ε used, by a full sort of the distances (RQA.md §1, §3).
+
+    crp: z-score with the sample std (MATLAB's std, as crqa does); fixed ε: d < ε; fixed rate q:
+    ε = the ⌈q·M⌉-th smallest of the distances of the M pairs i < j with j − i ≥ w (i ≤ j when
+    w = 0), and d ≤ ε; R^w_ij = 0 where |i − j| < w.
+    pyunicorn: z-score with the population std if asked; fixed ε: d < ε; fixed rate q:
+    ε = sorted(all N² distances)[int(q·(N² − 1))], d < ε; the band 0 < |i − j| < w is cleared,
+    the line of identity is kept.
+    """
+    assert (eps is None) != (rate is None)
+    if normalize is None:
+        normalize = convention == "crp"
+    x = np.asarray(x, dtype=float)
+    if normalize:
+        x = rqa_zscore(x, 1 if convention == "crp" else 0)
+    emb = rqa_embed(x, m, tau)
+    n = len(emb)
+    dist = rqa_distance_matrix(emb, metric)
+    if eps is not None:
+        rec = dist < eps
+    elif convention == "crp":
+        pairs = [dist[i, j] for i in range(n) for j in range(n) if j >= i and j - i >= theiler]
+        assert len(pairs) == (n - theiler) * (n - theiler + 1) // 2
+        k = math.ceil(rate * len(pairs))
+        eps = sorted(pairs)[k - 1]
+        rec = dist <= eps
+    else:
+        flat = sorted(dist.ravel())
+        eps = flat[int(rate * (n * n - 1))]
+        rec = dist < eps
+    rec = rec.astype(np.int64)
+    for i in range(n):
+        for j in range(n):
+            if abs(i - j) < theiler and (convention == "crp" or i != j):
+                rec[i, j] = 0
+    return rec, float(eps)
+
+
+def rqa_runs(cells, value=1):
+    """Lengths of the maximal runs of ``value`` in a sequence of 0/1 cells."""
+    runs, k = [], 0
+    for c in cells:
+        if c == value:
+            k += 1
+        elif k:
+            runs.append(k)
+            k = 0
+    if k:
+        runs.append(k)
+    return runs
+
+
+def rqa_diagonal_lines(rec, include_loi):
+    """{l: P(l)}: diagonal lines of every offset j − i (both triangles), the LOI if asked."""
+    n = len(rec)
+    hist = {}
+    for k in range(-(n - 1), n):
+        if k == 0 and not include_loi:
+            continue
+        cells = [rec[i, i + k] for i in range(n) if 0 <= i + k < n]
+        for length in rqa_runs(cells):
+            hist[length] = hist.get(length, 0) + 1
+    return hist
+
+
+def rqa_vertical_lines(rec):
+    """{v: P(v)}: maximal runs of 1 in each column."""
+    hist = {}
+    for j in range(len(rec)):
+        for length in rqa_runs([rec[i, j] for i in range(len(rec))]):
+            hist[length] = hist.get(length, 0) + 1
+    return hist
+
+
+def rqa_white_vertical_lines(rec):
+    """{w: count}: maximal runs of 0 in each column, those touching the borders included."""
+    hist = {}
+    for j in range(len(rec)):
+        for length in rqa_runs([rec[i, j] for i in range(len(rec))], value=0):
+            hist[length] = hist.get(length, 0) + 1
+    return hist
+
+
+def _nan_ratio(num, den):
+    return num / den if den else math.nan
+
+
+def _entropy(counts):
+    """−Σ p ln p of a histogram {value: count}; 0 for an empty histogram (an empty sum)."""
+    total = sum(counts.values())
+    return -sum((c / total) * math.log(c / total) for c in counts.values() if c)
+
+
+def rqa_T1(rec):
+    diffs = []
+    for j in range(len(rec)):
+        rows = [i for i in range(len(rec)) if rec[i, j]]
+        diffs += [b - a for a, b in zip(rows, rows[1:])]
+    return sum(diffs) / len(diffs) if diffs else math.nan
+
+
+def rqa_T2_crp(rec):
+    diffs = []
+    n = len(rec)
+    for j in range(n):
+        starts = [i for i in range(1, n) if rec[i, j] == 1 and rec[i - 1, j] == 0]
+        diffs += [b - a for a, b in zip(starts, starts[1:])]
+    return sum(diffs) / len(diffs) if diffs else math.nan
+
+
+def rqa_RTE_crp(rec):
+    """RQA.md §2 RTE: diagonal set to 1, inner white runs, d = length + 1, / ln T_max."""
+    n = len(rec)
+    r1 = rec.copy()
+    for i in range(n):
+        r1[i, i] = 1
+    ds = {}
+    for j in range(n):
+        col = [r1[i, j] for i in range(n)]
+        i = 0
+        while i < n:
+            if col[i] == 0:
+                start = i
+                while i < n and col[i] == 0:
+                    i += 1
+                end = i - 1
+                if start > 0 and end < n - 1:
+                    d = end - start + 2
+                    ds[d] = ds.get(d, 0) + 1
+            else:
+                i += 1
+    if not ds or max(ds) < 3:
+        return math.nan
+    return _entropy(ds) / math.log(max(ds))
+
+
+def rqa_network(rec):
+    """A = R with zero diagonal; (degrees k, diag(A³), ΣA², tr A³) with dense products."""
+    a = np.array(rec, dtype=np.int64)
+    np.fill_diagonal(a, 0)
+    a2 = a @ a
+    a3 = a2 @ a
+    return a.sum(axis=0), np.diag(a3).copy(), int(a2.sum()), int(np.trace(a3))
+
+
+def rqa_measures(rec, *, theiler=1, lmin=2, vmin=2, convention="crp"):
+    """The 13 measures of RQA.md §2 ("crp") or §3 ("pyunicorn") from R^w."""
+    rec = np.asarray(rec, dtype=np.int64)
+    n = len(rec)
+    K = int(rec.sum())
+    out = {}
+    if convention == "crp":
+        out["RR"] = K / ((n - theiler) * (n - theiler + 1)) if theiler >= 1 else K / n ** 2
+        diag = rqa_diagonal_lines(rec, include_loi=True)
+    else:
+        out["RR"] = K / n ** 2
+        diag = rqa_diagonal_lines(rec, include_loi=False)
+    vert = rqa_vertical_lines(rec)
+
+    long_d = {l: c for l, c in diag.items() if l >= lmin}
+    long_v = {v: c for v, c in vert.items() if v >= vmin}
+    out["DET"] = _nan_ratio(sum(l * c for l, c in long_d.items()),
+                            sum(l * c for l, c in diag.items()))
+    out["L"] = (sum(l * c for l, c in long_d.items()) / sum(long_d.values())) if long_d else 0.0
+    if convention == "crp":
+        out["Lmax"] = float(max(long_d, default=0))
+    else:
+        out["Lmax"] = float(max(diag, default=0))
+    out["ENTR"] = _entropy(long_d)
+    out["LAM"] = _nan_ratio(sum(v * c for v, c in long_v.items()),
+                            sum(v * c for v, c in vert.items()))
+    out["TT"] = _nan_ratio(sum(v * c for v, c in long_v.items()), sum(long_v.values()))
+    if convention == "crp":
+        out["Vmax"] = float(max(long_v, default=0))
+    else:
+        out["Vmax"] = float(max(vert, default=0))
+    out["T1"] = rqa_T1(rec)
+    if convention == "crp":
+        out["T2"] = rqa_T2_crp(rec)
+        out["RTE"] = rqa_RTE_crp(rec)
+    else:
+        white = rqa_white_vertical_lines(rec)
+        out["T2"] = _nan_ratio(sum(w * c for w, c in white.items()), sum(white.values()))
+        out["RTE"] = _entropy(white)
+    k, a3, sum_a2, tr_a3 = rqa_network(rec)
+    if convention == "crp":
+        cv = [a3[v] / (k[v] * (k[v] - 1)) for v in range(n) if k[v] >= 2]
+        out["Clust"] = sum(cv) / len(cv) if cv else math.nan
+        out["Trans"] = _nan_ratio(tr_a3, sum_a2)
+    else:
+        cv = [a3[v] / (k[v] * (k[v] - 1)) if k[v] >= 2 else 0.0 for v in range(n)]
+        out["Clust"] = sum(cv) / n
+        out["Trans"] = _nan_ratio(tr_a3, int(sum(kv * (kv - 1) for kv in k)))
+    order = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
+             "Trans")
+    return {key: float(out[key]) for key in order}
