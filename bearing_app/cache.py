@@ -1,0 +1,250 @@
+"""Result cache: an in-memory LRU in front of an on-disk store of ``.npz`` files.
+
+An entry is a dict of NumPy arrays plus a small JSON metadata record, keyed by the SHA-256 of the
+canonical JSON of *every input that changes it* (the caller passes those inputs as a plain
+dict; the package version is always added). So changing any input misses, and a new release
+never reads an old release's numbers.
+
+On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from platformdirs, e.g.
+``~/.cache/bearing_app``; ``BEARING_APP_CACHE_DIR=off`` disables the disk layer):
+
+    <dir>/v1/<kind>/<key[:2]>/<key>.npz
+
+* Written atomically: to a temporary file in the same directory, flushed and fsync'ed, then
+  ``os.replace``'d into place — a crash leaves at worst a stray ``*.tmp``, never a half entry
+  under a real name.
+* Read with ``allow_pickle=False``: a foreign file can't run code. The stored metadata repeats
+  the key and the canonical inputs; an entry whose record does not match (a foreign or colliding
+  file) or that fails to load (truncated, corrupt) is ignored, deleted, and recomputed.
+* Why ``.npz`` and not pickle-based stores such as diskcache: the entries are plain arrays, the
+  format is NumPy's own, inspectable with ``np.load``, and safe to load from an untrusted dir.
+
+Arrays handed out are read-only, so a caller can't corrupt the cached copy in place.
+Thread-safe: the sweep's worker threads share one cache.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import threading
+import zipfile
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from ._version import __version__
+
+__all__ = ["ResultCache", "Entry", "default_cache", "cache_dir", "canonical_json", "make_key",
+           "ENV_VAR"]
+
+ENV_VAR = "BEARING_APP_CACHE_DIR"
+_FORMAT = "v1"
+_META = "__meta__"
+
+
+def cache_dir() -> Path | None:
+    """The on-disk cache directory, or None if disabled (``BEARING_APP_CACHE_DIR=off``)."""
+    env = os.environ.get(ENV_VAR)
+    if env is not None:
+        if env.strip().lower() in {"off", "none", "0", ""}:
+            return None
+        return Path(env).expanduser()
+    import platformdirs
+    return Path(platformdirs.user_cache_dir("bearing_app", appauthor=False))
+
+
+def canonical_json(obj: Any) -> str:
+    """Deterministic JSON: sorted keys, no spaces, floats by repr (round-trip exact)."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
+
+
+def make_key(kind: str, inputs: Mapping[str, Any]) -> str:
+    payload = canonical_json({"kind": kind, "version": __version__, "inputs": inputs})
+    return hashlib.sha256(payload.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Entry:
+    """What the cache returns: read-only arrays and the metadata stored with them."""
+
+    arrays: Mapping[str, np.ndarray]
+    meta: Mapping[str, Any]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+
+def _readonly(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    out = {}
+    for k, v in arrays.items():
+        a = np.array(v, copy=True)
+        a.setflags(write=False)
+        out[k] = a
+    return out
+
+
+class ResultCache:
+    """Memory LRU (bounded in bytes) over an optional ``.npz`` directory.
+
+    Parameters
+    ----------
+    directory : path, None or "default"
+        Where entries live on disk; ``"default"`` = :func:`cache_dir`; None = memory only.
+    memory_bytes : int
+        Budget of the in-memory layer (array bytes).
+    """
+
+    def __init__(self, directory: str | os.PathLike | None = "default",
+                 memory_bytes: int = 256 * 2**20):
+        if directory == "default":
+            directory = cache_dir()
+        self.directory = None if directory is None else Path(directory)
+        self.memory_bytes = int(memory_bytes)
+        self._mem: OrderedDict[str, tuple[Entry, int]] = OrderedDict()
+        self._mem_used = 0
+        self._lock = threading.RLock()
+        self.stats = {"memory_hits": 0, "disk_hits": 0, "misses": 0, "corrupt": 0, "writes": 0}
+
+    # -- paths -----------------------------------------------------------------------------
+    def _path(self, kind: str, key: str) -> Path | None:
+        if self.directory is None:
+            return None
+        return self.directory / _FORMAT / kind / key[:2] / f"{key}.npz"
+
+    # -- memory layer ----------------------------------------------------------------------
+    def _remember(self, key: str, entry: Entry) -> None:
+        size = sum(a.nbytes for a in entry.arrays.values())
+        with self._lock:
+            if key in self._mem:
+                self._mem_used -= self._mem.pop(key)[1]
+            self._mem[key] = (entry, size)
+            self._mem_used += size
+            while self._mem_used > self.memory_bytes and len(self._mem) > 1:
+                _, (_, s) = self._mem.popitem(last=False)
+                self._mem_used -= s
+
+    # -- public API ------------------------------------------------------------------------
+    def get(self, kind: str, inputs: Mapping[str, Any]) -> Entry | None:
+        key = make_key(kind, inputs)
+        with self._lock:
+            hit = self._mem.get(key)
+            if hit is not None:
+                self._mem.move_to_end(key)
+                self.stats["memory_hits"] += 1
+                return hit[0]
+        entry = self._load(kind, key, canonical_json(inputs))
+        if entry is None:
+            with self._lock:
+                self.stats["misses"] += 1
+            return None
+        with self._lock:
+            self.stats["disk_hits"] += 1
+        self._remember(key, entry)
+        return entry
+
+    def put(self, kind: str, inputs: Mapping[str, Any], arrays: Mapping[str, Any],
+            meta: Mapping[str, Any] | None = None) -> Entry:
+        key = make_key(kind, inputs)
+        record = {"key": key, "kind": kind, "version": __version__,
+                  "inputs": canonical_json(inputs), "meta": dict(meta or {})}
+        entry = Entry(_readonly({k: np.asarray(v) for k, v in arrays.items()}), record["meta"])
+        self._remember(key, entry)
+        self._store(kind, key, entry, record)
+        return entry
+
+    def get_or_compute(self, kind: str, inputs: Mapping[str, Any],
+                       compute: Callable[[], tuple[Mapping[str, Any], Mapping[str, Any]]]) -> Entry:
+        """Return the cached entry, or call ``compute() -> (arrays, meta)``, store and return it."""
+        entry = self.get(kind, inputs)
+        if entry is None:
+            arrays, meta = compute()
+            entry = self.put(kind, inputs, arrays, meta)
+        return entry
+
+    def clear(self, memory: bool = True, disk: bool = True) -> int:
+        """Drop entries; returns the number of files removed from disk."""
+        removed = 0
+        if memory:
+            with self._lock:
+                self._mem.clear()
+                self._mem_used = 0
+        if disk and self.directory is not None:
+            root = self.directory / _FORMAT
+            if root.exists():
+                for f in root.rglob("*"):
+                    if f.is_file() and (f.suffix in {".npz", ".tmp"}):
+                        try:
+                            f.unlink()
+                            removed += 1
+                        except OSError:
+                            pass
+        return removed
+
+    def disk_usage(self) -> tuple[int, int]:
+        """(number of entries, bytes) on disk."""
+        if self.directory is None or not (self.directory / _FORMAT).exists():
+            return 0, 0
+        files = [f for f in (self.directory / _FORMAT).rglob("*.npz") if f.is_file()]
+        return len(files), sum(f.stat().st_size for f in files)
+
+    # -- disk layer ------------------------------------------------------------------------
+    def _load(self, kind: str, key: str, inputs_json: str) -> Entry | None:
+        path = self._path(kind, key)
+        if path is None or not path.is_file():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                record = json.loads(str(z[_META][()]))
+                if (record.get("key") != key or record.get("inputs") != inputs_json
+                        or record.get("version") != __version__):
+                    raise ValueError("foreign cache entry")
+                arrays = {name: z[name] for name in z.files if name != _META}
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError):
+            with self._lock:
+                self.stats["corrupt"] += 1
+            try:
+                path.unlink()
+            except OSError:
+                pass
+            return None
+        return Entry(_readonly(arrays), record.get("meta", {}))
+
+    def _store(self, kind: str, key: str, entry: Entry, record: dict) -> None:
+        path = self._path(kind, key)
+        if path is None:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{key[:12]}-", suffix=".tmp")
+            try:
+                with os.fdopen(fd, "wb") as f:
+                    np.savez(f, **{_META: np.array(canonical_json(record))}, **entry.arrays)
+                    f.flush()
+                    os.fsync(f.fileno())
+                os.replace(tmp, path)
+            finally:
+                if os.path.exists(tmp):
+                    os.unlink(tmp)
+        except OSError:
+            return  # a read-only or full disk degrades the cache to memory only
+        with self._lock:
+            self.stats["writes"] += 1
+
+
+_default: ResultCache | None = None
+_default_lock = threading.Lock()
+
+
+def default_cache() -> ResultCache:
+    """The process-wide cache (directory from :func:`cache_dir` at first use)."""
+    global _default
+    with _default_lock:
+        if _default is None:
+            _default = ResultCache()
+        return _default

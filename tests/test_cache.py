@@ -1,0 +1,142 @@
+"""The result cache: round trip, misses on any change, corruption and foreign files survived."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from bearing_app import cache as cache_mod
+from bearing_app.cache import ResultCache, make_key
+
+
+def _inputs(**kw):
+    d = {"params": {"ric": 0.75, "c": 0.01}, "sim": {"dt": 0.01, "n": 1500}, "rqa": {"m": 5}}
+    d.update(kw)
+    return d
+
+
+def test_round_trip_memory_and_disk(tmp_path):
+    c = ResultCache(tmp_path)
+    arrays = {"ax": np.linspace(0, 1, 7), "n": np.array(3)}
+    c.put("point", _inputs(), arrays, {"note": "x"})
+    hit = c.get("point", _inputs())
+    np.testing.assert_array_equal(hit["ax"], arrays["ax"])
+    assert c.stats["memory_hits"] == 1
+    fresh = ResultCache(tmp_path)           # a new process: only the disk layer
+    hit2 = fresh.get("point", _inputs())
+    np.testing.assert_array_equal(hit2["ax"], arrays["ax"])
+    assert int(hit2["n"]) == 3 and hit2.meta == {"note": "x"}
+    assert fresh.stats["disk_hits"] == 1
+
+
+def test_cached_arrays_are_read_only(tmp_path):
+    c = ResultCache(tmp_path)
+    src = np.arange(5.0)
+    e = c.put("point", _inputs(), {"a": src})
+    src[0] = 99.0                            # the caller's array is not the cached one
+    for got in (e["a"], c.get("point", _inputs())["a"], ResultCache(tmp_path).get("point", _inputs())["a"]):
+        assert not got.flags.writeable and got[0] == 0.0
+        with pytest.raises(ValueError):
+            got[0] = 1.0
+
+
+@pytest.mark.parametrize("change", [
+    {"params": {"ric": 0.75000000001, "c": 0.01}},
+    {"params": {"ric": 0.75, "c": 0.02}},
+    {"sim": {"dt": 0.01, "n": 1501}},
+    {"rqa": {"m": 6}},
+    {"extra": 1},
+])
+def test_any_change_of_input_misses(tmp_path, change):
+    c = ResultCache(tmp_path)
+    c.put("point", _inputs(), {"a": np.ones(2)})
+    assert c.get("point", _inputs(**change)) is None
+    assert c.get("sweep", _inputs()) is None          # the kind is part of the key
+
+
+def test_version_is_part_of_the_key(monkeypatch):
+    k1 = make_key("point", _inputs())
+    monkeypatch.setattr(cache_mod, "__version__", "999.0")
+    assert make_key("point", _inputs()) != k1
+
+
+def test_corrupt_file_is_ignored_and_recomputed(tmp_path):
+    c = ResultCache(tmp_path)
+    c.put("point", _inputs(), {"a": np.arange(100.0)})
+    (path,) = list(tmp_path.rglob("*.npz"))
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])          # truncated, as by a crash mid-copy
+    fresh = ResultCache(tmp_path)
+    assert fresh.get("point", _inputs()) is None
+    assert fresh.stats["corrupt"] == 1 and not path.exists()
+    e = fresh.get_or_compute("point", _inputs(), lambda: ({"a": np.arange(100.0)}, {}))
+    np.testing.assert_array_equal(e["a"], np.arange(100.0))
+    assert path.exists()
+
+
+def test_garbage_and_foreign_files_are_ignored(tmp_path):
+    c = ResultCache(tmp_path)
+    c.put("point", _inputs(), {"a": np.zeros(3)})
+    c.put("point", _inputs(rqa={"m": 3}), {"a": np.ones(3)})
+    p_mine = c._path("point", make_key("point", _inputs()))
+    p_other = c._path("point", make_key("point", _inputs(rqa={"m": 3})))
+    p_mine.write_bytes(p_other.read_bytes())          # a valid npz, but another key's entry
+    fresh = ResultCache(tmp_path)
+    assert fresh.get("point", _inputs()) is None
+    p_other.write_bytes(b"not a zip file at all")
+    assert fresh.get("point", _inputs(rqa={"m": 3})) is None
+    assert fresh.stats["corrupt"] == 2
+
+
+def test_writes_leave_no_temporary_files(tmp_path):
+    c = ResultCache(tmp_path)
+    for i in range(5):
+        c.put("point", _inputs(i=i), {"a": np.full(10, i)})
+    assert list(tmp_path.rglob("*.tmp")) == []
+    assert c.disk_usage()[0] == 5
+    assert c.clear() == 5 and c.disk_usage() == (0, 0)
+    assert c.get("point", _inputs(i=1)) is None
+
+
+def test_memory_only_mode_and_lru_budget():
+    c = ResultCache(None, memory_bytes=8 * 100 * 3)
+    for i in range(5):
+        c.put("point", _inputs(i=i), {"a": np.zeros(100)})
+    assert c.get("point", _inputs(i=0)) is None       # evicted (oldest)
+    assert c.get("point", _inputs(i=4)) is not None
+    assert c.disk_usage() == (0, 0)
+
+
+def test_environment_variable_sets_or_disables_the_directory(monkeypatch, tmp_path):
+    monkeypatch.setenv(cache_mod.ENV_VAR, str(tmp_path / "here"))
+    assert cache_mod.cache_dir() == tmp_path / "here"
+    monkeypatch.setenv(cache_mod.ENV_VAR, "off")
+    assert cache_mod.cache_dir() is None
+
+
+def test_unwritable_directory_degrades_to_memory(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    c = ResultCache(blocker)                          # a file where a directory should be
+    c.put("point", _inputs(), {"a": np.ones(2)})
+    assert c.get("point", _inputs()) is not None and c.stats["writes"] == 0
+
+
+def test_threads_share_one_cache(tmp_path):
+    c = ResultCache(tmp_path)
+    errors = []
+
+    def work(i):
+        try:
+            for j in range(20):
+                e = c.get_or_compute("point", _inputs(j=j), lambda: ({"a": np.full(50, j)}, {}))
+                assert e["a"][0] == j
+        except Exception as exc:  # noqa: BLE001 - collected and asserted below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == [] and c.disk_usage()[0] == 20
