@@ -25,6 +25,7 @@ stepped law are snapped to 12 decimals so that 0.10 − 9·0.01 is exactly 0.01,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -43,6 +44,7 @@ __all__ = [
     "LAW_NAMES",
     "LAW_CODES",
     "as_law",
+    "law_from_dict",
     "damping_law",
     "c_tilde",
 ]
@@ -90,6 +92,14 @@ class DampingLaw:
 
     def describe(self) -> str:
         raise NotImplementedError
+
+    def to_dict(self) -> dict:
+        """``{"name": ..., <parameters>}``: JSON-able, and :func:`law_from_dict` inverts it."""
+        d = {"name": self.name}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            d[f.name] = list(v) if isinstance(v, tuple) else v
+        return d
 
 
 @dataclass(frozen=True)
@@ -192,6 +202,15 @@ def damping_law(name: str, **kwargs) -> DampingLaw:
     if name == "variable":
         name = "stepped"
     check_choice("damping law", name, LAW_NAMES + ("variable",))
+    return _CLASSES[name](**kwargs)
+
+
+def law_from_dict(d: dict) -> DampingLaw:
+    """Inverse of :meth:`DampingLaw.to_dict`."""
+    d = dict(d)
+    name = d.pop("name", None)
+    check_choice("damping law", name, LAW_NAMES)
+    kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
     return _CLASSES[name](**kwargs)
 
 

@@ -82,3 +82,13 @@ def test_bad_laws_are_rejected(make, fragment):
 def test_to_model_with_a_law_uses_the_clearance():
     p = ba.to_model(ba.OperatingPoint(ric_um=42.0), damping="stepped")
     assert p.c == 0.02 and p.ric == 2.1
+
+
+@pytest.mark.parametrize("law", [ba.ConstantDamping(0.03), ba.SteppedDamping(), ba.LinearDamping(),
+                                 ba.TableDamping(ric_um=(2.0, 9.0), c_values=(0.05, 0.02))])
+def test_law_dict_round_trip(law):
+    import json
+
+    from bearing_app.damping import law_from_dict
+    d = json.loads(json.dumps(law.to_dict()))
+    assert law_from_dict(d) == law and d["name"] == law.name
