@@ -305,3 +305,22 @@ def rqa_measures(rec, *, theiler=1, lmin=2, vmin=2, convention="crp"):
     order = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
              "Trans")
     return {key: float(out[key]) for key in order}
+
+
+def rqa_pair_values(x, m, tau, metric, kmin):
+    """(i, j, s) for all pairs j − i ≥ kmin, vectorised over pairs but with the same arithmetic as
+    rqa_distance: a sequential loop over the coordinates (squared sum for the Euclidean norm,
+    before the square root). For large N, where rqa_distance_matrix is too slow."""
+    x = np.asarray(x, dtype=float)
+    n_vec = len(x) - (m - 1) * tau
+    i, j = np.triu_indices(n_vec, kmin)
+    s = np.zeros(len(i))
+    for c in range(m):
+        d = np.abs(x[i + c * tau] - x[j + c * tau])
+        if metric == "euclidean":
+            s = s + d * d
+        elif metric == "manhattan":
+            s = s + d
+        else:
+            s = np.maximum(s, d)
+    return i, j, s

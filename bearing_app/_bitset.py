@@ -1,0 +1,53 @@
+"""Bit-set primitives for the recurrence kernels (private).
+
+A recurrence matrix is stored as N rows × ⌈N/64⌉ uint64 words; bit j of row i (bit j % 64 of
+word j // 64, least significant first) is R_ij. Bits past column N − 1 are always 0.
+
+* :func:`popcount` — SWAR population count (LLVM turns the pattern into ``popcnt`` /
+  ``vpopcntq`` where the CPU has them).
+* :func:`ctz` — index of the lowest set bit, as popcount((x & −x) − 1) (64 for x = 0).
+* :func:`transpose64` — in-place transpose of a 64×64 bit block (Hacker's Delight §7-3, for
+  least-significant-first columns).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import int64, uint64, void
+
+_M1 = np.uint64(0x5555555555555555)
+_M2 = np.uint64(0x3333333333333333)
+_M4 = np.uint64(0x0F0F0F0F0F0F0F0F)
+_H01 = np.uint64(0x0101010101010101)
+_ONE = np.uint64(1)
+
+
+@numba.njit(int64(uint64), cache=True, nogil=True)
+def popcount(v):
+    v = v - ((v >> _ONE) & _M1)
+    v = (v & _M2) + ((v >> np.uint64(2)) & _M2)
+    v = (v + (v >> np.uint64(4))) & _M4
+    return int64((v * _H01) >> np.uint64(56))
+
+
+@numba.njit(int64(uint64), cache=True, nogil=True)
+def ctz(v):
+    return popcount((v & (~v + _ONE)) - _ONE)
+
+
+@numba.njit(void(uint64[::1]), cache=True, nogil=True)
+def transpose64(a):
+    """a[i] bit j ↔ a[j] bit i, for a block of 64 words."""
+    j = 32
+    mask = np.uint64(0x00000000FFFFFFFF)
+    while j != 0:
+        sj = np.uint64(j)
+        k = 0
+        while k < 64:
+            t = ((a[k] >> sj) ^ a[k + j]) & mask
+            a[k] ^= t << sj
+            a[k + j] ^= t
+            k = (k + j + 1) & ~j
+        j >>= 1
+        mask ^= mask << np.uint64(j)

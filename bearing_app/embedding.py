@@ -1,0 +1,60 @@
+"""Delay embedding and the z-score (RQA.md §1).
+
+Forward delays: v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n − (m−1)τ.
+A recurrence plot needs N ≥ 2 vectors, so every entry point requires (m − 1)·τ < n − 1.
+
+The z-score is (x − mean)/std with mean = fsum(x)/n and std = sqrt(fsum((x − mean)²)/(n − ddof))
+(``math.fsum``: the correctly rounded sum, so the result does not depend on summation order;
+ddof = 1 is MATLAB's ``std`` used by crqa, 0 numpy's used by pyunicorn).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._validation import check_finite_array, check_int
+
+__all__ = ["embed", "check_embedding", "zscore"]
+
+
+def check_embedding(n: int, m, tau) -> tuple[int, int, int]:
+    """Validate m, τ against a series of length n; return (m, τ, N)."""
+    m = check_int("m", m, 1)
+    tau = check_int("tau", tau, 1)
+    window = (m - 1) * tau
+    if window >= n - 1:
+        raise ValueError(
+            f"(m - 1)*tau = ({m} - 1)*{tau} = {window} must be < len(x) - 1 = {n - 1}: a series "
+            f"of length {n} embedded with m = {m}, tau = {tau} gives N = {n - window} vectors, "
+            f"and a recurrence plot needs at least 2 (shorten the window or lengthen x)")
+    return m, tau, n - window
+
+
+def embed(x, m: int, tau: int) -> np.ndarray:
+    """The delay vectors of ``x`` as an (N, m) float64 array, N = len(x) − (m − 1)·τ."""
+    x = check_finite_array("x", x)
+    m, tau, n_vec = check_embedding(x.shape[0], m, tau)
+    return np.ascontiguousarray(_embed_columns(x, m, tau, n_vec).T)
+
+
+def _embed_columns(x: np.ndarray, m: int, tau: int, n_vec: int) -> np.ndarray:
+    """(m, N) C-contiguous: row c holds coordinate c of every vector (contiguous over i)."""
+    out = np.empty((m, n_vec))
+    for c in range(m):
+        out[c] = x[c * tau: c * tau + n_vec]
+    return out
+
+
+def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
+    """(x − mean)/std as in the module docstring; a constant series is an error."""
+    n = x.shape[0]
+    mean = math.fsum(x.tolist()) / n
+    dev = x - mean
+    var = math.fsum((dev * dev).tolist()) / (n - ddof)
+    if not var > 0.0:
+        raise ValueError(
+            f"x is constant (every value = {x[0]:g}), so it cannot be z-scored; pass "
+            "normalize=False to analyse it unscaled")
+    return dev / math.sqrt(var)
