@@ -33,7 +33,7 @@ _EXPORTS = {
     "rqa": "rqa", "rqa_from_matrix": "rqa", "RQAResult": "rqa", "MEASURES": "rqa",
     "Convention": "conventions", "CRP": "conventions", "PYUNICORN": "conventions",
     # sweep, classes, cache
-    "sweep": "sweep", "SweepResult": "sweep", "RQASettings": "sweep",
+    "sweep": "sweep", "SweepResult": "sweep", "RQASettings": "rqa",
     "CLEARANCE_CLASSES": "classes", "ClearanceClass": "classes", "classes_containing": "classes",
 }
 

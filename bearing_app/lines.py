@@ -1,0 +1,170 @@
+"""Line histograms and recurrence-time statistics of a bit-set recurrence matrix (RQA.md §2, §3).
+
+All kernels read R (N rows × ⌈N/64⌉ uint64 words, see :mod:`bearing_app._bitset`); R is
+symmetric, so the runs of a column are the runs of the row with the same index.
+
+* :func:`diagonal_histogram` — P(l), the number of diagonal lines (maximal runs of 1 along
+  j − i = const) of length l, over both triangles; the LOI counts only when asked. One pass over
+  the rows of the upper triangle: a line starts at (i, j) when R_{i−1,j−1} = 0 and ends when
+  R_{i+1,j+1} = 0, both found for 64 columns at a time with shifted words; only start and end
+  bits are visited (a run-length table indexed by the offset k = j − i). Lines cut by the border
+  count as ordinary lines.
+* :func:`vertical_statistics` — in one pass over the rows (= columns):
+  P(v) (vertical lines); T1 sums (per column, the recurrent rows r_1 < r_2 < … give
+  Σ (r_{k+1} − r_k) = r_last − r_first over n − 1 gaps); T2 sums (restart rows of the runs that
+  begin after a 0, i.e. not in row 0: Σ of their differences); and one white-line histogram:
+  "rpde" — in R with the main diagonal set to 1, the white runs not touching the top or bottom
+  border, histogram of d = run length + 1 (RQA.md §2 RTE); "white" — every white run (maximal
+  run of 0) in R, those touching the borders included, histogram of the length (RQA.md §3).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import boolean, int64, types, uint64, void
+
+from ._bitset import ctz
+
+__all__ = ["diagonal_histogram", "vertical_statistics", "WHITE_RPDE", "WHITE_ALL"]
+
+_BITS_RO = types.Array(uint64, 2, "C", readonly=True)
+_ONE = np.uint64(1)
+_ZERO = np.uint64(0)
+_ALL = ~np.uint64(0)
+_S63 = np.uint64(63)
+
+#: white-line histogram modes of :func:`vertical_statistics`
+WHITE_RPDE = 0
+WHITE_ALL = 1
+
+
+@numba.njit(void(_BITS_RO, int64, boolean, int64[::1], int64[::1]), cache=True, nogil=True)
+def _diagonal_hist(bits, n, include_loi, hist, start):
+    nwords = bits.shape[1]
+    for i in range(n - 1):
+        w0 = (i + 1) >> 6
+        for wi in range(w0, nwords):
+            cur = bits[i, wi]
+            if wi == w0:
+                cur &= _ALL << np.uint64((i + 1) & 63)          # columns j > i only
+            if cur == _ZERO:
+                continue
+            prev = _ZERO                                         # bit j: R[i-1, j-1]
+            if i > 0:
+                prev = bits[i - 1, wi] << _ONE
+                if wi > 0:
+                    prev |= bits[i - 1, wi - 1] >> _S63
+            nxt = bits[i + 1, wi] >> _ONE                        # bit j: R[i+1, j+1]
+            if wi + 1 < nwords:
+                nxt |= bits[i + 1, wi + 1] << _S63
+            starts = cur & ~prev
+            ends = cur & ~nxt
+            events = starts | ends
+            while events != _ZERO:
+                b = ctz(events)
+                bit = _ONE << np.uint64(b)
+                events &= events - _ONE
+                k = wi * 64 + b - i
+                if starts & bit:
+                    start[k] = i
+                if ends & bit:
+                    hist[i - start[k] + 1] += 2                   # and its mirror image
+    if include_loi:
+        run = 0
+        for i in range(n):
+            if (bits[i, i >> 6] >> np.uint64(i & 63)) & _ONE:
+                run += 1
+            elif run:
+                hist[run] += 1
+                run = 0
+        if run:
+            hist[run] += 1
+
+
+def diagonal_histogram(bits: np.ndarray, n: int, include_loi: bool) -> np.ndarray:
+    """P(l) for l = 0..N (P(0) = 0) of an N×N symmetric bit-set matrix."""
+    hist = np.zeros(n + 1, dtype=np.int64)
+    _diagonal_hist(bits, n, include_loi, hist, np.zeros(n, dtype=np.int64))
+    return hist
+
+
+@numba.njit(uint64(_BITS_RO, int64, int64, int64), cache=True, nogil=True)
+def _word(bits, i, wi, force):
+    """Word wi of row i, with bit ``force`` set when force ≥ 0; 0 past the last word."""
+    if wi >= bits.shape[1]:
+        return _ZERO
+    w = bits[i, wi]
+    if force >= 0 and (force >> 6) == wi:
+        w |= _ONE << np.uint64(force & 63)
+    return w
+
+
+@numba.njit(int64(_BITS_RO, int64, int64, int64[::1], int64[::1]), cache=True, nogil=True)
+def _row_runs(bits, i, force, rs, re):
+    """Runs of 1 in row i (bit ``force`` set if ≥ 0): starts in rs, inclusive ends in re."""
+    ns = 0
+    ne = 0
+    carry = _ZERO                      # bit 63 of the previous word
+    cur = _word(bits, i, 0, force)
+    for wi in range(bits.shape[1]):
+        nxt = _word(bits, i, wi + 1, force)
+        if cur != _ZERO:
+            starts = cur & ~((cur << _ONE) | carry)
+            ends = cur & ~((cur >> _ONE) | (nxt << _S63))
+            while starts != _ZERO:
+                rs[ns] = wi * 64 + ctz(starts)
+                starts &= starts - _ONE
+                ns += 1
+            while ends != _ZERO:
+                re[ne] = wi * 64 + ctz(ends)
+                ends &= ends - _ONE
+                ne += 1
+        carry = cur >> _S63
+        cur = nxt
+    return ns
+
+
+@numba.njit(void(_BITS_RO, int64, int64, int64[::1], int64[::1], int64[::1], int64[::1],
+                 int64[::1]), cache=True, nogil=True)
+def _vertical(bits, n, white_mode, vhist, whist, sums, rs, re):
+    """sums = [T1 gap sum, T1 gap count, T2 restart-gap sum, T2 restart-gap count]."""
+    for i in range(n):
+        nr = _row_runs(bits, i, -1, rs, re)
+        if nr > 0:
+            count = 0
+            for r in range(nr):
+                length = re[r] - rs[r] + 1
+                vhist[length] += 1
+                count += length
+            sums[0] += re[nr - 1] - rs[0]
+            sums[1] += count - 1
+            first = 0 if rs[0] > 0 else 1            # a run starting in row 0 is no restart
+            if nr - first >= 1:
+                sums[2] += rs[nr - 1] - rs[first]
+                sums[3] += nr - first - 1
+        if white_mode == WHITE_ALL:
+            if nr == 0:
+                whist[n] += 1
+            else:
+                if rs[0] > 0:
+                    whist[rs[0]] += 1
+                for r in range(nr - 1):
+                    whist[rs[r + 1] - re[r] - 1] += 1
+                if re[nr - 1] < n - 1:
+                    whist[n - 1 - re[nr - 1]] += 1
+        else:
+            nr = _row_runs(bits, i, i, rs, re)       # main diagonal set to 1
+            for r in range(nr - 1):                   # inner white runs: d = length + 1
+                whist[rs[r + 1] - re[r]] += 1
+
+
+def vertical_statistics(bits: np.ndarray, n: int, white_mode: int):
+    """(P(v), white histogram, [T1 sum, T1 count, T2 sum, T2 count]) of a symmetric bit-set R."""
+    vhist = np.zeros(n + 1, dtype=np.int64)
+    whist = np.zeros(n + 2, dtype=np.int64)
+    sums = np.zeros(4, dtype=np.int64)
+    rs = np.empty(n // 2 + 1, dtype=np.int64)
+    re = np.empty(n // 2 + 1, dtype=np.int64)
+    _vertical(bits, n, white_mode, vhist, whist, sums, rs, re)
+    return vhist, whist, sums

@@ -1,0 +1,364 @@
+"""Recurrence quantification analysis: the 13 measures of RQA.md §2 ("crp") and §3 ("pyunicorn").
+
+``rqa(x, …)`` embeds x, builds R^w (:mod:`bearing_app.recurrence`), computes the line histograms
+and recurrence-time sums (:mod:`bearing_app.lines`) and the network sums
+(:mod:`bearing_app.network`) in numba kernels, and evaluates each measure as a small function of
+those; ``rqa_from_matrix(R, …)`` does the same for a precomputed 0/1 matrix.
+
+Notation: N vectors, Theiler window w, K = ΣR^w, P(l) diagonal lines, P(v) vertical lines.
+The measures ("crp"; the "pyunicorn" differences are listed in :mod:`bearing_app.conventions`):
+
+========  ====================================================================================
+RR        K / ((N − w)(N − w + 1)); K / N² for w = 0
+DET       Σ_{l≥lmin} l·P(l) / Σ_l l·P(l) (the denominator is K; NaN if K = 0)
+L         Σ_{l≥lmin} l·P(l) / Σ_{l≥lmin} P(l); 0 if there is no such line
+Lmax      longest diagonal line with l ≥ lmin; 0 if none (LOI excluded when w ≥ 1)
+ENTR      −Σ_{l≥lmin} p(l) ln p(l), p(l) = P(l) / Σ_{l≥lmin} P(l); 0 if there is no such line
+LAM       Σ_{v≥vmin} v·P(v) / Σ_v v·P(v) (= K; NaN if K = 0)
+TT        Σ_{v≥vmin} v·P(v) / Σ_{v≥vmin} P(v); NaN if there is no such line
+Vmax      longest vertical line with v ≥ vmin; 0 if none
+T1        mean gap between successive recurrent rows of a column, pooled over columns; NaN if none
+T2        mean gap between successive restarts (runs of 1 not starting in row 0), pooled; NaN
+RTE       −Σ p(t) ln p(t) / ln T_max over d = white run + 1 (inner runs, LOI set); NaN if T_max < 3
+Clust     mean of (A³)_vv / (k_v(k_v − 1)) over nodes with k_v ≥ 2; NaN if none
+Trans     tr A³ / Σ_v k_v²; NaN if 0
+========  ====================================================================================
+
+Every value is a float (Lmax, Vmax are integral). Undefined ratios are NaN, never a fudge term.
+
+Differences from crqa itself (CRP Toolbox): crqa computes T1 and T2 on the flattened matrix
+(gaps across column boundaries leak in) when there are more than 1000 columns; here they are
+always computed per column, as crqa's own path for small plots does. crqa's Clust (rev. 5.45)
+averages over all nodes and becomes NaN as soon as one node has k_v < 2; RQA.md (rev. 5.63)
+averages over the nodes with k_v ≥ 2, which is what "crp" does. For w = 0 crqa keeps the LOI
+as self-loops in the network; RQA.md (and "crp") uses A = R^w with a zero diagonal.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_choice, check_finite_array, check_int
+from .conventions import CONVENTIONS, Convention, as_convention
+from .embedding import check_embedding
+from .lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
+from .network import clustering, degrees_and_triangles, transitivity
+from .recurrence import (
+    METRICS,
+    FixedRecurrenceRate,
+    FixedThreshold,
+    RecurrenceMatrix,
+    as_threshold,
+    build_bits,
+    check_theiler,
+    matrix_from_dense,
+    prepare_series,
+    threshold_from_dict,
+)
+
+__all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES"]
+
+#: The 13 measures, in crqa's output order.
+MEASURES = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
+            "Trans")
+
+
+# ----------------------------------------------------------------------------------------------
+# Settings
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RQASettings:
+    """Everything that determines an RQA result besides the series; validated on construction.
+
+    ``convention`` is a preset name ("crp", "pyunicorn") or a :class:`Convention`;
+    ``normalize`` None means the convention's default (crp: z-score, pyunicorn: none).
+    """
+
+    m: int = 5
+    tau: int = 5
+    threshold: FixedThreshold | FixedRecurrenceRate = FixedRecurrenceRate(0.05)
+    metric: str = "euclidean"
+    theiler: int = 1
+    lmin: int = 2
+    vmin: int = 2
+    convention: str | Convention = "crp"
+    normalize: bool | None = None
+
+    def __post_init__(self):
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        put("m", check_int("m", self.m, 1))
+        put("tau", check_int("tau", self.tau, 1))
+        put("threshold", as_threshold(self.threshold))
+        put("metric", check_choice("metric", self.metric, METRICS))
+        put("theiler", check_int("theiler", self.theiler, 0))
+        put("lmin", check_int("lmin", self.lmin, 1))
+        put("vmin", check_int("vmin", self.vmin, 1))
+        conv = as_convention(self.convention)
+        preset = next((name for name, c in CONVENTIONS.items() if c == conv), None)
+        put("convention", preset if preset is not None else conv)
+        if self.normalize is not None:
+            if not isinstance(self.normalize, (bool, np.bool_)):
+                raise ValueError(f"normalize = {self.normalize!r} must be None, True or False")
+            put("normalize", bool(self.normalize))
+
+    @property
+    def rules(self) -> Convention:
+        """The Convention object."""
+        return as_convention(self.convention)
+
+    def check_length(self, n: int) -> int:
+        """Raise ValueError if a series of length n is too short for these settings; return N."""
+        n = check_int("len(x)", n, 0)
+        _, _, n_vec = check_embedding(n, self.m, self.tau)
+        check_theiler(self.theiler, n_vec)
+        return n_vec
+
+    def to_dict(self) -> dict:
+        """JSON-able dict (a stable cache key); :meth:`from_dict` inverts it."""
+        conv = self.convention if isinstance(self.convention, str) else self.convention.to_dict()
+        return {"m": self.m, "tau": self.tau, "threshold": self.threshold.to_dict(),
+                "metric": self.metric, "theiler": self.theiler, "lmin": self.lmin,
+                "vmin": self.vmin, "convention": conv, "normalize": self.normalize}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RQASettings":
+        d = dict(d)
+        d["threshold"] = threshold_from_dict(d["threshold"])
+        if isinstance(d.get("convention"), dict):
+            d["convention"] = Convention.from_dict(d["convention"])
+        return cls(**d)
+
+    def replace(self, **changes) -> "RQASettings":
+        return dataclasses.replace(self, **changes)
+
+
+_DEFAULTS = RQASettings()
+
+
+# ----------------------------------------------------------------------------------------------
+# Result
+# ----------------------------------------------------------------------------------------------
+
+
+class RQAResult(Mapping):
+    """The 13 measures as a read-only mapping (``result["DET"]``), in :data:`MEASURES` order.
+
+    Attributes: ``eps`` (the threshold distance used; NaN for a caller's matrix), ``settings``
+    (:class:`RQASettings`; None for :func:`rqa_from_matrix`), ``recurrence`` (the
+    :class:`~bearing_app.RecurrenceMatrix` the measures were computed from).
+    """
+
+    __slots__ = ("_values", "eps", "settings", "recurrence")
+
+    def __init__(self, values: dict, eps: float, settings: RQASettings | None,
+                 recurrence: RecurrenceMatrix | None = None):
+        self._values = {k: float(values[k]) for k in MEASURES}
+        self.eps = float(eps)
+        self.settings = settings
+        self.recurrence = recurrence
+
+    def __getitem__(self, key: str) -> float:
+        return self._values[key]
+
+    def __iter__(self):
+        return iter(MEASURES)
+
+    def __len__(self) -> int:
+        return len(MEASURES)
+
+    def to_dict(self) -> dict:
+        """The 13 measures as a plain {name: float} dict."""
+        return dict(self._values)
+
+    def __repr__(self) -> str:
+        vals = ", ".join(f"{k}={v:.6g}" for k, v in self._values.items())
+        return f"RQAResult({vals}, eps={self.eps:.6g})"
+
+
+# ----------------------------------------------------------------------------------------------
+# Measures as functions of the histograms
+# ----------------------------------------------------------------------------------------------
+
+
+def _ratio(num, den) -> float:
+    return num / den if den else math.nan
+
+
+def _lengths(hist: np.ndarray) -> np.ndarray:
+    return np.arange(hist.shape[0], dtype=np.int64)
+
+
+def recurrence_rate(K: int, n: int, w: int, rule: str) -> float:
+    if rule == "n_squared" or w == 0:
+        return K / (n * n)
+    return K / ((n - w) * (n - w + 1))
+
+
+def line_fraction(hist: np.ndarray, lmin: int) -> float:
+    """DET / LAM: points on lines of length ≥ lmin over all points on lines."""
+    ell = _lengths(hist)
+    return _ratio(int((ell[lmin:] * hist[lmin:]).sum()), int((ell * hist).sum()))
+
+
+def mean_line(hist: np.ndarray, lmin: int, empty: float) -> float:
+    """L / TT: mean length of the lines of length ≥ lmin; ``empty`` if there is none."""
+    count = int(hist[lmin:].sum())
+    if count == 0:
+        return empty
+    return int((_lengths(hist)[lmin:] * hist[lmin:]).sum()) / count
+
+
+def longest_line(hist: np.ndarray, lmin: int, rule: str) -> float:
+    """Lmax / Vmax: longest line with l ≥ lmin ("at_least_min") or of any length ("any")."""
+    nz = np.flatnonzero(hist[lmin:] if rule == "at_least_min" else hist)
+    if nz.size == 0:
+        return 0.0
+    return float(nz[-1] + (lmin if rule == "at_least_min" else 0))
+
+
+def entropy(hist: np.ndarray, lmin: int = 1) -> float:
+    """−Σ p ln p of the counts at lengths ≥ lmin (natural log); 0 for an empty histogram."""
+    h = hist[lmin:]
+    h = h[h > 0]
+    if h.size == 0:
+        return 0.0
+    p = h / h.sum()
+    return float(-(p * np.log(p)).sum())
+
+
+def rpde(dhist: np.ndarray) -> float:
+    """RTE of RQA.md §2: entropy of the d histogram over ln T_max; NaN if T_max < 3."""
+    nz = np.flatnonzero(dhist)
+    if nz.size == 0 or nz[-1] < 3:
+        return math.nan
+    return entropy(dhist) / math.log(int(nz[-1]))
+
+
+def mean_white_line(whist: np.ndarray) -> float:
+    """pyunicorn's mean recurrence time: mean white vertical line length; NaN if none."""
+    return _ratio(int((_lengths(whist) * whist).sum()), int(whist.sum()))
+
+
+def measures_from_bits(bits: np.ndarray, n: int, w: int, lmin: int, vmin: int,
+                       conv: Convention) -> dict:
+    """The 13 measures of a symmetric bit-set R^w under a convention."""
+    K = int(np.bitwise_count(bits).sum())
+    include_loi = not conv.diagonal_skips_loi
+    dhist = diagonal_histogram(bits, n, include_loi)
+    white_mode = WHITE_RPDE if conv.rte == "rpde" else WHITE_ALL
+    vhist, whist, sums = vertical_statistics(bits, n, white_mode)
+    deg, tri = degrees_and_triangles(bits, n)
+    t1 = _ratio(int(sums[0]), int(sums[1]))
+    if conv.t2 == "restart_times":
+        t2 = _ratio(int(sums[2]), int(sums[3]))
+    else:
+        t2 = mean_white_line(whist)
+    rte = rpde(whist) if conv.rte == "rpde" else entropy(whist)
+    return {
+        "RR": recurrence_rate(K, n, w, conv.rr_denominator),
+        "DET": line_fraction(dhist, lmin),
+        "L": mean_line(dhist, lmin, empty=0.0),
+        "Lmax": longest_line(dhist, lmin, conv.max_line),
+        "ENTR": entropy(dhist, lmin),
+        "LAM": line_fraction(vhist, vmin),
+        "TT": mean_line(vhist, vmin, empty=math.nan),
+        "Vmax": longest_line(vhist, vmin, conv.max_line),
+        "T1": t1,
+        "T2": t2,
+        "RTE": rte,
+        "Clust": clustering(deg, tri, conv.clust),
+        "Trans": transitivity(deg, tri, conv.trans),
+    }
+
+
+# ----------------------------------------------------------------------------------------------
+# Entry points
+# ----------------------------------------------------------------------------------------------
+
+
+def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
+        metric: str = "euclidean", theiler: int = 1, lmin: int = 2, vmin: int = 2,
+        convention="crp", normalize: bool | None = None, *,
+        settings: RQASettings | None = None) -> RQAResult:
+    """The 13 RQA measures of the series ``x`` (RQA.md §2/§3).
+
+    Either give the keywords or ``settings=RQASettings(...)`` (then the keywords must be left at
+    their defaults). ``threshold`` is :class:`FixedRecurrenceRate` (default 5 %) or
+    :class:`FixedThreshold`; ``convention`` "crp" (default), "pyunicorn" or a Convention;
+    ``normalize`` None for the convention's default.
+    """
+    given = RQASettings(m=m, tau=tau, threshold=threshold, metric=metric, theiler=theiler,
+                        lmin=lmin, vmin=vmin, convention=convention, normalize=normalize)
+    if settings is None:
+        settings = given
+    elif not isinstance(settings, RQASettings):
+        raise ValueError(f"settings = {settings!r} must be an RQASettings")
+    elif given != _DEFAULTS:
+        changed = [f.name for f in dataclasses.fields(RQASettings)
+                   if getattr(given, f.name) != getattr(_DEFAULTS, f.name)]
+        raise ValueError("pass either settings=RQASettings(...) or keyword parameters, not both "
+                         f"(also given: {', '.join(changed)})")
+    conv = settings.rules
+    x = check_finite_array("x", x)
+    n_vec = settings.check_length(x.shape[0])
+    x, m, tau, n_vec, normalize = prepare_series(x, settings.m, settings.tau,
+                                                 settings.normalize, conv)
+    w = settings.theiler
+    bits, eps = build_bits(x, m, tau, settings.threshold, settings.metric, w, conv)
+    bits.flags.writeable = False
+    values = measures_from_bits(bits, n_vec, w, settings.lmin, settings.vmin, conv)
+    rec = RecurrenceMatrix(bits=bits, n=n_vec, eps=eps, m=m, tau=tau,
+                           threshold=settings.threshold, metric=settings.metric, theiler=w,
+                           convention=conv, normalize=normalize)
+    return RQAResult(values, eps, settings, rec)
+
+
+def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
+                    convention="crp") -> RQAResult:
+    """The 13 measures of a precomputed recurrence matrix R (0/1 or bool, square, symmetric).
+
+    The Theiler window is applied to R as the convention says ("crp": R_ij = 0 for |i − j| < w;
+    "pyunicorn": the band 0 < |i − j| < w is cleared and the LOI is kept as given), so passing
+    ``recurrence_matrix(...).matrix`` with the same window gives the same measures. ``eps`` is
+    NaN and ``settings`` None.
+    """
+    conv = as_convention(convention)
+    lmin = check_int("lmin", lmin, 1)
+    vmin = check_int("vmin", vmin, 1)
+    rec = matrix_from_dense(R, theiler, conv)
+    values = measures_from_bits(rec.bits, rec.n, rec.theiler, lmin, vmin, conv)
+    return RQAResult(values, math.nan, None, rec)
+
+
+def _warm() -> None:
+    """Run every RQA kernel once on a tiny input (both conventions, all metrics, both rules)."""
+    from . import recurrence
+
+    x = np.sin(np.arange(60) * 0.4) + 0.01 * np.cos(np.arange(60) * 1.7)
+    for conv in CONVENTIONS:
+        for metric in METRICS:
+            for threshold in (FixedRecurrenceRate(0.1), FixedThreshold(0.5)):
+                rqa(x, m=3, tau=2, threshold=threshold, metric=metric, convention=conv)
+    rqa_from_matrix(_dense_example(), theiler=1)
+    big = np.sin(np.arange(420) * 0.3) * np.cos(np.arange(420) * 0.011)
+    ws = recurrence._Workspace(big.shape[0], big.shape[0])
+    recurrence._rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws)        # bracket path
+    recurrence._rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws,
+                          force_fallback=True)                                   # histogram path
+    _ = recurrence.recurrence_matrix(x, 3, 2, FixedThreshold(0.5)).matrix       # unpacking
+
+
+def _dense_example() -> np.ndarray:
+    """A small symmetric 0/1 matrix (used by the warm-up)."""
+    r = np.eye(6, dtype=np.uint8)
+    r[0, 1] = r[1, 0] = r[1, 2] = r[2, 1] = r[3, 5] = r[5, 3] = 1
+    return r
