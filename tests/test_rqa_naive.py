@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
+from bearing_app.rqa import rqa
 import naive
 from bearing_app.lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
 from bearing_app.network import degrees_and_triangles
@@ -71,7 +72,7 @@ def test_13_measures_equal_naive(c):
     rec, eps = _naive_matrix(x, c)
     want = naive.rqa_measures(rec, theiler=c["theiler"], lmin=c["lmin"], vmin=c["vmin"],
                               convention=c["convention"])
-    got = ba.rqa(x, m=c["m"], tau=c["tau"], threshold=_threshold(c), metric=c["metric"],
+    got = rqa(x, m=c["m"], tau=c["tau"], threshold=_threshold(c), metric=c["metric"],
                  theiler=c["theiler"], lmin=c["lmin"], vmin=c["vmin"],
                  convention=c["convention"])
     assert got.eps == eps
@@ -148,7 +149,7 @@ def test_bearing_signal_equals_naive(bearing_signal, convention):
     rec, eps = naive.rqa_recurrence_matrix(bearing_signal, 5, 5, rate=0.05,
                                            convention=convention)
     want = naive.rqa_measures(rec, convention=convention)
-    got = ba.rqa(bearing_signal, convention=convention)
+    got = rqa(bearing_signal, convention=convention)
     assert got.eps == eps
     bad = {k: (got[k], want[k]) for k in ba.MEASURES if not _close(got[k], want[k])}
     assert not bad

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
+from bearing_app.rqa import rqa
 
 # x = sin(linspace(0, 2π·10, 1000)), m = 2, τ = 25 (N = 975), Euclidean, fixed ε = 0.1,
 # no normalisation, Theiler w = 1, lmin = vmin = 2 ("crp").
@@ -16,7 +17,7 @@ PUBLISHED = {
 @pytest.fixture(scope="module")
 def result():
     x = np.sin(np.linspace(0.0, 2 * np.pi * 10, 1000))
-    return ba.rqa(x, m=2, tau=25, threshold=ba.FixedThreshold(0.1), metric="euclidean",
+    return rqa(x, m=2, tau=25, threshold=ba.FixedThreshold(0.1), metric="euclidean",
                   theiler=1, lmin=2, vmin=2, convention="crp", normalize=False)
 
 
