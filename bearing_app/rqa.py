@@ -232,7 +232,7 @@ def entropy(hist: np.ndarray, lmin: int = 1) -> float:
     if h.size == 0:
         return 0.0
     p = h / h.sum()
-    return float(-(p * np.log(p)).sum())
+    return float(-(p * np.log(p)).sum()) + 0.0       # + 0.0: no −0.0 for one length
 
 
 def rpde(dhist: np.ndarray) -> float:
