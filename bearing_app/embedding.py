@@ -21,8 +21,8 @@ __all__ = ["embed", "check_embedding", "zscore"]
 
 def check_embedding(n: int, m, tau) -> tuple[int, int, int]:
     """Validate m, τ against a series of length n; return (m, τ, N)."""
-    m = check_int("m", m, 1)
-    tau = check_int("tau", tau, 1)
+    m = check_int("m", m, 1, math.inf)
+    tau = check_int("tau", tau, 1, math.inf)
     window = (m - 1) * tau
     if window >= n - 1:
         raise ValueError(
@@ -54,7 +54,8 @@ def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
     dev = x - mean
     var = math.fsum((dev * dev).tolist()) / (n - ddof)
     if not var > 0.0:
-        raise ValueError(
-            f"x is constant (every value = {x[0]:g}), so it cannot be z-scored; pass "
-            "normalize=False to analyse it unscaled")
+        what = (f"x is constant (every value = {x[0]:g})" if np.ptp(x) == 0.0
+                else "the spread of x underflows float64")
+        raise ValueError(f"{what}, so it cannot be z-scored; pass normalize=False to analyse "
+                         "it unscaled")
     return dev / math.sqrt(var)

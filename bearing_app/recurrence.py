@@ -489,7 +489,7 @@ def _check_metric(metric) -> str:
 
 def check_theiler(theiler, n_vec: int) -> int:
     """0 ≤ w ≤ N − 1, so that at least one pair i < j with j − i ≥ w exists."""
-    w = check_int("theiler", theiler, 0)
+    w = check_int("theiler", theiler, 0, math.inf)
     if w > n_vec - 1:
         raise ValueError(f"theiler = {w} leaves no pair of vectors outside the Theiler window: "
                          f"with N = {n_vec} vectors it must be in [0, {n_vec - 1}]")

@@ -95,13 +95,13 @@ class RQASettings:
         def put(name, value):
             object.__setattr__(self, name, value)
 
-        put("m", check_int("m", self.m, 1))
-        put("tau", check_int("tau", self.tau, 1))
+        put("m", check_int("m", self.m, 1, math.inf))
+        put("tau", check_int("tau", self.tau, 1, math.inf))
         put("threshold", as_threshold(self.threshold))
         put("metric", check_choice("metric", self.metric, METRICS))
-        put("theiler", check_int("theiler", self.theiler, 0))
-        put("lmin", check_int("lmin", self.lmin, 1))
-        put("vmin", check_int("vmin", self.vmin, 1))
+        put("theiler", check_int("theiler", self.theiler, 0, math.inf))
+        put("lmin", check_int("lmin", self.lmin, 1, math.inf))
+        put("vmin", check_int("vmin", self.vmin, 1, math.inf))
         conv = as_convention(self.convention)
         preset = next((name for name, c in CONVENTIONS.items() if c == conv), None)
         put("convention", preset if preset is not None else conv)
@@ -332,8 +332,8 @@ def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
     NaN and ``settings`` None.
     """
     conv = as_convention(convention)
-    lmin = check_int("lmin", lmin, 1)
-    vmin = check_int("vmin", vmin, 1)
+    lmin = check_int("lmin", lmin, 1, math.inf)
+    vmin = check_int("vmin", vmin, 1, math.inf)
     rec = matrix_from_dense(R, theiler, conv)
     values = measures_from_bits(rec.bits, rec.n, rec.theiler, lmin, vmin, conv)
     return RQAResult(values, math.nan, None, rec)

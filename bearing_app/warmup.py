@@ -12,6 +12,7 @@ import time
 _STEPS = [
     ("bearing_app.damping", "_warm"),
     ("bearing_app.simulate", "_warm"),
+    ("bearing_app.rqa", "_warm"),
 ]
 
 
