@@ -16,8 +16,9 @@ from which (Python, :func:`clustering` and :func:`transitivity`):
   Undefined ratios are NaN.
 
 Kernel: for each edge (v, u), v < u (the set bits of the upper triangle), |N(v) ∩ N(u)| =
-popcount(row_v & row_u) over the words where both rows have bits, minus the LOI bits if the
-matrix has them; it is added to t_v and t_u. No dense matrix products: ≈ K/2 · ⌈N/64⌉ word ANDs.
+popcount(row_v & row_u) over the nonzero words of row v, minus the LOI bits if the matrix has
+them; it is added to t_v and t_u. No dense matrix products: at most K/2 · ⌈N/64⌉ word ANDs, far
+fewer when the recurrences of a row cluster (as they do along lines).
 """
 
 from __future__ import annotations
@@ -38,27 +39,35 @@ _ZERO = np.uint64(0)
 _ALL = ~np.uint64(0)
 
 
-@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1]), cache=True, nogil=True)
-def _network(bits, n, deg, tri):
+@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1], int64[::1], int64[:, ::1]),
+            cache=True, nogil=True)
+def _network(bits, n, deg, tri, loi, nz):
+    """deg, tri as in the module docstring. Work arrays: loi (the LOI bit of each row) and nz
+    (row v: the indices of its nonzero words, terminated by −1), so that each edge ANDs only
+    the words where row v has bits (or, when most words in that span are nonzero, the whole
+    span in one vectorised loop)."""
     nwords = bits.shape[1]
-    first = np.empty(n, dtype=np.int64)
-    last = np.empty(n, dtype=np.int64)
-    loi = np.empty(n, dtype=np.int64)
     for v in range(n):
         loi[v] = int64((bits[v, v >> 6] >> np.uint64(v & 63)) & _ONE)
-        first[v] = nwords
-        last[v] = -1
         c = 0
+        k = 0
         for wi in range(nwords):
             w = bits[v, wi]
             if w != _ZERO:
                 c += popcount(w)
-                if first[v] == nwords:
-                    first[v] = wi
-                last[v] = wi
+                nz[v, k] = wi
+                k += 1
+        nz[v, k] = -1
         deg[v] = c - loi[v]
         tri[v] = 0
     for v in range(n):
+        count = 0
+        while nz[v, count] >= 0:
+            count += 1
+        if count == 0:
+            continue
+        last = nz[v, count - 1]
+        dense_row = 2 * count > last - nz[v, 0] + 1
         w0 = (v + 1) >> 6
         for wi in range(w0, nwords):
             word = bits[v, wi]
@@ -67,11 +76,16 @@ def _network(bits, n, deg, tri):
             while word != _ZERO:
                 u = wi * 64 + ctz(word)
                 word &= word - _ONE
-                a = max(first[v], first[u])
-                b = min(last[v], last[u])
                 common = 0
-                for t in range(a, b + 1):
-                    common += popcount(bits[v, t] & bits[u, t])
+                if dense_row:                      # contiguous, vectorised AND + popcount
+                    for t in range(nz[v, 0], last + 1):
+                        common += popcount(bits[v, t] & bits[u, t])
+                else:
+                    k = 0
+                    while nz[v, k] >= 0:
+                        t = nz[v, k]
+                        common += popcount(bits[v, t] & bits[u, t])
+                        k += 1
                 common -= loi[v] + loi[u]          # v and u themselves are not neighbours
                 tri[v] += common
                 tri[u] += common
@@ -81,7 +95,9 @@ def degrees_and_triangles(bits: np.ndarray, n: int):
     """(k, t) with k_v the degree and t_v = (A³)_vv of A = R without its diagonal."""
     deg = np.empty(n, dtype=np.int64)
     tri = np.empty(n, dtype=np.int64)
-    _network(bits, n, deg, tri)
+    loi = np.empty(n, dtype=np.int64)
+    nz = np.empty((n, bits.shape[1] + 1), dtype=np.int64)      # ≤ 320 KB at N = 1500
+    _network(bits, n, deg, tri, loi, nz)
     return deg, tri
 
 

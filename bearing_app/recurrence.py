@@ -152,28 +152,34 @@ def _plain_threshold(eps: float, strict: bool) -> float:
 # ----------------------------------------------------------------------------------------------
 
 
-@numba.njit(float64(_X, int64, int64, int64, int64, int64), cache=True, nogil=True)
+@numba.njit(float64(_X, int64, int64, int64, int64, int64), cache=True, nogil=True,
+            inline="always")
 def _pair_sq(x, m, tau, metric, i, j):
     """s(i, j): squared Euclidean distance, or the max / Manhattan distance, of v_i and v_j."""
     s = 0.0
-    for c in range(m):
-        d = abs(x[i + c * tau] - x[j + c * tau])
-        if metric == 0:
+    if metric == 0:
+        for c in range(m):
+            d = x[i + c * tau] - x[j + c * tau]
             s += d * d
-        elif metric == 1:
-            s = max(s, d)
-        else:
-            s += d
+    elif metric == 1:
+        for c in range(m):
+            s = max(s, abs(x[i + c * tau] - x[j + c * tau]))
+    else:
+        for c in range(m):
+            s += abs(x[i + c * tau] - x[j + c * tau])
     return s
 
 
 @numba.njit(void(_X, int64, int64, int64, int64, float64[::1], float64[::1]),
             cache=True, nogil=True)
-def _diag_sq(x, m, tau, metric, k, dbuf, sbuf):
-    """sbuf[t] = s(t, t + k) for t = 0..N−k−1 (same arithmetic as :func:`_pair_sq`).
+def _diag_partial(x, m, tau, metric, k, dbuf, sbuf):
+    """Diagonal k: dbuf[t] = D_k[t] = (x_t − x_{t+k})² (or |·|), and sbuf[t] = the sum (or max)
+    of the first m − 1 coordinates of s(t, t + k), t = 0..N−k−1 (0 for m = 1).
 
-    Loops run over slices from index 0 so numba can drop negative-index handling and LLVM
-    vectorises them; coordinates are added two or three per pass, keeping the sequential order.
+    The consumer adds the last coordinate, dbuf[(m − 1)τ + t], in its own loop, so s is never
+    stored: s = (…((D[t] + D[t+τ]) + D[t+2τ]) + …) + D[t+(m−1)τ], the same operands and the same
+    order as :func:`_pair_sq`. Loops run over slices from index 0 (numba then drops
+    negative-index handling and LLVM vectorises them); up to four coordinates per pass.
     """
     n = x.shape[0]
     nv = n - (m - 1) * tau
@@ -190,45 +196,73 @@ def _diag_sq(x, m, tau, metric, k, dbuf, sbuf):
             d[t] = abs(a[t] - b[t])
     ls = nv - k
     s = sbuf[0:ls]
-    d0 = dbuf[0:ls]
     if m == 1:
         for t in range(ls):
-            s[t] = d0[t]
+            s[t] = 0.0
         return
-    d1 = dbuf[tau:tau + ls]
+    d0 = dbuf[0:ls]
+    c = 1                                     # coordinates summed so far
     if metric == 1:
         for t in range(ls):
-            s[t] = max(d0[t], d1[t])
-        for c in range(2, m):
+            s[t] = d0[t]
+        for c in range(1, m - 1):
             dc = dbuf[c * tau:c * tau + ls]
             for t in range(ls):
                 s[t] = max(s[t], dc[t])
         return
-    if m >= 3:
+    if m - 1 >= 4:
+        d1 = dbuf[tau:tau + ls]
+        d2 = dbuf[2 * tau:2 * tau + ls]
+        d3 = dbuf[3 * tau:3 * tau + ls]
+        for t in range(ls):
+            s[t] = ((d0[t] + d1[t]) + d2[t]) + d3[t]
+        c = 4
+    elif m - 1 == 3:
+        d1 = dbuf[tau:tau + ls]
         d2 = dbuf[2 * tau:2 * tau + ls]
         for t in range(ls):
             s[t] = (d0[t] + d1[t]) + d2[t]
         c = 3
-    else:
+    elif m - 1 == 2:
+        d1 = dbuf[tau:tau + ls]
         for t in range(ls):
             s[t] = d0[t] + d1[t]
         c = 2
-    while c + 1 < m:
+    else:
+        for t in range(ls):
+            s[t] = d0[t]
+    while c + 2 < m:                           # two more per pass, keeping the order
         da = dbuf[c * tau:c * tau + ls]
         db = dbuf[(c + 1) * tau:(c + 1) * tau + ls]
         for t in range(ls):
             s[t] = (s[t] + da[t]) + db[t]
         c += 2
-    if c < m:
+    if c + 1 < m:
         da = dbuf[c * tau:c * tau + ls]
         for t in range(ls):
             s[t] = s[t] + da[t]
 
 
-@numba.njit(float64[::1](_X, int64, int64, int64, int64, int64, int64),
+@numba.njit(void(_X, int64, int64, int64, int64, float64[::1], float64[::1]),
             cache=True, nogil=True)
-def _sample_sq(x, m, tau, metric, kmin, size, seed):
-    """s of ``size`` pairs drawn uniformly (xorshift64*, fixed seed) from those with j − i ≥ kmin.
+def _diag_sq(x, m, tau, metric, k, dbuf, sbuf):
+    """sbuf[t] = s(t, t + k) for t = 0..N−k−1 (the full value; used off the hot path)."""
+    _diag_partial(x, m, tau, metric, k, dbuf, sbuf)
+    nv = x.shape[0] - (m - 1) * tau
+    ls = nv - k
+    s = sbuf[0:ls]
+    dl = dbuf[(m - 1) * tau:(m - 1) * tau + ls]
+    if metric == 1:
+        for t in range(ls):
+            s[t] = max(s[t], dl[t])
+    else:
+        for t in range(ls):
+            s[t] = s[t] + dl[t]
+
+
+@numba.njit(void(_X, int64, int64, int64, int64, int64, float64[::1]), cache=True, nogil=True)
+def _sample_sq(x, m, tau, metric, kmin, seed, out):
+    """s of len(out) pairs drawn uniformly (xorshift64*, fixed seed) from those with j − i ≥ kmin.
 
     The pairs are (t, t + kmin + d) with t, d ≥ 0, t + d ≤ L0 − 1 (L0 = N − kmin), a triangle of
     L0(L0 + 1)/2 points. A uniform point (a, b) of the (L0 + 1) × L0 rectangle is mapped to it by
@@ -237,11 +271,10 @@ def _sample_sq(x, m, tau, metric, kmin, size, seed):
     """
     nv = x.shape[0] - (m - 1) * tau
     len0 = nv - kmin
-    out = np.empty(size)
     state = np.uint64(seed) | _ONE
     fa = (len0 + 1) * 2.0 ** -32
     fb = len0 * 2.0 ** -32
-    for got in range(size):
+    for got in range(out.shape[0]):
         state ^= state >> np.uint64(12)
         state ^= state << np.uint64(25)
         state ^= state >> np.uint64(27)
@@ -252,7 +285,6 @@ def _sample_sq(x, m, tau, metric, kmin, size, seed):
             a = len0 - a
             b = len0 - 1 - b
         out[got] = _pair_sq(x, m, tau, metric, a, a + kmin + b)
-    return out
 
 
 @numba.njit(void(_X, int64, int64, int64, int64, float64, float64, boolean, uint64[:, ::1],
@@ -278,18 +310,34 @@ def _pack(x, m, tau, metric, ksel, lo, hi, collect, bits, cbits, dbuf, sbuf, dw,
             for t in range(nt):
                 c[t] = _ZERO
         for k in range(k0, kend):
-            _diag_sq(x, m, tau, metric, k, dbuf, sbuf)
+            _diag_partial(x, m, tau, metric, k, dbuf, sbuf)
             ls = nv - k
             s = sbuf[0:ls]
+            dl = dbuf[(m - 1) * tau:(m - 1) * tau + ls]
             b = np.uint64(k - k0)
             dk = dw[0:ls]
-            for t in range(ls):
-                dk[t] |= np.uint64(s[t] < lo) << b
+            if metric == 1:
+                for t in range(ls):
+                    s[t] = max(s[t], dl[t])
+                dl = dbuf[0:0]
             if collect:
                 ck = cw[0:ls]
+                if metric == 1:
+                    for t in range(ls):
+                        v = s[t]
+                        dk[t] |= np.uint64(v < lo) << b
+                        ck[t] |= np.uint64((v >= lo) & (v <= hi)) << b
+                else:
+                    for t in range(ls):
+                        v = s[t] + dl[t]
+                        dk[t] |= np.uint64(v < lo) << b
+                        ck[t] |= np.uint64((v >= lo) & (v <= hi)) << b
+            elif metric == 1:
                 for t in range(ls):
-                    v = s[t]
-                    ck[t] |= np.uint64((v >= lo) & (v <= hi)) << b
+                    dk[t] |= np.uint64(s[t] < lo) << b
+            else:
+                for t in range(ls):
+                    dk[t] |= np.uint64((s[t] + dl[t]) < lo) << b
         for t in range(nt):
             col = t + k0
             wi = col >> 6
@@ -552,7 +600,8 @@ def _bracket(x, m, tau, metric, ksel, rank, n_pairs):
     if n_pairs <= _DIRECT_PAIRS:
         return 0.0, math.inf
     size = max(_SAMPLE_MIN, min(1 << 16, n_pairs // 100))
-    sample = _sample_sq(x, m, tau, metric, ksel, size, _SEED)
+    sample = np.empty(size)
+    _sample_sq(x, m, tau, metric, ksel, _SEED, sample)
     q = (rank + 0.5) / n_pairs
     delta = 4.5 * math.sqrt(q * (1.0 - q) / size) + 2.0 / size
     i_lo = math.floor((q - delta) * size)
