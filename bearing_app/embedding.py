@@ -52,7 +52,11 @@ def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
     n = x.shape[0]
     mean = math.fsum(x.tolist()) / n
     dev = x - mean
-    var = math.fsum((dev * dev).tolist()) / (n - ddof)
+    with np.errstate(over="ignore"):
+        var = math.fsum((dev * dev).tolist()) / (n - ddof)
+    if not math.isfinite(var):
+        raise ValueError("x is too large in magnitude to be z-scored (its variance overflows "
+                         "float64); rescale it")
     if not var > 0.0:
         what = (f"x is constant (every value = {x[0]:g})" if np.ptp(x) == 0.0
                 else "the spread of x underflows float64")

@@ -40,7 +40,7 @@ import numba
 import numpy as np
 from numba import boolean, float64, int64, types, uint8, uint64, void
 
-from ._bitset import ctz, popcount, transpose64
+from ._bitset import ctz, transpose64
 from ._validation import check_choice, check_finite_array, check_int, check_real
 from .conventions import Convention, as_convention
 from .embedding import check_embedding, zscore

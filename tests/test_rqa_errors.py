@@ -74,6 +74,12 @@ def test_constant_x_with_zscore():
     assert res["RR"] == 1.0
 
 
+def test_overflowing_values():
+    huge = np.sin(np.arange(60.0)) * 1e200
+    _raises(["too large", "z-scored"], rqa, huge)
+    _raises(["overflow"], rqa, huge, normalize=False)
+
+
 @pytest.mark.parametrize("name", ["lmin", "vmin"])
 @pytest.mark.parametrize("value", [0, -1])
 def test_lmin_vmin(name, value):
