@@ -9,9 +9,11 @@ not a bag of independent switches (only the two presets are tested as wholes, an
 * z-score the series first, with MATLAB's ``std`` (sample standard deviation, n − 1), as crqa
   does (``(x - mean(x)) ./ std(x)``);
 * fixed ε: ``d < ε``; fixed recurrence rate q: ε = the ⌈q·M⌉-th smallest distance among the
-  M = (N − w)(N − w + 1)/2 pairs i < j with j − i ≥ w (for w = 0: the pairs i ≤ j, i.e. the N
-  zero self-distances are part of the sample, which is what the count M means there), then
-  ``d ≤ ε``;
+  M = (N − w)(N − w + 1)/2 pairs i < j with j − i ≥ w, then ``d ≤ ε``, so RR = q up to ties
+  (within one pair). For w = 0 RQA.md's "pairs i < j" and its count M disagree; we follow M:
+  the sample is the pairs i ≤ j, the N zero self-distances included. Then the N LOI points
+  count once in K but the sample treats them like pairs, and RR = (2⌈q·M⌉ − N)/N² falls short of
+  q by about (1 − q)/N (0.06 % absolute at N = 1500); w ≥ 1 hits the target;
 * every measure on R^w (R_ij = 0 where |i − j| < w); the line of identity (LOI) is in R only
   when w = 0, and then it counts as a diagonal line like any other;
 * RR = K / ((N − w)(N − w + 1)) (K / N² for w = 0); Lmax, Vmax = the longest line of at least
