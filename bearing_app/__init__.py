@@ -56,3 +56,4 @@ def __dir__():
 
 # Functions named like their modules: bind the function (see the module docstring).
 from .simulate import simulate  # noqa: E402
+from .rqa import rqa  # noqa: E402
