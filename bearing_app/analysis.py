@@ -1,0 +1,134 @@
+"""One operating point, end to end and cached: simulate, take X″, run the RQA, summarise.
+
+This is what a sweep does at each (law, RIC) and what the app does for its current point, so
+both share the point cache: moving the RIC slider onto a sweep's grid point is a cache hit.
+
+* :func:`cached_simulate` — a :class:`~bearing_app.simulate.Trajectory`, cached by (params, sim).
+* :func:`analyse_point` — a :class:`PointResult`: the 13 RQA measures of the steady-state
+  vertical acceleration, the ε used, signal statistics (RMS and peak of X″, dimensionless and
+  in m/s²; fraction of samples with no ball in contact) and the success flag. A failed
+  simulation or an RQA that cannot be computed gives ``success=False`` and NaN measures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cache import ResultCache, default_cache
+from .params import Bearing, ModelParams, SimConfig
+from .rqa import MEASURES, RQASettings, rqa
+from .simulate import Trajectory, simulate
+from .units import scales
+
+__all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache"]
+
+#: Signal statistics reported next to the measures.
+STAT_COLUMNS = ("rms", "peak", "rms_m_s2", "peak_m_s2", "contact_loss")
+
+_TRAJ_FIELDS = ("t", "x", "y", "vx", "vy", "ax", "ay", "contacts")
+_TRAJ_STATS = ("status", "n_valid", "n_rhs", "n_steps", "n_rejected")
+
+
+def resolve_cache(cache) -> ResultCache | None:
+    """``"default"`` → the process cache, None/False → no caching, a ResultCache → itself."""
+    if cache == "default":
+        return default_cache()
+    if cache is None or cache is False:
+        return None
+    if isinstance(cache, ResultCache):
+        return cache
+    raise ValueError(f"cache = {cache!r} must be 'default', None or a ResultCache")
+
+
+def _sim_inputs(params: ModelParams, sim: SimConfig) -> dict:
+    return {"params": params.to_dict(), "sim": sim.to_dict()}
+
+
+def cached_simulate(params: ModelParams, sim: SimConfig, cache="default") -> Trajectory:
+    """:func:`~bearing_app.simulate.simulate`, through the cache (kind ``"trajectory"``)."""
+    store = resolve_cache(cache)
+    if store is None:
+        return simulate(params, sim)
+    inputs = _sim_inputs(params, sim)
+    entry = store.get("trajectory", inputs)
+    if entry is None:
+        tr = simulate(params, sim)
+        store.put("trajectory", inputs,
+                  {**tr.arrays(), **{k: np.array(getattr(tr, k)) for k in _TRAJ_STATS}},
+                  {"message": tr.message})
+        return tr
+    a = entry.arrays
+    stats = {k: int(a[k]) for k in _TRAJ_STATS}
+    return Trajectory(**{k: a[k] for k in _TRAJ_FIELDS}, success=stats["status"] == 0,
+                      message=str(entry.meta.get("message", "")), params=params, config=sim,
+                      **stats)
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """RQA measures and signal statistics of one operating point."""
+
+    measures: dict[str, float]
+    eps: float
+    stats: dict[str, float]
+    success: bool
+    message: str
+    params: ModelParams = field(repr=False)
+
+    def row(self) -> dict:
+        return {**self.measures, "eps": self.eps, **self.stats, "success": self.success,
+                "message": self.message}
+
+
+def _nan_measures() -> dict[str, float]:
+    return {k: math.nan for k in MEASURES}
+
+
+def _compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
+                   bearing: Bearing, cache) -> PointResult:
+    tr = cached_simulate(params, sim, cache)
+    a0 = scales(bearing).a0
+    if not tr.success:
+        stats = {k: math.nan for k in STAT_COLUMNS}
+        return PointResult(_nan_measures(), math.nan, stats, False,
+                           f"simulation failed: {tr.message}", params)
+    ax = np.asarray(tr.ax)
+    rms, peak = float(np.sqrt(np.mean(ax * ax))), float(np.max(np.abs(ax)))
+    stats = {"rms": rms, "peak": peak, "rms_m_s2": rms * a0, "peak_m_s2": peak * a0,
+             "contact_loss": tr.contact_loss_fraction}
+    try:
+        res = rqa(ax, settings=settings)
+    except ValueError as exc:
+        return PointResult(_nan_measures(), math.nan, stats, False, f"RQA failed: {exc}", params)
+    return PointResult({k: float(res[k]) for k in MEASURES}, float(res.eps), stats, True, "ok",
+                       params)
+
+
+def analyse_point(params: ModelParams, sim: SimConfig | None = None,
+                  settings: RQASettings | None = None, *, bearing: Bearing | None = None,
+                  cache="default") -> PointResult:
+    """Simulate ``params``, run the RQA of X″ and summarise (cached, kind ``"point"``)."""
+    sim = SimConfig() if sim is None else sim
+    settings = RQASettings() if settings is None else settings
+    bearing = Bearing() if bearing is None else bearing
+    settings.check_length(sim.n_samples)
+    store = resolve_cache(cache)
+    inputs = {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
+    if store is not None:
+        entry = store.get("point", inputs)
+        if entry is not None:
+            a = entry.arrays
+            return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
+                               {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
+                               str(entry.meta.get("message", "")), params)
+    res = _compute_point(params, sim, settings, bearing, store)
+    if store is not None:
+        store.put("point", inputs,
+                  {**{k: np.float64(v) for k, v in res.measures.items()},
+                   "eps": np.float64(res.eps), **{k: np.float64(v) for k, v in res.stats.items()},
+                   "success": np.bool_(res.success)},
+                  {"message": res.message})
+    return res
