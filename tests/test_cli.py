@@ -1,0 +1,508 @@
+"""The bearing-app command line: each command's output against the Python API, --help, bad input.
+
+Most cases call ``main([...])`` in-process (fast); a few run the installed ``bearing-app`` script
+in a subprocess. Every bad input must exit with status 2, print one line naming the parameter,
+and leave no output file (and no temporary file) behind.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import bearing_app as ba
+from bearing_app import cli
+from bearing_app.cli import main
+from bearing_app.params import ModelParams, SimConfig, field_specs
+from bearing_app.recurrence import FixedRecurrenceRate, FixedThreshold
+from bearing_app.rqa import MEASURES, RQASettings
+from bearing_app.sweep import COLUMNS, sweep
+from bearing_app.units import OperatingPoint, scales, to_model
+
+SMALL = ["--n-samples", "300", "--t-transient", "50", "--dt", "0.1"]
+SIM = SimConfig(n_samples=300, t_transient=50.0, dt=0.1)
+SCRIPT = Path(sys.executable).with_name("bearing-app")
+
+
+@pytest.fixture(autouse=True)
+def cache_dir(tmp_path, monkeypatch):
+    """Every test gets its own on-disk cache, and wide help output (no line wrapping)."""
+    d = tmp_path / "cache"
+    monkeypatch.setenv("BEARING_APP_CACHE_DIR", str(d))
+    monkeypatch.setenv("COLUMNS", "250")
+    return d
+
+
+@pytest.fixture
+def out(tmp_path):
+    d = tmp_path / "out"
+    d.mkdir()
+    return d
+
+
+def _same(a, b) -> bool:
+    return a == b or (a is None and math.isnan(b)) or (isinstance(a, float) and math.isnan(a)
+                                                        and math.isnan(b))
+
+
+def _assert_measures_equal(got: dict, expected) -> None:
+    assert list(got) == list(MEASURES)
+    for k in MEASURES:
+        assert _same(got[k], expected[k]), (k, got[k], expected[k])
+
+
+def _signal(n=400):
+    rng = np.random.default_rng(7)
+    t = np.arange(n) * 0.3
+    return np.sin(t) + 0.5 * np.sin(2.3 * t) + 0.05 * rng.standard_normal(n)
+
+
+# ----------------------------------------------------------------------------------------------
+# --help
+# ----------------------------------------------------------------------------------------------
+
+
+def test_help_lists_every_command(capsys):
+    assert main(["--help"]) == 0
+    text = capsys.readouterr().out
+    for command in ("simulate", "rqa", "sweep", "clear-cache", "serve", "warmup"):
+        assert command in text
+
+
+def test_help_shows_units_and_ranges_from_the_field_specs(capsys):
+    assert main(["sweep", "--help"]) == 0
+    text = capsys.readouterr().out
+    spd = field_specs(OperatingPoint)["speed_rpm"]
+    assert f"shaft speed [rpm], range [0, {spd.hi:g}], default {OperatingPoint().speed_rpm:.6g}" in text
+    assert "eccentricity e [µm], range [0, 100], default 2" in text
+    assert "first clearance [µm], range [0, 100], default 1" in text
+    assert "grid step [µm], range (0, 100], default 1" in text
+    assert "sampling step Δτ, range (0, 10], default 0.01" in text
+    assert "number of kept samples N, range [100, 1e+06], default 1500" in text
+    assert "embedding dimension m, range [1, inf), default 5" in text
+    assert "range (0, 1)" in text and "5%" in text          # --rr
+    # the swept quantities are not base-point options of a sweep
+    assert "--ric-um" not in text and "--damping-ns-m" not in text
+    assert main(["simulate", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "radial internal clearance RIC [µm], range [0, 100], default 15" in text
+    assert "viscous damping c [N·s/m]" in text and "--damping-law" in text
+    assert main(["rqa", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "--signal FILE" in text and "--column" in text and "--no-zscore" in text
+
+
+# ----------------------------------------------------------------------------------------------
+# simulate
+# ----------------------------------------------------------------------------------------------
+
+
+def test_simulate_csv_matches_the_api_in_both_units(out, capsys):
+    path = out / "sim.csv"
+    assert main(["simulate", *SMALL, "--ric-um", "30", "--damping-law", "stepped",
+                 "-o", str(path)]) == 0
+    df = pd.read_csv(path, comment="#")
+    assert list(df.columns) == ["t", "t_s", "x", "x_um", "y", "y_um", "ax", "ax_m_s2", "ay",
+                                "ay_m_s2", "contacts"]
+    params = ModelParams().replace(ric=1.5, c=0.04)       # 30 µm / 20 µm; stepped: c̃(30) = 0.04
+    tr = ba.simulate(params, SIM)
+    assert len(df) == 300
+    s = scales()
+    for col, ref in [("t", tr.t), ("x", tr.x), ("y", tr.y), ("ax", tr.ax), ("ay", tr.ay),
+                     ("x_um", tr.x * 20.0), ("y_um", tr.y * 20.0), ("ax_m_s2", tr.ax * s.a0),
+                     ("ay_m_s2", tr.ay * s.a0), ("t_s", tr.t / s.omega0)]:
+        np.testing.assert_allclose(df[col], ref, rtol=1e-9, atol=1e-12, err_msg=col)
+    np.testing.assert_array_equal(df.contacts, tr.contacts)
+    assert path.read_text().startswith(f"# bearing_app {ba.__version__} simulate")
+    assert "wrote 300 samples" in capsys.readouterr().err
+
+
+def test_simulate_failure_exits_1_and_writes_nothing(out, capsys):
+    path = out / "sim.csv"
+    assert main(["simulate", *SMALL, "--max-steps", "200", "-o", str(path)]) == 1
+    assert "simulation failed" in capsys.readouterr().err
+    assert list(out.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------------------------
+# rqa
+# ----------------------------------------------------------------------------------------------
+
+
+def test_rqa_of_a_point_equals_simulate_plus_rqa(out, cache_dir):
+    path = out / "r.json"
+    assert main(["rqa", *SMALL, "--ric-um", "30", "--damping-law", "stepped", "--m", "3",
+                 "--tau", "4", "-o", str(path)]) == 0
+    doc = json.loads(path.read_text())
+    params = to_model(OperatingPoint(ric_um=30.0), damping="stepped")
+    tr = ba.simulate(params, SIM)
+    ref = ba.rqa(tr.ax, m=3, tau=4)
+    _assert_measures_equal(doc["measures"], ref)
+    assert doc["eps"] == ref.eps and doc["n_vectors"] == 300 - 2 * 4
+    assert doc["version"] == ba.__version__
+    assert doc["settings"] == {"m": 3, "tau": 4, "threshold": {"kind": "rate", "value": 0.05},
+                               "metric": "euclidean", "theiler": 1, "lmin": 2, "vmin": 2,
+                               "convention": "crp", "normalize": None}
+    assert doc["zscore"] is True
+    src = doc["source"]
+    assert src["kind"] == "simulation" and src["params"] == params.to_dict()
+    assert src["sim"] == SIM.to_dict() and src["operating_point"]["ric_um"] == 30.0
+    assert src["stats"]["peak"] == float(np.max(np.abs(tr.ax)))
+    assert any(cache_dir.rglob("*.npz"))                  # the point went into the disk cache
+    # the second run reads the cache and gives the same document
+    path2 = out / "r2.json"
+    assert main(["rqa", *SMALL, "--ric-um", "30", "--damping-law", "stepped", "--m", "3",
+                 "--tau", "4", "-o", str(path2)]) == 0
+    assert path2.read_text() == path.read_text()
+
+
+def test_rqa_no_cache_leaves_the_cache_empty(out, cache_dir):
+    assert main(["rqa", *SMALL, "--no-cache", "-o", str(out / "r.json")]) == 0
+    assert not list(cache_dir.rglob("*.npz"))
+
+
+def test_rqa_of_the_csv_that_simulate_writes(out):
+    sim_csv = out / "sim.csv"
+    assert main(["simulate", *SMALL, "--ric-um", "12", "-o", str(sim_csv)]) == 0
+    df = pd.read_csv(sim_csv, comment="#")
+    # default column: ax
+    assert main(["rqa", "--signal", str(sim_csv), "-o", str(out / "ax.json")]) == 0
+    doc = json.loads((out / "ax.json").read_text())
+    _assert_measures_equal(doc["measures"], ba.rqa(df.ax.to_numpy()))
+    assert doc["source"] == {"kind": "signal", "file": str(sim_csv), "format": "csv",
+                             "column": "ax", "n_samples": 300}
+    # another column and every RQA option
+    assert main(["rqa", "--signal", str(sim_csv), "--column", "ay_m_s2", "--m", "2", "--tau",
+                 "3", "--eps", "0.02", "--metric", "max", "--theiler", "0", "--lmin", "3",
+                 "--vmin", "4", "--convention", "pyunicorn", "--zscore",
+                 "-o", str(out / "ay.json")]) == 0
+    doc = json.loads((out / "ay.json").read_text())
+    ref = ba.rqa(df.ay_m_s2.to_numpy(), m=2, tau=3, threshold=FixedThreshold(0.02),
+                 metric="max", theiler=0, lmin=3, vmin=4, convention="pyunicorn",
+                 normalize=True)
+    _assert_measures_equal(doc["measures"], ref)
+    assert doc["eps"] == 0.02 and doc["zscore"] is True and doc["source"]["column"] == "ay_m_s2"
+    assert doc["settings"] == {"m": 2, "tau": 3, "threshold": {"kind": "eps", "value": 0.02},
+                               "metric": "max", "theiler": 0, "lmin": 3, "vmin": 4,
+                               "convention": "pyunicorn", "normalize": True}
+
+
+def test_rqa_of_npy_and_of_a_csv_without_ax(out, capsys):
+    x = _signal()
+    np.save(out / "x.npy", x)
+    assert main(["rqa", "--signal", str(out / "x.npy"), "--rr", "10%", "--no-zscore"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    ref = ba.rqa(x, threshold=FixedRecurrenceRate(0.10), normalize=False)
+    _assert_measures_equal(doc["measures"], ref)
+    assert doc["eps"] == ref.eps and doc["zscore"] is False
+    assert doc["settings"]["threshold"] == {"kind": "rate", "value": 0.1}
+    assert doc["source"]["format"] == "npy" and doc["source"]["n_samples"] == 400
+    # comments, a text column first, no 'ax': the first numeric column is taken
+    lines = ["# recorded on rig 2", "label,v,w"] + [f"s{i},{v!r},{-v!r}" for i, v in enumerate(x.tolist())]
+    lines.insert(5, "# a comment between samples")
+    (out / "x.csv").write_text("\n".join(lines) + "\n")
+    assert main(["rqa", "--signal", str(out / "x.csv"), "--rr", "0.1", "--no-zscore"]) == 0
+    doc2 = json.loads(capsys.readouterr().out)
+    assert doc2["source"]["column"] == "v" and doc2["measures"] == doc["measures"]
+
+
+def test_rqa_nan_measures_are_null(out):
+    # a fixed ε below every distance: no recurrences (K = 0), so DET, LAM, … are NaN
+    x = _signal()
+    np.save(out / "x.npy", x)
+    assert main(["rqa", "--signal", str(out / "x.npy"), "--eps", "1e-9",
+                 "-o", str(out / "r.json")]) == 0
+    text = (out / "r.json").read_text()
+    assert "NaN" not in text
+    doc = json.loads(text)
+    ref = ba.rqa(x, threshold=FixedThreshold(1e-9))
+    assert math.isnan(ref["DET"]) and doc["measures"]["DET"] is None
+    _assert_measures_equal(doc["measures"], ref)
+
+
+# ----------------------------------------------------------------------------------------------
+# sweep
+# ----------------------------------------------------------------------------------------------
+
+
+def test_sweep_csv_equals_the_api(out, capsys):
+    path = out / "s.csv"
+    assert main(["sweep", "--ric", "5,20,40", "--laws", "constant,stepped", *SMALL,
+                 "--m", "3", "--tau", "4", "--speed-rpm", "9000", "--workers", "2",
+                 "-o", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "\r" in err and "6/6" in err and "0 failed" in err          # progress bar, summary
+    base = to_model(OperatingPoint(speed_rpm=9000.0))
+    ref = sweep([5.0, 20.0, 40.0], ("constant", "stepped"), base, SIM, RQASettings(m=3, tau=4),
+                cache=None)
+    got = pd.read_csv(path, comment="#")
+    exp = ref.to_pandas()
+    assert list(got.columns) == list(COLUMNS) and len(got) == 6
+    for k in COLUMNS:
+        if exp[k].dtype.kind == "f":
+            np.testing.assert_allclose(got[k], exp[k], rtol=1e-11, atol=0, err_msg=k)
+        else:
+            assert list(got[k]) == list(exp[k]), k
+    meta = json.loads(path.read_text().splitlines()[1][2:])
+    assert meta["version"] == ba.__version__ and meta["ric_um"] == [5.0, 20.0, 40.0]
+    assert meta["base"] == base.to_dict() and meta["sim"] == SIM.to_dict()
+    assert meta["rqa"] == RQASettings(m=3, tau=4).to_dict()
+
+
+def test_sweep_json_and_stdout_and_quiet(out, capsys):
+    path = out / "s.json"
+    args = ["sweep", "--ric", "8,16", "--laws", "linear", *SMALL, "--m", "3", "--tau", "4"]
+    assert main([*args, "-o", str(path), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""                                # --quiet: no bar
+    doc = json.loads(path.read_text())
+    ref = sweep([8.0, 16.0], ("linear",), sim=SIM, rqa=RQASettings(m=3, tau=4), cache=None)
+    assert [r["ric_um"] for r in doc["rows"]] == [8.0, 16.0]
+    for row, k in [(r, k) for r in range(2) for k in MEASURES]:
+        assert _same(doc["rows"][row][k], ref.columns[k][row]), k
+    assert doc["meta"]["laws"] == [ba.LinearDamping().to_dict()]
+    assert main([*args, "-o", "-"]) == 0                                # '-' = CSV on stdout
+    cap = capsys.readouterr()
+    assert cap.out.startswith("# bearing_app") and "law,ric_um" in cap.out
+    assert "2/2" in cap.err
+
+
+def test_sweep_grid_options(out):
+    path = out / "s.csv"
+    assert main(["sweep", "--ric-min", "1", "--ric-max", "1.5", "--ric-step", "0.1",
+                 "--laws", "constant", *SMALL, "--m", "3", "--tau", "4", "--quiet",
+                 "-o", str(path)]) == 0
+    assert list(pd.read_csv(path, comment="#").ric_um) == [1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    # the default grid: 1, 2, …, 50 µm
+    assert main(["sweep", "--laws", "constant", *SMALL, "--m", "3", "--tau", "4", "--quiet",
+                 "-o", str(path)]) == 0
+    assert list(pd.read_csv(path, comment="#").ric_um) == [float(r) for r in range(1, 51)]
+
+
+def test_sweep_uses_and_skips_the_cache(out, cache_dir):
+    args = ["sweep", "--ric", "6,9", "--laws", "constant", *SMALL, "--m", "3", "--tau", "4",
+            "--quiet"]
+    assert main([*args, "--no-cache", "-o", str(out / "a.csv")]) == 0
+    assert not list(cache_dir.rglob("*.npz"))
+    assert main([*args, "-o", str(out / "b.csv")]) == 0
+    # 2 trajectories, 2 points, 1 sweep
+    assert sorted(p.parent.parent.name for p in cache_dir.rglob("*.npz")) == [
+        "point", "point", "sweep", "trajectory", "trajectory"]
+    assert (out / "a.csv").read_text() == (out / "b.csv").read_text()
+
+
+def test_interrupted_sweep_writes_nothing(out, monkeypatch, capsys):
+    def interrupt(self, done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+    monkeypatch.setattr(cli._ProgressBar, "__call__", interrupt)
+    assert main(["sweep", "--ric", "5,10,15", *SMALL, "--m", "3", "--tau", "4", "--workers",
+                 "1", "-o", str(out / "s.csv")]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert list(out.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------------------------
+# clear-cache
+# ----------------------------------------------------------------------------------------------
+
+
+def test_clear_cache_dry_run_and_clear(out, cache_dir, capsys):
+    assert main(["sweep", "--ric", "6,9", "--laws", "constant", *SMALL, "--m", "3", "--tau",
+                 "4", "--quiet", "-o", str(out / "s.csv")]) == 0
+    files = list(cache_dir.rglob("*.npz"))
+    assert len(files) == 5
+    size = sum(f.stat().st_size for f in files)
+    assert main(["clear-cache", "--dry-run"]) == 0
+    text = capsys.readouterr().out
+    assert str(cache_dir) in text and "5 cached entries" in text and "nothing removed" in text
+    assert "point 2, sweep 1, trajectory 2" in text and f"{size / 1000:.1f} kB" in text
+    assert len(list(cache_dir.rglob("*.npz"))) == 5
+    assert main(["clear-cache"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("removed 5 files") and str(cache_dir) in text
+    assert not list(cache_dir.rglob("*.npz"))
+    assert main(["clear-cache", "--dry-run"]) == 0
+    assert "0 cached entries" in capsys.readouterr().out
+
+
+def test_clear_cache_when_disabled(monkeypatch, capsys):
+    monkeypatch.setenv("BEARING_APP_CACHE_DIR", "off")
+    assert main(["clear-cache"]) == 0
+    assert "disabled" in capsys.readouterr().out
+
+
+# ----------------------------------------------------------------------------------------------
+# Bad input: status 2, one line naming the parameter, nothing written
+# ----------------------------------------------------------------------------------------------
+
+
+def _bad_files(d: Path) -> dict[str, Path]:
+    x = _signal().tolist()           # Python floats: repr() is the shortest round-trip text
+    files = {}
+
+    def text(name, body):
+        files[name] = d / name
+        files[name].write_text(body)
+
+    text("empty.csv", "")
+    text("header_only.csv", "# a comment\nax\n")
+    text("nan.csv", "ax\n" + "\n".join(map(repr, x[:10])) + "\nnan\n" + "\n".join(map(repr, x[10:])))
+    text("blank_cell.csv", "t,ax\n" + "".join(f"{i},{v!r}\n" for i, v in enumerate(x[:50]))
+         + "50,\n")
+    text("no_header.csv", "\n".join(map(repr, x)) + "\n")
+    text("ragged.csv", "t,ax\n0,1.0\n1\n")
+    text("words.csv", "ax\n0.1\nabc\n")
+    files["binary.csv"] = d / "binary.csv"
+    files["binary.csv"].write_bytes(b"\xff\xfe\x00\x81binary")
+    files["garbage.npy"] = d / "garbage.npy"
+    files["garbage.npy"].write_bytes(b"not a numpy file at all")
+    for name, arr in [("matrix.npy", np.zeros((20, 3))), ("empty.npy", np.zeros(0)),
+                      ("strings.npy", np.array(["a", "b"]))]:
+        files[name] = d / name
+        np.save(files[name], arr)
+    a = np.array(x)
+    a[17] = np.inf
+    files["inf.npy"] = d / "inf.npy"
+    np.save(files["inf.npy"], a)
+    return files
+
+
+BAD = [
+    # sweep: grids
+    (["sweep", "--ric", ""], "--ric is empty"),
+    (["sweep", "--ric", ",,"], "--ric is empty"),
+    (["sweep", "--ric", "5,3"], "strictly increasing: 5 µm is followed by 3 µm"),
+    (["sweep", "--ric", "5,5"], "strictly increasing"),
+    (["sweep", "--ric", "5,abc"], "--ric: 'abc' is not a number"),
+    (["sweep", "--ric", "5,120"], "ric_um = 120 is outside the allowed range [0, 100] (µm)"),
+    (["sweep", "--ric=-1,5"], "ric_um = -1 is outside the allowed range [0, 100] (µm)"),
+    (["sweep", "--ric", "5,nan"], "NaN or inf"),
+    (["sweep", "--ric-min", "10", "--ric-max", "5"], "--ric-max = 5 is below --ric-min = 10"),
+    (["sweep", "--ric-max", "120"], "argument --ric-max: RIC = 120 is outside the allowed range [0, 100] (µm)"),
+    (["sweep", "--ric-min", "-1"], "argument --ric-min: RIC = -1 is outside the allowed range [0, 100]"),
+    (["sweep", "--ric-step", "0"], "argument --ric-step: RIC step = 0 is outside the allowed range (0, 100]"),
+    (["sweep", "--ric-step", "1e-5"], "at most 10000 are allowed"),
+    (["sweep", "--ric", "1,2", "--ric-min", "1"], "--ric cannot be combined with --ric-min"),
+    # sweep: laws and other options
+    (["sweep", "--laws", "constant,cubic"], "damping law = 'cubic' is not one of the allowed values"),
+    (["sweep", "--laws", ""], "argument --laws: give at least one damping law"),
+    (["sweep", "--laws", "stepped,variable"], "laws contains the same law twice"),
+    (["sweep", "--ric-um", "5"], "--ric-um is not an option of this command"),
+    (["sweep", "--damping-law", "constant"], "--damping-law is not an option of this command"),
+    (["sweep", "--workers", "0"], "argument --workers: workers = 0 is outside the allowed range [1, inf)"),
+    (["sweep", "--m", "30", "--tau", "20"], "(m - 1)*tau = (30 - 1)*20 = 580 must be < len(x) - 1 = 299"),
+    (["sweep", "--n-samples", "50"], "argument --n-samples: n_samples = 50 is outside the allowed range [100, 1e+06]"),
+    (["sweep", "--rr", "5%", "--eps", "0.1"], "argument --eps: not allowed with argument --rr"),
+    (["sweep", "--zscore", "--no-zscore"], "argument --no-zscore: not allowed with argument --zscore"),
+    (["sweep", "--speed-rpm", "-5"], "argument --speed-rpm: speed_rpm = -5 is outside the allowed range [0, "),
+    (["sweep", "-o", "{out}/s.txt"], "must end in .csv or .json"),
+    (["sweep", "-o", "{out}/missing/s.csv"], "does not exist"),
+    # rqa: options
+    (["rqa", "--m", "0"], "argument --m: m = 0 is outside the allowed range [1, inf)"),
+    (["rqa", "--tau", "x"], "argument --tau: 'x' is not an integer; allowed range [1, inf)"),
+    (["rqa", "--rr", "1.5"], "argument --rr: rr = 1.5 is outside the allowed range (0, 1)"),
+    (["rqa", "--rr", "150%"], "argument --rr: rr = 1.5 is outside the allowed range (0, 1)"),
+    (["rqa", "--eps", "-1"], "argument --eps: eps = -1 is outside the allowed range (0, inf)"),
+    (["rqa", "--metric", "cosine"], "argument --metric: invalid choice: 'cosine'"),
+    (["rqa", "--ric-um", "120"], "argument --ric-um: ric_um = 120 is outside the allowed range [0, 100] (µm)"),
+    (["rqa", "--ric-um", "nan"], "ric_um = nan must be finite; allowed range [0, 100] (µm)"),
+    (["rqa", "--damping-law", "stepped", "--damping-ns-m", "100"], "--damping-law and --damping-ns-m"),
+    (["rqa", "--column", "ax"], "--column needs --signal"),
+    (["rqa", "--signal", "{f[empty.csv]}", "--ric-um", "3"], "--signal cannot be combined with --ric-um"),
+    (["rqa", "--signal", "{f[empty.csv]}", "--dt", "0.2"], "--signal cannot be combined with --dt"),
+    (["rqa", "--signal", "{f[matrix.npy]}", "--column", "ax"], "--column applies to CSV signals"),
+    # rqa: signal files
+    (["rqa", "--signal", "{out}/missing.csv"], "cannot read"),
+    (["rqa", "--signal", "{out}"], "cannot read"),
+    (["rqa", "--signal", "{f[empty.csv]}"], "is empty (no header line and no samples)"),
+    (["rqa", "--signal", "{f[header_only.csv]}"], "has a header but contains no samples"),
+    (["rqa", "--signal", "{f[nan.csv]}"], "column 'ax' contains NaN, inf or an empty cell (1 of 401 samples, first at line 12)"),
+    (["rqa", "--signal", "{f[blank_cell.csv]}"], "contains NaN, inf or an empty cell (1 of 51 samples, first at line 52)"),
+    (["rqa", "--signal", "{f[no_header.csv]}"], "has no header line"),
+    (["rqa", "--signal", "{f[ragged.csv]}"], "line 3 has 1 fields, the header has 2"),
+    (["rqa", "--signal", "{f[words.csv]}"], "line 3, column 'ax': 'abc' is not a number"),
+    (["rqa", "--signal", "{f[words.csv]}", "--column", "ay"], "--column = 'ay' is not a column"),
+    (["rqa", "--signal", "{f[binary.csv]}"], "is not a UTF-8 text (CSV) file"),
+    (["rqa", "--signal", "{f[garbage.npy]}"], "is not a readable .npy array"),
+    (["rqa", "--signal", "{f[matrix.npy]}"], "has shape (20, 3); a 1-D array is needed"),
+    (["rqa", "--signal", "{f[empty.npy]}"], "contains no samples"),
+    (["rqa", "--signal", "{f[strings.npy]}"], "a real-valued array is needed"),
+    (["rqa", "--signal", "{f[inf.npy]}"], "contains NaN or inf (1 of 400 samples, first at index 17)"),
+    (["rqa", "--signal", "{f[inf.npy]}", "-o", "{out}/missing/r.json"], "does not exist"),
+    # simulate
+    (["simulate", "--ric-um", "120"], "argument --ric-um: ric_um = 120 is outside the allowed range [0, 100] (µm)"),
+    (["simulate", "--dt", "0"], "argument --dt: dt = 0 is outside the allowed range (0, 10]"),
+    (["simulate", "--n-in", "2.5"], "argument --n-in: '2.5' is not an integer"),
+    (["simulate", "--damping-law", "cubic"], "argument --damping-law: invalid choice: 'cubic'"),
+    # no command
+    ([], "the following arguments are required: COMMAND"),
+]
+
+
+@pytest.mark.parametrize("argv, fragment", BAD, ids=[" ".join(a) or "(none)" for a, _ in BAD])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(argv, fragment, out, tmp_path,
+                                                            cache_dir, capsys):
+    sig = tmp_path / "signals"
+    sig.mkdir()
+    files = _bad_files(sig)
+    argv = [a.format(out=out, f={k: str(v) for k, v in files.items()}) for a in argv]
+    if argv and "-o" not in argv:
+        argv += ["-o", str(out / ("r.json" if argv[0] == "rqa" else "s.csv"))]
+    simulates = argv and "--signal" not in argv and "--n-samples" not in argv
+    if simulates:               # small sims, so that a missed check would not cost much either
+        argv[1:1] = SMALL
+    before = sorted(os.listdir(sig))
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1, cap.err
+    assert lines[0].startswith("bearing-app") and "error:" in lines[0]
+    assert fragment in lines[0], lines[0]
+    assert list(out.iterdir()) == []                  # no output, no stray temporary file
+    assert sorted(os.listdir(sig)) == before
+    assert not list(cache_dir.rglob("*.npz"))         # nothing was computed
+
+
+# ----------------------------------------------------------------------------------------------
+# The installed script, in a real subprocess
+# ----------------------------------------------------------------------------------------------
+
+
+def _run(args, env_dir):
+    env = {**os.environ, "BEARING_APP_CACHE_DIR": str(env_dir)}
+    proc = subprocess.run([str(SCRIPT), *args], capture_output=True, env=env, timeout=120)
+    # decoded by hand: text=True would turn the progress bar's \r into \n
+    proc.stdout, proc.stderr = proc.stdout.decode(), proc.stderr.decode()
+    return proc
+
+
+def test_script_sweep_with_progress_bar_without_a_tty(out, cache_dir):
+    path = out / "s.json"
+    proc = _run(["sweep", "--ric", "5,25", *SMALL, "--m", "3", "--tau", "4", "-o", str(path)],
+                cache_dir)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == ""
+    assert "\r" in proc.stderr and "[" + "#" * 30 + "] 4/4" in proc.stderr
+    doc = json.loads(path.read_text())
+    ref = sweep([5.0, 25.0], sim=SIM, rqa=RQASettings(m=3, tau=4), cache=None)
+    assert [r["law"] for r in doc["rows"]] == list(ref.columns["law"])
+    for i, row in enumerate(doc["rows"]):
+        for k in MEASURES:
+            assert _same(row[k], ref.columns[k][i]), k
+
+
+def test_script_bad_input_and_help(out, cache_dir):
+    proc = _run(["rqa", "--signal", str(out / "missing.npy"), "-o", str(out / "r.json")],
+                cache_dir)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.count("\n") == 1 and "cannot read" in proc.stderr
+    assert list(out.iterdir()) == []
+    proc = _run(["rqa", "--help"], cache_dir)
+    assert proc.returncode == 0 and "--signal FILE" in proc.stdout
