@@ -1,0 +1,405 @@
+"""The Panel app: a ``pn.viewable.Viewer`` over :class:`~bearing_app.ui.state.AppState`.
+
+* Widgets are built ``from_param`` from the state, so their ranges are the core's bounds.
+* The figures (:mod:`.figures`, :mod:`.sweep_view`) are built once and updated in place when the
+  state publishes new results; all changes of one update go to the browser in one message
+  (``pn.io.hold``), and zoom/pan survive updates.
+* ``__panel__`` returns a BootstrapTemplate; the same object displays in Jupyter.
+* The whole state lives in the URL (``pn.state.location``), so a link reproduces a view.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import panel as pn
+import param
+
+from .._version import __version__
+from ..classes import classes_containing
+from ..rqa import MEASURES
+from ..units import scales
+from .figures import (DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure, SpectrumFigure,
+                      TraceFigure)
+from .state import AppState
+from .sweep_view import SweepGrid
+
+__all__ = ["BearingApp", "MEASURE_INFO"]
+
+pn.extension(throttled=True, notifications=True, sizing_mode="stretch_width")
+
+MEASURE_INFO = {
+    "RR": "recurrence rate", "DET": "determinism", "L": "mean diagonal line length",
+    "Lmax": "longest diagonal line", "ENTR": "entropy of diagonal lengths",
+    "LAM": "laminarity", "TT": "trapping time", "Vmax": "longest vertical line",
+    "T1": "recurrence time, 1st type", "T2": "recurrence time, 2nd type",
+    "RTE": "recurrence time entropy", "Clust": "clustering coefficient", "Trans": "transitivity",
+}
+
+_ACCENT = "#1f4e9c"
+_NOTE = {"color": "#555", "font-size": "12px"}
+
+
+def _fmt(v) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    if float(v).is_integer() and abs(v) >= 10:
+        return f"{int(v)}"
+    return f"{v:.4g}"
+
+
+def _json_float(v: float):
+    return v if math.isfinite(v) else None
+
+
+class BearingApp(pn.viewable.Viewer):
+    """Radial clearance, vibration and recurrence analysis of a 6309 ball bearing."""
+
+    state = param.ClassSelector(class_=AppState, doc="The app's controls and results")
+
+    def __init__(self, state: AppState | None = None, *, sync_url: bool = True, **params):
+        start_sweep = state is None
+        if state is None:
+            state = AppState(auto_sweep=False)
+        super().__init__(state=state, **params)
+        self._doc = pn.state.curdoc
+        state.dispatch = self._dispatch
+        state.batch = self._hold
+        self.trace, self.rp = TraceFigure(), RecurrenceFigure()
+        self.phase, self.orbit = PhaseFigure(), OrbitFigure()
+        self.spectrum, self.damping = SpectrumFigure(), DampingFigure()
+        self._sync_url = sync_url
+        self._grid: SweepGrid | None = None
+        self._grid_panes: list = []
+        self._bokeh_panes: list = []
+        self.trace_caption = pn.pane.HTML("", styles=_NOTE, margin=(0, 10))
+        self.rp_caption = pn.pane.HTML("", styles=_NOTE, margin=(0, 10))
+        self.rqa_table = pn.pane.DataFrame(self._rqa_frame(None), index=False,
+                                           sizing_mode="stretch_width")
+        state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
+        state.param.watch(self._on_view, ["units", "show_y"])
+        state.param.watch(self._on_sweep_result, ["sweep_result"])
+        self._grid_holder = pn.Column(sizing_mode="stretch_width")
+        state.param.watch(self._rebuild_grid, ["measures", "overlay", "variable_law"])
+        self._template = self._build()
+        self._rebuild_grid()
+        self._show_results()
+        if start_sweep:
+            state.start_sweep()
+
+    # --- plumbing ---------------------------------------------------------------------------
+    def _dispatch(self, fn):
+        """Run ``fn`` on the session's event loop (results of the sweep thread come here)."""
+        doc = self._doc
+        if doc is not None and doc.session_context is not None:
+            doc.add_next_tick_callback(fn)
+        else:
+            fn()
+
+    def _hold(self):
+        """Collect the changes of one update into one message to the browser."""
+        if self._doc is None:
+            return contextlib.nullcontext()
+        return pn.io.hold(self._doc)
+
+    def _pane(self, fig, **kw):
+        pane = pn.pane.Bokeh(fig, **kw)
+        self._bokeh_panes.append(pane)
+        return pane
+
+    def _push(self):
+        """In Jupyter, in-place changes to Bokeh models must be pushed explicitly."""
+        doc = self._doc
+        if doc is None or doc.session_context is None:
+            for pane in self._bokeh_panes:
+                if pane._models:
+                    pn.io.push_notebook(pane)
+
+    # --- results → figures ------------------------------------------------------------------
+    def _on_results(self, *events):
+        self._show_results()
+
+    def _on_view(self, *events):
+        s = self.state
+        with self._hold():
+            self.trace.update(s.trajectory, s.units, s.show_y)
+        self._push()
+
+    def _show_results(self):
+        s = self.state
+        tr, rp, point = s.trajectory, s.rp, s.point
+        ric = None if tr is None else tr.params.ric * s.bearing.x0_um
+        with self._hold():
+            self.trace.update(tr, s.units, s.show_y)
+            self.rp.update(rp)
+            self.phase.update(tr)
+            self.orbit.update(tr, ric if ric is not None else s.ric_um)
+            self.spectrum.update(tr)
+            try:
+                laws = s.laws()
+            except ValueError:
+                laws = ()
+            self.damping.update(laws, ric, None if tr is None else tr.params.c)
+            self.trace_caption.object = self._trace_text(tr)
+            self.rp_caption.object = self._rp_text(rp, point)
+            self.rqa_table.object = self._rqa_frame(point)
+            if self._grid is not None:
+                self._grid.set_marker(s.marker_ric)
+        self._push()
+
+    def _on_sweep_result(self, event):
+        if self._grid is None or event.new is None:
+            self._rebuild_grid()
+            return
+        with self._hold():
+            self._grid.update(event.new)
+        self._push()
+
+    def _trace_text(self, tr) -> str:
+        if tr is None or tr.n_valid == 0:
+            return "no trajectory"
+        s = self.state
+        sc = scales(s.bearing)
+        ric = tr.params.ric * s.bearing.x0_um
+        ax = np.asarray(tr.ax)[: tr.n_valid]
+        classes = ", ".join(classes_containing(ric)) or "outside C2–C4"
+        return (f"RIC <b>{ric:g} µm</b> ({classes}) · c̃ = {tr.params.c:.3g} "
+                f"({tr.params.c * sc.c0:.0f} N·s/m) · RMS <b>{np.sqrt(np.mean(ax ** 2)) * sc.a0:.3g}"
+                f" m/s²</b> · peak {np.max(np.abs(ax)) * sc.a0:.3g} m/s² · no ball in contact "
+                f"{tr.contact_loss_fraction:.0%} of the time · {tr.n_valid} samples at "
+                f"{sc.omega0 / tr.config.dt / 1e3:.1f} kHz ({tr.n_valid * tr.config.dt / sc.omega0 * 1e3:.1f} ms)")
+
+    @staticmethod
+    def _rp_text(rp, point) -> str:
+        if rp is None or point is None:
+            return "no recurrence plot"
+        return (f"N = {rp.n}, ε = {rp.eps:.4g} (z-scored units), RR = {float(point['RR']):.3%}, "
+                f"DET = {float(point['DET']):.4f}, LAM = {float(point['LAM']):.4f}"
+                + ("" if rp.n <= 600 else f" · shown as {math.ceil(rp.n / 600)}×"
+                   f"{math.ceil(rp.n / 600)}-pair blocks (shade = recurrent fraction)"))
+
+    @staticmethod
+    def _rqa_frame(point) -> pd.DataFrame:
+        if point is None:
+            return pd.DataFrame({"measure": list(MEASURES), "value": ["—"] * len(MEASURES),
+                                 "meaning": [MEASURE_INFO[k] for k in MEASURES]})
+        rows = [{"measure": k, "value": _fmt(float(point[k])), "meaning": MEASURE_INFO[k]}
+                for k in MEASURES]
+        return pd.DataFrame(rows)
+
+    # --- controls ---------------------------------------------------------------------------
+    def _note(self, fn, *deps):
+        return pn.pane.HTML(pn.bind(fn, *deps), styles=_NOTE, margin=(-8, 10, 4, 10))
+
+    def _law_note(self, *_):
+        try:
+            law = self.state.point_law()
+            c = law.c(self.state.ric_um)
+            return (f"this point: {law.describe()} → c̃ = {c:.4g} "
+                    f"({c * scales(self.state.bearing).c0:.0f} N·s/m)")
+        except ValueError as exc:
+            return f"<span style='color:#b00'>{exc}</span>"
+
+    def _controls(self):
+        s = self.state
+        x0 = s.bearing.x0_um
+        sc = scales(s.bearing)
+        W = pn.widgets
+        ric = W.FloatSlider.from_param(s.param.ric_um)
+        ric_note = self._note(lambda r: f"ric = RIC/x0 = {r / x0:.3f} · class "
+                              f"{', '.join(classes_containing(r)) or '—'}", s.param.ric_um)
+        damping = W.RadioButtonGroup.from_param(s.param.damping, color="primary",
+                                                variant="outline")
+        var_law = W.Select.from_param(s.param.variable_law)
+        table = W.TextInput.from_param(s.param.table,
+                                       visible=pn.bind(lambda v: v == "table", s.param.variable_law))
+        c_const = W.FloatInput.from_param(s.param.c_constant, step=0.001)
+        c_note = self._note(lambda c: f"constant law: c = c̃·m·ω0 = {c * sc.c0:.1f} N·s/m",
+                            s.param.c_constant)
+        law_note = self._note(self._law_note, s.param.damping, s.param.variable_law,
+                              s.param.ric_um, s.param.c_constant, s.param.table)
+
+        tau = W.IntSlider.from_param(s.param.tau)
+        tau_note = self._note(lambda t, dt: f"delay = τ·Δτ = {t * dt:.3g} time units = "
+                              f"{t * dt / sc.omega0 * 1e3:.3g} ms", s.param.tau, s.param.dt)
+        m = W.IntSlider.from_param(s.param.m)
+        rr = W.FloatSlider.from_param(s.param.rr, format="0.000")
+        presets = pn.Row(
+            W.Button(label="Default point", on_click=lambda e: s.apply_preset("default")),
+            W.Button(label="Paper settings", on_click=lambda e: s.apply_preset("paper"),
+                     description="Δτ = 0.01, τ = 5, m = 5, RR = 5 %, N = 1500"))
+
+        speed = W.FloatSlider.from_param(s.param.speed_rpm)
+        speed_note = self._note(lambda v: f"ω̃ = Ω/ω0 = {v * 2 * math.pi / 60 / sc.omega0:.4f}"
+                                f" · shaft {v / 60:.1f} Hz", s.param.speed_rpm)
+        speed_warn = pn.pane.Alert(
+            pn.bind(lambda v: f"{v:.0f} rpm exceeds the 6309's limiting speed of "
+                    f"{s.bearing.limiting_speed_rpm:.0f} rpm (SKF catalogue).", s.param.speed_rpm),
+            alert_type="warning", margin=(0, 10),
+            visible=pn.bind(lambda v: v > s.bearing.limiting_speed_rpm, s.param.speed_rpm))
+        load = W.FloatSlider.from_param(s.param.load_n)
+        load_note = self._note(lambda v: f"fx = W_x/F0 = {v / sc.f0:.4f} "
+                               f"(rotor weight ≈ {s.bearing.mass_kg * 9.81:.0f} N)", s.param.load_n)
+        load_y = W.FloatInput.from_param(s.param.load_y_n)
+        ecc = W.FloatSlider.from_param(s.param.ecc_um)
+        ecc_note = self._note(lambda v: f"ecc = e/x0 = {v / x0:.3f}", s.param.ecc_um)
+        wav = pn.Column(
+            pn.Row(W.FloatInput.from_param(s.param.a_in_um, step=0.05),
+                   W.IntInput.from_param(s.param.n_in)),
+            pn.Row(W.FloatInput.from_param(s.param.a_out_um, step=0.05),
+                   W.IntInput.from_param(s.param.n_out)))
+        dt = W.FloatInput.from_param(s.param.dt, step=0.005)
+        dt_note = self._note(lambda d, n: f"sampling {sc.omega0 / d / 1e3:.1f} kHz · RQA window "
+                             f"{n * d / sc.omega0 * 1e3:.1f} ms", s.param.dt, s.param.n_rp)
+        n_rp = W.IntInput.from_param(s.param.n_rp, step=100)
+        t_tr = W.FloatInput.from_param(s.param.t_transient, step=100)
+        t_note = self._note(lambda t: f"= {t / sc.omega0 * 1e3:.0f} ms integrated and discarded",
+                            s.param.t_transient)
+        advanced = pn.Accordion(
+            ("Operating conditions", pn.Column(
+                speed, speed_note, speed_warn, load, load_note, load_y, ecc, ecc_note,
+                pn.pane.Markdown("**Waviness** (amplitude µm, order)", margin=(0, 10)), wav)),
+            ("Sampling and RQA details", pn.Column(
+                dt, dt_note, n_rp, t_tr, t_note, W.Select.from_param(s.param.metric),
+                W.IntInput.from_param(s.param.theiler), W.Select.from_param(s.param.convention))),
+            ("Display", pn.Column(W.RadioButtonGroup.from_param(s.param.units,
+                                                                variant="outline"),
+                                  W.Checkbox.from_param(s.param.show_y))),
+            active=[], sizing_mode="stretch_width")
+        return pn.Column(
+            pn.pane.Markdown("### Clearance and damping", margin=(0, 10)),
+            ric, ric_note, damping, var_law, table, c_const, c_note, law_note,
+            pn.pane.Markdown("### Recurrence analysis", margin=(10, 10, 0, 10)),
+            tau, tau_note, m, rr, presets,
+            pn.pane.Markdown("### Advanced", margin=(10, 10, 0, 10)), advanced,
+            sizing_mode="stretch_width")
+
+    # --- the sweep grid ----------------------------------------------------------------------
+    def _rebuild_grid(self, *events):
+        """(Re)create the sweep figures: on a new choice of measures, layout or variable law,
+        and when the first sweep result arrives (until then a note stands in their place)."""
+        s = self.state
+        self._bokeh_panes = [p for p in self._bokeh_panes if p not in self._grid_panes]
+        self._grid_panes = []
+        if s.sweep_result is None:
+            self._grid = None
+            self._grid_holder.objects = [pn.pane.HTML("The curves appear when the sweep has "
+                                                      "finished.", styles=_NOTE)]
+            return
+        try:
+            const, var = s.laws()
+            laws = (const.name, var.name)
+        except ValueError:
+            laws = tuple(s.sweep_result.laws)
+        self._grid = SweepGrid(s.measures, laws, mode=s.overlay, ric=s.marker_ric,
+                               result=s.sweep_result, descriptions=MEASURE_INFO)
+        grid = self._grid.panel()
+        self._grid_panes = [o for o in getattr(grid, "objects", []) if isinstance(o, pn.pane.Bokeh)]
+        self._bokeh_panes.extend(self._grid_panes)
+        self._grid_holder.objects = [grid]
+
+    def _sweep_status(self, running, progress, result, error):
+        if error:
+            return f"<span style='color:#b00'>Sweep failed: {error}</span>"
+        if running:
+            return f"computing the sweep… {progress:.0%}"
+        if result is None:
+            return "no sweep yet"
+        ok = int(np.sum(result.columns["success"]))
+        return (f"{len(result)} points ({ok} succeeded), laws: {', '.join(result.laws)}; "
+                f"the dashed line marks the current RIC")
+
+    # --- downloads --------------------------------------------------------------------------
+    def _trace_csv(self):
+        tr = self.state.trajectory
+        buf = io.StringIO()
+        buf.write(f"# bearing_app {__version__} trace; settings: "
+                  f"{json.dumps(self.state.settings_dict())}\n")
+        if tr is not None:
+            si = tr.physical()
+            pd.DataFrame({"t": tr.t, "t_s": si["t_s"], "x": tr.x, "x_um": si["x_um"], "y": tr.y,
+                          "y_um": si["y_um"], "ax": tr.ax, "ax_m_s2": si["ax_m_s2"],
+                          "ay": tr.ay, "ay_m_s2": si["ay_m_s2"], "contacts": tr.contacts}
+                         ).to_csv(buf, index=False, float_format="%.10g")
+        buf.seek(0)
+        return buf
+
+    def _rqa_json(self):
+        p, rp = self.state.point, self.state.rp
+        data = {"version": __version__, "settings": self.state.settings_dict(),
+                "rqa": None if p is None else {k: _json_float(float(p[k])) for k in MEASURES},
+                "eps": None if rp is None else _json_float(float(rp.eps)),
+                "error": self.state.error or None}
+        return io.StringIO(json.dumps(data, indent=1))
+
+    def _sweep_csv(self):
+        res = self.state.sweep_result
+        return io.StringIO(res.to_csv() if res is not None else "# no sweep yet\n")
+
+    def _sweep_json(self):
+        res = self.state.sweep_result
+        return io.StringIO(res.to_json() if res is not None else "{}")
+
+    # --- layout ------------------------------------------------------------------------------
+    def _build(self):
+        s = self.state
+        error = pn.pane.Alert(pn.bind(lambda e: e or " ", s.param.error), alert_type="danger",
+                              visible=pn.bind(bool, s.param.error))
+        progress = pn.indicators.Progress(
+            value=pn.bind(lambda p: int(round(100 * p)), s.param.sweep_progress),
+            active=s.param.sweep_running, max=100, height=14, bar_color="primary",
+            visible=s.param.sweep_running)
+        sweep_status = pn.pane.HTML(pn.bind(self._sweep_status, s.param.sweep_running,
+                                            s.param.sweep_progress, s.param.sweep_result,
+                                            s.param.sweep_error), styles=_NOTE, margin=(0, 10))
+        downloads = pn.Row(
+            pn.widgets.FileDownload(callback=self._trace_csv, filename="bearing_trace.csv",
+                                    label="Trace (CSV)", color="light"),
+            pn.widgets.FileDownload(callback=self._rqa_json, filename="bearing_rqa.json",
+                                    label="RQA (JSON)", color="light"),
+            pn.widgets.FileDownload(callback=self._sweep_csv, filename="bearing_sweep.csv",
+                                    label="Sweep (CSV)", color="light"),
+            pn.widgets.FileDownload(callback=self._sweep_json, filename="bearing_sweep.json",
+                                    label="Sweep (JSON)", color="light"),
+            pn.pane.HTML("Plots: PNG via each plot's save tool. The page URL holds every "
+                         "setting: copy it to share this view.", styles=_NOTE))
+        tabs = pn.Tabs(("Phase portrait", self._pane(self.phase.fig)),
+                       ("Shaft orbit", self._pane(self.orbit.fig)),
+                       ("Spectrum", self._pane(self.spectrum.fig)),
+                       ("Damping law", self._pane(self.damping.fig)),
+                       dynamic=True, sizing_mode="stretch_width")
+        main = [
+            error,
+            pn.Column(self.trace_caption, self._pane(self.trace.fig)),
+            pn.Row(pn.Column(self.rp_caption, self._pane(self.rp.fig, sizing_mode="fixed"),
+                             width=500, height=520, sizing_mode="fixed"),
+                   tabs),
+            pn.Row(
+                pn.Column(pn.pane.Markdown("#### RQA of this point"), self.rqa_table,
+                          width=340, height=540, sizing_mode="fixed"),
+                pn.Column(
+                    pn.pane.Markdown("#### Quantifiers vs clearance — sweep 1–50 µm, constant "
+                                     "vs variable damping; bands C2 · CN · C3 · C4"),
+                    pn.Row(pn.widgets.MultiChoice.from_param(s.param.measures),
+                           pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
+                                                                  variant="outline")),
+                    progress, sweep_status,
+                    self._grid_holder)),
+            downloads,
+        ]
+        # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
+        # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
+        template = pn.template.BootstrapTemplate(
+            title="Bearing clearance → vibration → recurrence", sidebar=[self._controls()],
+            main=main, header_background=_ACCENT, sidebar_width=370)
+        if self._sync_url and pn.state.location is not None:
+            pn.state.location.sync(s, {n: n for n in s.control_names()})
+        return template
+
+    def __panel__(self):
+        return self._template

@@ -1,0 +1,362 @@
+"""The app's state: every control as a ``param`` parameter, and the results they produce.
+
+Plain param + the core: no panel, no holoviews, so the app's logic is testable without a
+browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, then read
+``.trajectory``, ``.point``, ``.rp``, ``.sweep_result``).
+
+* Bounds are the core's bounds (from the ``FieldSpec`` metadata of ModelParams / SimConfig,
+  mapped to engineering units by :mod:`bearing_app.units`); ``softbounds`` only narrow the slider
+  to the useful range.
+* The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
+  of τ, m and N can be too short for the embedding.
+* Changing the RIC recomputes only the current point; changing anything else also restarts the
+  clearance sweep in a background thread (the previous one is cancelled). Results computed in a
+  thread are handed to :attr:`dispatch` (the app sets it to the session's event loop).
+* Every failure ends up as a message in :attr:`error` (point) or :attr:`sweep_error`, never as
+  an exception in a callback.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import threading
+import traceback
+from typing import Callable
+
+import param
+
+from ..analysis import cached_simulate
+from ..damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
+from ..params import Bearing, ModelParams, SimConfig, field_specs
+from ..recurrence import FixedRecurrenceRate, recurrence_matrix
+from ..rqa import MEASURES, RQASettings, rqa_from_matrix
+from ..sweep import DEFAULT_GRID_UM, sweep
+from ..presets import DEFAULT, PAPER
+from ..units import OperatingPoint, scales, to_model
+
+__all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
+
+#: The nine measures the paper plots (Figs. 5–8).
+PAPER_NINE = ("DET", "L", "LAM", "TT", "Vmax", "T2", "RTE", "Clust", "Trans")
+
+_OP = field_specs(OperatingPoint)
+_SIM = field_specs(SimConfig)
+_DEFAULT_OP = DEFAULT.operating
+
+
+def _num(spec, default, soft, step, label, **kw):
+    return param.Number(default=default, bounds=(spec.lo, spec.hi), softbounds=soft, step=step,
+                        label=label, **kw)
+
+
+def parse_table(text: str) -> TableDamping:
+    """``"1:0.10, 25:0.05, 50:0.01"`` → TableDamping; ValueError with the faulty item named."""
+    rics, cs = [], []
+    for k, item in enumerate(x for x in text.replace(";", ",").split(",") if x.strip()):
+        try:
+            r, c = item.split(":")
+            rics.append(float(r))
+            cs.append(float(c))
+        except ValueError:
+            raise ValueError(f"damping table item {k + 1} ({item.strip()!r}) must look like "
+                             f"'RIC_µm:c̃', e.g. '25:0.05'") from None
+    if not rics:
+        raise ValueError("damping table is empty: give points like '1:0.10, 50:0.01'")
+    return TableDamping(ric_um=tuple(rics), c_values=tuple(cs))
+
+
+class AppState(param.Parameterized):
+    """Controls and results of the bearing app."""
+
+    # --- the operating point ------------------------------------------------------------
+    ric_um = _num(_OP["ric_um"], 15.0, (1.0, 50.0), 0.5, "RIC [µm]")
+    damping = param.Selector(default="variable", objects=["variable", "constant"],
+                             label="Damping of this point")
+    variable_law = param.Selector(default="stepped", objects=["stepped", "linear", "table"],
+                                  label="Variable law")
+    c_constant = param.Number(default=0.01, bounds=(0.0, 5.0), softbounds=(0.0, 0.1),
+                              step=0.001, label="Constant c̃")
+    table = param.String(default="1:0.10, 25:0.05, 50:0.01", label="Table law (RIC µm : c̃, …)")
+
+    # --- recurrence analysis ----------------------------------------------------------------
+    tau = param.Integer(default=DEFAULT.rqa.tau, bounds=(1, 200), softbounds=(1, 30),
+                        label="Delay τ [samples]")
+    m = param.Integer(default=DEFAULT.rqa.m, bounds=(1, 30), softbounds=(1, 12),
+                      label="Dimension m")
+    rr = param.Number(default=DEFAULT.rqa.threshold.rate, bounds=(0.001, 0.5),
+                      softbounds=(0.01, 0.2), step=0.005, label="Target recurrence rate")
+    n_rp = param.Integer(default=DEFAULT.n_rp, bounds=(100, 5000), softbounds=(200, 3000),
+                         label="RQA length N [vectors]")
+    metric = param.Selector(default="euclidean", objects=["euclidean", "max", "manhattan"],
+                            label="Norm")
+    theiler = param.Integer(default=1, bounds=(0, 1000), softbounds=(0, 50), label="Theiler window")
+    convention = param.Selector(default="crp", objects=["crp", "pyunicorn"],
+                                label="RQA convention")
+
+    # --- advanced: operating conditions and sampling ------------------------------------
+    speed_rpm = _num(_OP["speed_rpm"], _DEFAULT_OP.speed_rpm, (500.0, 15000.0), 50.0,
+                     "Shaft speed [rpm]")
+    load_n = _num(_OP["load_x_n"], _DEFAULT_OP.load_x_n, (0.0, 1000.0), 1.0,
+                  "Vertical load W_x [N]")
+    load_y_n = _num(_OP["load_y_n"], _DEFAULT_OP.load_y_n, (-500.0, 500.0), 1.0,
+                    "Horizontal load W_y [N]")
+    ecc_um = _num(_OP["ecc_um"], _DEFAULT_OP.ecc_um, (0.0, 20.0), 0.1, "Eccentricity [µm]")
+    a_in_um = _num(_OP["a_in_um"], _DEFAULT_OP.a_in_um, (0.0, 5.0), 0.05,
+                   "Inner waviness amplitude [µm]")
+    n_in = param.Integer(default=_DEFAULT_OP.n_in, bounds=(0, 200), softbounds=(0, 30),
+                         label="Inner waviness order")
+    a_out_um = _num(_OP["a_out_um"], _DEFAULT_OP.a_out_um, (0.0, 5.0), 0.05,
+                    "Outer waviness amplitude [µm]")
+    n_out = param.Integer(default=_DEFAULT_OP.n_out, bounds=(0, 200), softbounds=(0, 30),
+                          label="Outer waviness order")
+    dt = _num(_SIM["dt"], DEFAULT.sim.dt, (0.005, 0.5), 0.005, "Sampling step Δτ")
+    t_transient = _num(_SIM["t_transient"], DEFAULT.sim.t_transient, (0.0, 5000.0), 50.0,
+                       "Discarded transient τ")
+
+    # --- view options -------------------------------------------------------------------------
+    units = param.Selector(default="SI", objects=["SI", "dimensionless"], label="Units")
+    show_y = param.Boolean(default=False, label="Show horizontal acceleration")
+    portrait = param.Selector(default="phase portrait", objects=["phase portrait", "orbit"],
+                              label="State view")
+    measures = param.ListSelector(default=list(PAPER_NINE), objects=list(MEASURES),
+                                  label="Quantifiers vs clearance")
+    overlay = param.Selector(default="overlaid", objects=["overlaid", "side by side"],
+                             label="Constant vs variable")
+
+    # --- results (read-only for the user) -------------------------------------------------
+    trajectory = param.Parameter(default=None, precedence=-1)
+    rp = param.Parameter(default=None, precedence=-1)
+    point = param.Parameter(default=None, precedence=-1)       # RQAResult of the current point
+    error = param.String(default="", precedence=-1)
+    marker_ric = param.Number(default=None, allow_None=True, precedence=-1)  # RIC of the results
+    sweep_result = param.Parameter(default=None, precedence=-1)
+    sweep_progress = param.Number(default=0.0, bounds=(0, 1), precedence=-1)
+    sweep_running = param.Boolean(default=False, precedence=-1)
+    sweep_error = param.String(default="", precedence=-1)
+
+    #: Controls that change the point but not the sweep.
+    POINT_ONLY = ("ric_um", "damping")
+    #: Controls that change both the point and the sweep.
+    SWEEP_INPUTS = ("variable_law", "c_constant", "table", "tau", "m", "rr", "n_rp", "metric",
+                    "theiler", "convention", "speed_rpm", "load_n", "load_y_n", "ecc_um",
+                    "a_in_um", "n_in", "a_out_um", "n_out", "dt", "t_transient")
+
+    def __init__(self, *, auto_sweep: bool = True, grid_um=DEFAULT_GRID_UM,
+                 dispatch: Callable[[Callable[[], None]], None] | None = None,
+                 sweep_workers: int | None = None, **params):
+        super().__init__(**params)
+        self.bearing = Bearing()
+        self.grid_um = tuple(grid_um)
+        self.auto_sweep = auto_sweep
+        self.sweep_workers = sweep_workers
+        self.dispatch = dispatch or (lambda fn: fn())
+        #: Context manager around every batch of result updates (the app freezes the bokeh
+        #: document there, so the views re-render with one model-graph recomputation).
+        self.batch = contextlib.nullcontext
+        self._sweep_lock = threading.Lock()
+        self._point_lock = threading.Lock()
+        self._compute_lock = threading.Lock()
+        self._point_generation = 0
+        self._sweep_cancel: threading.Event | None = None
+        self._sweep_thread: threading.Thread | None = None
+        self._sweep_generation = 0
+        self.param.watch(self._on_point_change, list(self.POINT_ONLY + self.SWEEP_INPUTS))
+        self.param.watch(self._on_sweep_change, list(self.SWEEP_INPUTS))
+        self.update_point()
+        if auto_sweep:
+            self.start_sweep()
+
+    # --- derived inputs -------------------------------------------------------------------
+    def laws(self):
+        """(constant law, variable law) as compared in the sweep."""
+        const = ConstantDamping(self.c_constant)
+        if self.variable_law == "stepped":
+            var = SteppedDamping()
+        elif self.variable_law == "linear":
+            var = LinearDamping()
+        else:
+            var = parse_table(self.table)
+        return const, var
+
+    def point_law(self):
+        const, var = self.laws()
+        return const if self.damping == "constant" else var
+
+    def operating_point(self) -> OperatingPoint:
+        return OperatingPoint(speed_rpm=self.speed_rpm, load_x_n=self.load_n,
+                              load_y_n=self.load_y_n, ecc_um=self.ecc_um, ric_um=self.ric_um,
+                              a_in_um=self.a_in_um, n_in=self.n_in, a_out_um=self.a_out_um,
+                              n_out=self.n_out)
+
+    def model_params(self) -> ModelParams:
+        return to_model(self.operating_point(), self.bearing, damping=self.point_law())
+
+    def sim_config(self) -> SimConfig:
+        return DEFAULT.sim.replace(dt=self.dt, t_transient=self.t_transient,
+                                   n_samples=self.n_rp + (self.m - 1) * self.tau)
+
+    def rqa_settings(self) -> RQASettings:
+        return RQASettings(m=self.m, tau=self.tau, threshold=FixedRecurrenceRate(self.rr),
+                           metric=self.metric, theiler=min(self.theiler, self.n_rp - 1),
+                           convention=self.convention)
+
+    @property
+    def sampling_rate_khz(self) -> float:
+        return scales(self.bearing).omega0 / self.dt / 1e3
+
+    @property
+    def over_speed(self) -> bool:
+        return self.speed_rpm > self.bearing.limiting_speed_rpm
+
+    # --- the current point ----------------------------------------------------------------
+    def _on_point_change(self, *events):
+        self.update_point()
+
+    def update_point(self) -> None:
+        """Simulate the current point and compute its RP and RQA (synchronously, ~10–30 ms).
+
+        Safe when events arrive on several threads (``panel serve --num-threads``): points are
+        computed one at a time and a result is published only if no newer request came in.
+        """
+        with self._point_lock:
+            self._point_generation += 1
+            gen = self._point_generation
+        with self._compute_lock:
+            if gen != self._point_generation:
+                return  # a newer request is queued behind us; skip this stale one
+            self._update_point()
+
+    def _update_point(self) -> None:
+        try:
+            params = self.model_params()
+            sim = self.sim_config()
+            settings = self.rqa_settings()
+            tr = cached_simulate(params, sim)
+            if not tr.success:
+                self._publish(trajectory=tr, rp=None, point=None,
+                              error=f"Simulation failed: {tr.message}")
+                return
+            rm = recurrence_matrix(tr.ax, settings.m, settings.tau, settings.threshold,
+                                   metric=settings.metric, theiler=settings.theiler,
+                                   convention=settings.convention)
+            res = rqa_from_matrix(rm, lmin=settings.lmin, vmin=settings.vmin,
+                                  theiler=settings.theiler, convention=settings.convention)
+            self._publish(trajectory=tr, rp=rm, point=res, error="")
+        except ValueError as exc:
+            self._publish(trajectory=None, rp=None, point=None, error=str(exc))
+        except Exception as exc:  # noqa: BLE001 - never let a callback raise into the server
+            self._publish(trajectory=None, rp=None, point=None,
+                          error=f"Unexpected error ({type(exc).__name__}): {exc}")
+            traceback.print_exc()
+
+    def _publish(self, **results) -> None:
+        """Set result parameters together, inside :attr:`batch`."""
+        with self.batch():
+            self.param.update(marker_ric=self.ric_um, **results)
+
+    # --- the sweep ------------------------------------------------------------------------
+    def _on_sweep_change(self, *events):
+        if self.auto_sweep:
+            self.start_sweep()
+
+    def sweep_inputs(self):
+        base = self.model_params()
+        return dict(ric_um=self.grid_um, laws=self.laws(), base=base, sim=self.sim_config(),
+                    rqa=self.rqa_settings(), bearing=self.bearing)
+
+    def run_sweep(self):
+        """The sweep for the current settings, in this thread (blocking)."""
+        return sweep(**self.sweep_inputs(), workers=self.sweep_workers)
+
+    def start_sweep(self) -> None:
+        """Cancel any running sweep and start one for the current settings in a thread."""
+        try:
+            inputs = self.sweep_inputs()
+        except ValueError as exc:
+            self.param.update(sweep_error=str(exc), sweep_running=False)
+            return
+        with self._sweep_lock:
+            if self._sweep_cancel is not None:
+                self._sweep_cancel.set()
+            self._sweep_generation += 1
+            gen = self._sweep_generation
+            cancel = threading.Event()
+            self._sweep_cancel = cancel
+        self.param.update(sweep_running=True, sweep_progress=0.0, sweep_error="")
+
+        def progress(done, total):
+            if gen == self._sweep_generation:
+                self.dispatch(lambda: self.param.update(sweep_progress=done / total))
+
+        def work():
+            try:
+                res = sweep(**inputs, progress=progress, cancel=cancel,
+                            workers=self.sweep_workers)
+            except cf.CancelledError:
+                return
+            except Exception as exc:  # noqa: BLE001 - reported in the page
+                msg = str(exc) if isinstance(exc, ValueError) else \
+                    f"Unexpected error ({type(exc).__name__}): {exc}"
+                if gen == self._sweep_generation:
+                    self.dispatch(lambda: self._publish_sweep(sweep_error=msg,
+                                                              sweep_running=False))
+                return
+            if gen == self._sweep_generation:
+                self.dispatch(lambda: self._publish_sweep(sweep_result=res, sweep_running=False,
+                                                          sweep_progress=1.0))
+
+        t = threading.Thread(target=work, name=f"sweep-{gen}", daemon=True)
+        self._sweep_thread = t
+        t.start()
+
+    def _publish_sweep(self, **results) -> None:
+        with self.batch():
+            self.param.update(**results)
+
+    def wait_for_sweep(self, timeout: float = 60.0) -> bool:
+        """Block until the latest sweep has finished (for tests and notebooks)."""
+        t = self._sweep_thread
+        if t is not None:
+            t.join(timeout)
+            return not t.is_alive()
+        return True
+
+    def cancel_sweep(self) -> None:
+        with self._sweep_lock:
+            if self._sweep_cancel is not None:
+                self._sweep_cancel.set()
+            self._sweep_generation += 1
+        self.sweep_running = False
+
+    # --- presets ----------------------------------------------------------------------------
+    def apply_preset(self, name: str) -> None:
+        if name not in PRESETS:
+            raise ValueError(f"preset = {name!r} is not one of {', '.join(PRESETS)}")
+        self.param.update(**PRESETS[name])
+
+    # --- exports --------------------------------------------------------------------------------
+    def settings_dict(self) -> dict:
+        """Every control's value (what the URL and the exported files carry)."""
+        return {n: getattr(self, n) for n in self.control_names()}
+
+    @classmethod
+    def control_names(cls) -> list[str]:
+        """The user-facing parameters (results have negative precedence)."""
+        return [n for n, p in cls.param.objects("existing").items()
+                if n != "name" and (p.precedence is None or p.precedence >= 0)]
+
+
+def _paper_preset() -> dict:
+    r = PAPER.rqa
+    return {"dt": PAPER.sim.dt, "t_transient": PAPER.sim.t_transient, "tau": r.tau, "m": r.m,
+            "rr": r.threshold.rate, "n_rp": PAPER.n_rp, "metric": r.metric, "theiler": r.theiler,
+            "convention": r.convention}
+
+
+#: One-click settings of the app: "default" (every control back to its default) and "paper"
+#: (the paper's sampling and RQA settings, bearing_app.presets.PAPER).
+PRESETS = {
+    "default": {n: AppState.param[n].default for n in AppState.SWEEP_INPUTS + AppState.POINT_ONLY},
+    "paper": _paper_preset(),
+}

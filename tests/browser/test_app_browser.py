@@ -1,0 +1,133 @@
+"""The served app in real Chromium (Debian's, driven by Playwright).
+
+Each test loads the page from a real ``bearing-app serve`` started by the fixture, acts like a
+user (drags sliders, opens URLs, clicks downloads) and checks what BokehJS received.
+"""
+
+import json
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+from helpers import (MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider, slider_title,
+                     wait_for_changes, wait_for_page)
+
+pytestmark = pytest.mark.browser
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+
+
+def _open(page, url):
+    page.goto(url)
+    wait_for_page(page)
+    page.evaluate(WATCH_SOURCES_JS)
+    page.evaluate(MARK_MOUSEUP_JS)
+
+
+def _caption(page) -> str:
+    return page.locator("text=/RIC .* µm \\(/").first.inner_text()
+
+
+def _wait_sweep(page, timeout_ms=180_000):
+    page.wait_for_selector("text=/100 points \\(100 succeeded\\)/", timeout=timeout_ms)
+
+
+def test_page_loads_without_console_errors_and_draws_everything(page, server):
+    _open(page, server.url)
+    assert "15 µm" in _caption(page)
+    _wait_sweep(page)
+    time.sleep(1.0)
+    tags = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                         "'ColumnDataSource').map(m => Object.keys(m.data).join('|'))")
+    assert any("t_ms" in t for t in tags) and any("image" in t for t in tags)
+    # nine sweep figures, each with data for both laws, plus four class bands per figure
+    sweeps = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                           "'ColumnDataSource' && 'ric' in m.data && 'constant' in m.data)"
+                           ".map(m => m.data.ric.length)")
+    assert sweeps == [50] * 9
+    bands = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                          "'ColumnDataSource' && 'x0' in m.data && 'x1' in m.data)"
+                          ".map(m => m.data.name.join(','))")
+    assert bands and all(b == "C2,CN,C3,C4" for b in bands)
+    strips = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                           "'VStrip').length")
+    assert strips >= 9
+    assert page.console_errors == []
+    ASSETS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ASSETS / "app_screenshot.png"))
+
+
+def test_moving_ric_changes_trace_and_recurrence_plot(page, server):
+    _open(page, server.url)
+    before = _caption(page)
+    t0 = page.evaluate("() => performance.now()")
+    drag_slider(page, 0, 90)
+    wait_for_changes(page, ["trace", "rp"], t0)
+    page.wait_for_function("(before) => !document.body.innerText.includes(before)", arg=before,
+                           timeout=10_000)
+    ric = float(re.search(r"RIC \[µm\]: ([\d.]+)", slider_title(page, 0)).group(1))
+    assert ric > 15.0 and f"{ric:g} µm" in _caption(page)
+    assert page.console_errors == []
+
+
+@pytest.mark.parametrize("index, label", [(1, "Delay τ"), (2, "Dimension m"),
+                                          (3, "Target recurrence rate")])
+def test_rqa_controls_recompute(page, server, index, label):
+    _open(page, server.url)
+    rp_text = page.locator("text=/N = 1500, ε =/").first.inner_text()
+    t0 = page.evaluate("() => performance.now()")
+    drag_slider(page, index, 40)
+    assert label in slider_title(page, index)
+    wait_for_changes(page, ["rp"], t0)
+    page.wait_for_function("(before) => !document.body.innerText.includes(before)",
+                           arg=rp_text, timeout=10_000)
+    if index == 3:
+        rr = float(slider_title(page, 3).split(":")[1])
+        assert f"RR = {rr:.3%}" in page.locator("text=/N = 1500, ε =/").first.inner_text()
+    assert page.console_errors == []
+
+
+def test_url_parameters_restore_the_state(page, server):
+    _open(page, server.url + "?ric_um=42&tau=3&damping=constant")
+    cap = _caption(page)
+    assert "42 µm" in cap and "c̃ = 0.01" in cap
+    assert slider_title(page, 0).endswith("42") and slider_title(page, 1).endswith("3")
+    # and the other way round: moving a control writes the URL
+    drag_slider(page, 2, 40)
+    page.wait_for_function("() => location.search.includes('m=')", timeout=10_000)
+    assert "ric_um=42" in page.url
+
+
+def test_downloads_work(page, server, tmp_path):
+    _open(page, server.url)
+    with page.expect_download() as dl:
+        page.locator(".bk-btn", has_text="RQA (JSON)").click()
+    path = tmp_path / "rqa.json"
+    dl.value.save_as(path)
+    data = json.loads(path.read_text())
+    assert data["settings"]["ric_um"] == 15.0 and 0.0 < data["rqa"]["DET"] <= 1.0
+    assert abs(data["rqa"]["RR"] - 0.05) < 1e-3 and data["eps"] > 0
+    with page.expect_download() as dl:
+        page.locator(".bk-btn", has_text="Trace (CSV)").click()
+    csv = tmp_path / "trace.csv"
+    dl.value.save_as(csv)
+    lines = csv.read_text().splitlines()
+    assert lines[0].startswith("# bearing_app") and lines[1].startswith("t,t_s,x,x_um")
+    assert len(lines) == 2 + 1520
+
+
+def test_two_sessions_stay_responsive(browser, server):
+    pages = []
+    for _ in range(2):
+        ctx = browser.new_context(viewport={"width": 1400, "height": 1200})
+        pg = ctx.new_page()
+        _open(pg, server.url)
+        pages.append(pg)
+    starts = [pg.evaluate("() => performance.now()") for pg in pages]
+    for pg in pages:
+        drag_slider(pg, 0, 60)
+    for pg, t0 in zip(pages, starts):
+        wait_for_changes(pg, ["trace", "rp"], t0, timeout_ms=15_000)
+    for pg in pages:
+        pg.context.close()

@@ -1,0 +1,192 @@
+"""The app without a browser: build it, set parameters, check the figures' data changed."""
+
+import io
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import panel as pn
+import pytest
+
+from bearing_app.cache import ResultCache
+from bearing_app.rqa import MEASURES
+from bearing_app.ui import state as state_mod
+from bearing_app.ui.app import BearingApp
+from bearing_app.ui.state import PAPER_NINE, PRESETS, AppState, parse_table
+
+GRID = (5.0, 15.0, 30.0, 42.0)
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path, monkeypatch):
+    from bearing_app import cache
+    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
+
+
+def small_state(**kw):
+    kw.setdefault("n_rp", 300)
+    kw.setdefault("t_transient", 200.0)
+    return AppState(grid_um=GRID, **kw)
+
+
+def test_state_computes_a_point_and_its_rqa():
+    s = small_state(auto_sweep=False)
+    assert s.error == "" and s.trajectory.success
+    assert s.rp.n == 300 and len(s.trajectory.ax) == 300 + (s.m - 1) * s.tau
+    assert abs(s.point["RR"] - s.rr) < 1e-3
+    assert s.marker_ric == s.ric_um == 15.0
+
+
+def test_moving_ric_changes_trace_rp_and_rqa():
+    s = small_state(auto_sweep=False)
+    ax0, rp0, det0 = np.array(s.trajectory.ax), s.rp.matrix.copy(), s.point["DET"]
+    s.ric_um = 42.0
+    assert s.trajectory.params.ric == 42.0 / 20.0 and s.trajectory.params.c == 0.02
+    assert not np.array_equal(ax0, s.trajectory.ax)
+    assert not np.array_equal(rp0, s.rp.matrix) and s.point["DET"] != det0
+    assert s.marker_ric == 42.0
+
+
+@pytest.mark.parametrize("change", [{"tau": 3}, {"m": 3}, {"rr": 0.1}, {"metric": "max"},
+                                    {"theiler": 5}, {"convention": "pyunicorn"}])
+def test_rqa_controls_recompute(change):
+    s = small_state(auto_sweep=False)
+    before = dict(s.point)
+    s.param.update(**change)
+    assert s.error == ""
+    assert dict(s.point) != before
+    if "rr" in change:
+        assert abs(s.point["RR"] - 0.1) < 1e-3
+
+
+def test_embedding_can_never_outgrow_the_series():
+    s = small_state(auto_sweep=False)
+    s.param.update(m=30, tau=200)             # (m − 1)τ = 5800 samples of embedding span
+    assert s.error == "" and s.rp.n == 300    # the simulation keeps N + (m − 1)τ samples
+
+
+def test_bad_table_law_is_a_message_not_an_exception():
+    s = small_state(auto_sweep=False)
+    s.param.update(variable_law="table", table="5:0.1, oops")
+    assert "damping table item 2 ('oops')" in s.error
+    assert s.trajectory is None and s.point is None
+    s.table = "1:0.10, 50:0.01"
+    assert s.error == "" and s.trajectory is not None
+
+
+def test_failed_simulation_shows_why(monkeypatch):
+    bad = state_mod.DEFAULT.sim.replace(max_steps=300)
+    monkeypatch.setattr(state_mod, "DEFAULT", state_mod.DEFAULT.__class__(
+        **{**state_mod.DEFAULT.__dict__, "sim": bad}))
+    s = small_state(auto_sweep=False)
+    assert s.error.startswith("Simulation failed: step budget SimConfig.max_steps exhausted")
+    assert s.trajectory is not None and not s.trajectory.success and s.point is None
+
+
+def test_background_sweep_and_its_cancellation():
+    s = small_state(auto_sweep=True)
+    assert s.wait_for_sweep(120)
+    res = s.sweep_result
+    assert res is not None and s.sweep_progress == 1.0 and not s.sweep_running
+    assert res.laws == ("constant", "stepped") and len(res) == 2 * len(GRID)
+    s.tau = 4                                 # a sweep input: the sweep restarts
+    assert s.sweep_running or s.sweep_result is not res
+    s.wait_for_sweep(120)
+    assert s.sweep_result is not res and s.sweep_result.meta["rqa"]["tau"] == 4
+
+
+def test_presets():
+    s = small_state(auto_sweep=False)
+    s.apply_preset("paper")
+    assert (s.dt, s.tau, s.m, s.rr, s.n_rp) == (0.01, 5, 5, 0.05, 1500)
+    assert PRESETS["default"]["dt"] == AppState.param["dt"].default
+    with pytest.raises(ValueError, match="preset = 'nope'"):
+        s.apply_preset("nope")
+
+
+def test_parse_table():
+    law = parse_table("1:0.1; 20:0.05, 50:0.02")
+    assert law.ric_um == (1.0, 20.0, 50.0) and law.c_values == (0.1, 0.05, 0.02)
+    with pytest.raises(ValueError, match="empty"):
+        parse_table("  ")
+
+
+# --- the Panel app ------------------------------------------------------------------------------
+
+@pytest.fixture
+def app():
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    a.state.start_sweep()
+    a.state.wait_for_sweep(120)
+    return a
+
+
+def test_app_builds_a_template_with_all_views(app):
+    t = app.__panel__()
+    assert isinstance(t, pn.template.BaseTemplate)
+    assert len(app.trace.source.data["ax"]) == len(app.state.trajectory.ax)
+    assert app.rp.source.data["image"][0].dtype == np.uint8       # never a float N×N array
+    assert app.rp.source.data["image"][0].shape == (300, 300)
+    assert len(app.phase.source.data["x_um"]) > 0 and len(app.spectrum.source.data["f"]) > 0
+    assert app._grid is not None and len(app._grid.figures) == len(PAPER_NINE)
+
+
+def test_slider_move_updates_the_figures_in_place(app):
+    src = app.trace.source
+    old_ax = np.array(src.data["ax"])
+    old_img = app.rp.source.data["image"][0].copy()
+    fig_before = app.trace.fig
+    app.state.ric_um = 42.0
+    assert app.trace.fig is fig_before and app.trace.source is src   # same models, new data
+    assert not np.array_equal(old_ax, src.data["ax"])
+    assert not np.array_equal(old_img, app.rp.source.data["image"][0])
+    assert "42 µm" in app.trace_caption.object and "C4" in app.trace_caption.object
+    assert all(sp.location == 42.0 for sp in app._grid._spans)
+    table = app.rqa_table.object
+    assert list(table.measure) == list(MEASURES)
+
+
+def test_sweep_grid_follows_measures_and_layout(app):
+    app.state.measures = ["DET", "T2"]
+    assert len(app._grid.figures) == 2
+    app.state.overlay = "side by side"
+    assert len(app._grid.figures) == 4
+    det = app._grid._sources[0][1].data
+    r, v = app.state.sweep_result.curve("constant", "DET")
+    np.testing.assert_array_equal(det["ric"], r)
+    np.testing.assert_array_equal(det["constant"], v)
+
+
+def test_units_switch_changes_axes(app):
+    app.state.units = "dimensionless"
+    assert app.trace.ax.glyph.x == "tau" and "dimensionless" in app.trace.fig.yaxis[0].axis_label
+
+
+def test_error_message_reaches_the_page_and_clears(app):
+    app.state.param.update(variable_law="table", table="x")
+    assert "damping table" in app.state.error and app.trace_caption.object == "no trajectory"
+    assert len(app.trace.source.data["ax"]) == 0
+    app.state.table = "1:0.1, 50:0.01"
+    assert app.state.error == "" and len(app.trace.source.data["ax"]) > 0
+
+
+def test_downloads_carry_data_and_settings(app):
+    trace = pd.read_csv(app._trace_csv(), comment="#")
+    np.testing.assert_allclose(trace.ax, app.state.trajectory.ax, rtol=1e-9)
+    header = app._trace_csv().readline()
+    assert json.loads(header.split("settings: ", 1)[1])["ric_um"] == app.state.ric_um
+    rqa = json.loads(app._rqa_json().getvalue())
+    assert rqa["rqa"]["DET"] == pytest.approx(float(app.state.point["DET"]), rel=1e-15)
+    assert rqa["eps"] == pytest.approx(app.state.rp.eps)
+    sweep_csv = pd.read_csv(io.StringIO(app._sweep_csv().getvalue()), comment="#")
+    assert len(sweep_csv) == 2 * len(GRID) and set(MEASURES) <= set(sweep_csv.columns)
+    assert json.loads(app._sweep_json().getvalue())["meta"]["version"]
+
+
+def test_settings_dict_has_every_control_and_no_result():
+    names = AppState.control_names()
+    assert "ric_um" in names and "tau" in names and "measures" in names
+    assert not {"trajectory", "rp", "point", "sweep_result", "error"} & set(names)
+    assert all(not (isinstance(v, float) and math.isnan(v))
+               for v in small_state(auto_sweep=False).settings_dict().values())
