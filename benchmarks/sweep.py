@@ -72,7 +72,8 @@ def fmt(times, unit="s"):
 
 
 def verdict(t, target):
-    return f"target ≤ {target:g} s: {'met' if t <= target else 'MISSED'}"
+    limit = f"{target * 1e3:g} ms" if target < 1 else f"{target:g} s"
+    return f"target ≤ {limit}: {'met' if t <= target else 'MISSED'}"
 
 
 def main(argv=None):
@@ -112,13 +113,17 @@ def main(argv=None):
     print(f"  tables identical: parallel vs serial {same_table(res_par, res_ser)}, "
           f"memory hit {same_table(res_par, hit_mem)}, disk hit {same_table(res_par, hit_disk)}")
     print()
-    print(f"(a) cold cache, {cores} threads     {fmt(t_par)}   {verdict(min(t_par), COLD_TARGET_S)}")
-    print(f"(b) from cache, in memory     {fmt(t_mem, 'ms')}   {verdict(min(t_mem), CACHE_TARGET_S)}")
-    print(f"(c) from cache, on disk       {fmt(t_disk, 'ms')}   {verdict(min(t_disk), CACHE_TARGET_S)}")
-    print(f"    (new ResultCache on the same directory: a restarted app)")
-    print(f"(d) cold cache, 1 thread      {fmt(t_ser)}")
-    print(f"(e) no cache, {cores} threads         {fmt(t_none)}   (cache writes cost "
-          f"{(min(t_par) - min(t_none)) * 1e3:+.0f} ms of (a))")
+    rows = [
+        (f"(a) cold cache, {cores} threads", fmt(t_par), verdict(min(t_par), COLD_TARGET_S)),
+        ("(b) from cache, in memory", fmt(t_mem, "ms"), verdict(min(t_mem), CACHE_TARGET_S)),
+        ("(c) from cache, on disk", fmt(t_disk, "ms"), verdict(min(t_disk), CACHE_TARGET_S)),
+        ("    (a new ResultCache on the same directory: a restarted app)", "", ""),
+        ("(d) cold cache, 1 thread", fmt(t_ser), ""),
+        (f"(e) no cache, {cores} threads", fmt(t_none),
+         f"writing the cache costs {(min(t_par) - min(t_none)) * 1e3:+.0f} ms of (a)"),
+    ]
+    for label, times, note in rows:
+        print(f"{label:<30s}{times}   {note}".rstrip())
     print()
     print(f"parallel speed-up over one thread ({cores} cores): best {min(t_ser) / min(t_par):.2f}×, "
           f"median {statistics.median(t_ser) / statistics.median(t_par):.2f}×")
