@@ -88,8 +88,10 @@ def _nan_measures() -> dict[str, float]:
 
 
 def _compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
-                   bearing: Bearing, cache) -> PointResult:
-    tr = cached_simulate(params, sim, cache)
+                   bearing: Bearing) -> PointResult:
+    # The point result is what gets cached; its trajectory is not (a sweep would write 100
+    # trajectories of ~100 kB that nothing reads back).
+    tr = simulate(params, sim)
     a0 = scales(bearing).a0
     if not tr.success:
         stats = {k: math.nan for k in STAT_COLUMNS}
@@ -124,7 +126,7 @@ def analyse_point(params: ModelParams, sim: SimConfig | None = None,
             return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
                                {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
                                str(entry.meta.get("message", "")), params)
-    res = _compute_point(params, sim, settings, bearing, store)
+    res = _compute_point(params, sim, settings, bearing)
     if store is not None:
         store.put("point", inputs,
                   {**{k: np.float64(v) for k, v in res.measures.items()},

@@ -10,9 +10,10 @@ On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from pla
 
     <dir>/v1/<kind>/<key[:2]>/<key>.npz
 
-* Written atomically: to a temporary file in the same directory, flushed and fsync'ed, then
-  ``os.replace``'d into place — a crash leaves at worst a stray ``*.tmp``, never a half entry
-  under a real name.
+* Written atomically: to a temporary file in the same directory, then ``os.replace``'d into
+  place — a crash leaves at worst a stray ``*.tmp``, never a half entry under a real name. No
+  fsync: a cache needs no durability, and a file torn by a power loss fails the zip CRC or the
+  record check below on reading, so it is recomputed (fsync made a cold sweep ~40 % slower).
 * Read with ``allow_pickle=False``: a foreign file can't run code. The stored metadata repeats
   the key and the canonical inputs; an entry whose record does not match (a foreign or colliding
   file) or that fails to load (truncated, corrupt) is ignored, deleted, and recomputed.
@@ -225,8 +226,6 @@ class ResultCache:
             try:
                 with os.fdopen(fd, "wb") as f:
                     np.savez(f, **{_META: np.array(canonical_json(record))}, **entry.arrays)
-                    f.flush()
-                    os.fsync(f.fileno())
                 os.replace(tmp, path)
             finally:
                 if os.path.exists(tmp):

@@ -18,8 +18,9 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
+
+from ._io import atomic_write_text
 
 __all__ = ["main", "build_parser", "read_signal"]
 
@@ -52,22 +53,6 @@ class _Parser(argparse.ArgumentParser):
 # ----------------------------------------------------------------------------------------------
 # Output
 # ----------------------------------------------------------------------------------------------
-
-
-def _atomic_write_text(path: str, text: str) -> None:
-    if path == "-":
-        sys.stdout.write(text)
-        return
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _check_output(path: str, extensions: tuple[str, ...] = ()) -> str:
@@ -454,7 +439,7 @@ def _cmd_simulate(args) -> int:
     buf = io.StringIO()
     buf.write(f"# bearing_app {__version__} simulate: {params}\n# {config}\n# {op}\n")
     np.savetxt(buf, data, delimiter=",", header=header, comments="", fmt="%.10g")
-    _atomic_write_text(args.output, buf.getvalue())
+    atomic_write_text(args.output, buf.getvalue())
     if args.output != "-":
         print(f"wrote {config.n_samples} samples to {args.output} "
               f"({tr.n_steps} steps, {tr.n_rhs} rhs calls)", file=sys.stderr)
@@ -500,7 +485,7 @@ def _cmd_rqa(args) -> int:
                          "stats": point.stats}
     doc.update({"settings": settings.to_dict(), "zscore": bool(zscore), "n_vectors": n_vec,
                 "eps": eps, "measures": {k: measures[k] for k in MEASURES}})
-    _atomic_write_text(args.output, _dump_json(doc))
+    atomic_write_text(args.output, _dump_json(doc))
     if args.output != "-":
         print(f"wrote the 13 measures to {args.output}", file=sys.stderr)
     return 0

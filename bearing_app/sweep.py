@@ -23,6 +23,7 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
+from ._io import atomic_write_text
 from ._validation import check_finite_array
 from ._version import __version__
 from .analysis import STAT_COLUMNS, analyse_point, resolve_cache
@@ -121,7 +122,7 @@ class SweepResult:
         text = json.dumps({"meta": dict(self.meta), "rows": self.rows()}, indent=1,
                           default=_py, allow_nan=False)
         if path is not None:
-            _atomic_write(path, text)
+            atomic_write_text(path, text)
         return text
 
     def to_csv(self, path=None) -> str:
@@ -132,7 +133,7 @@ class SweepResult:
         self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
         text = buf.getvalue()
         if path is not None:
-            _atomic_write(path, text)
+            atomic_write_text(path, text)
         return text
 
 
@@ -143,20 +144,6 @@ def _py(v):
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
-
-
-def _atomic_write(path, text: str) -> None:
-    import tempfile
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: ModelParams | None = None,
@@ -170,7 +157,8 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     ----------
     ric_um : clearances in µm, strictly increasing (default 1, 2, …, 50)
     laws : damping law names or :class:`~bearing_app.damping.DampingLaw` values
-    base : ModelParams of everything but ric and c (default ``ModelParams()``)
+    base : ModelParams of everything but ric and c (default ``ModelParams()``; its ric and c are
+        ignored, and are not part of the cache key)
     sim, rqa : SimConfig and RQASettings (defaults: their defaults)
     progress : called as ``progress(done, total)`` in the calling thread as points finish
     workers : threads (default: all cores; 1 = serial)
@@ -192,8 +180,10 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
         raise ValueError(f"workers = {workers} is outside the allowed range [1, inf)")
     store = resolve_cache(cache)
 
+    # ric and c of the base are replaced at every point: keep them out of the key and the export
+    base_inputs = {k: v for k, v in base.to_dict().items() if k not in ("ric", "c")}
     meta = {"version": __version__, "ric_um": [float(r) for r in grid],
-            "laws": [law.to_dict() for law in law_objs], "base": base.to_dict(),
+            "laws": [law.to_dict() for law in law_objs], "base": base_inputs,
             "sim": sim.to_dict(), "rqa": rqa.to_dict(), "bearing": bearing.to_dict()}
     if store is not None:
         entry = store.get("sweep", meta)

@@ -251,7 +251,8 @@ def test_sweep_csv_equals_the_api(out, capsys):
             assert list(got[k]) == list(exp[k]), k
     meta = json.loads(path.read_text().splitlines()[1][2:])
     assert meta["version"] == ba.__version__ and meta["ric_um"] == [5.0, 20.0, 40.0]
-    assert meta["base"] == base.to_dict() and meta["sim"] == SIM.to_dict()
+    base_inputs = {k: v for k, v in base.to_dict().items() if k not in ("ric", "c")}
+    assert meta["base"] == base_inputs and meta["sim"] == SIM.to_dict()
     assert meta["rqa"] == RQASettings(m=3, tau=4).to_dict()
 
 
@@ -292,7 +293,7 @@ def test_sweep_uses_and_skips_the_cache(out, cache_dir):
     assert main([*args, "-o", str(out / "b.csv")]) == 0
     # 2 trajectories, 2 points, 1 sweep
     assert sorted(p.parent.parent.name for p in cache_dir.rglob("*.npz")) == [
-        "point", "point", "sweep", "trajectory", "trajectory"]
+        "point", "point", "sweep"]   # sweeps cache point results, not trajectories
     assert (out / "a.csv").read_text() == (out / "b.csv").read_text()
 
 
@@ -316,16 +317,16 @@ def test_clear_cache_dry_run_and_clear(out, cache_dir, capsys):
     assert main(["sweep", "--ric", "6,9", "--laws", "constant", *SMALL, "--m", "3", "--tau",
                  "4", "--quiet", "-o", str(out / "s.csv")]) == 0
     files = list(cache_dir.rglob("*.npz"))
-    assert len(files) == 5
+    assert len(files) == 3
     size = sum(f.stat().st_size for f in files)
     assert main(["clear-cache", "--dry-run"]) == 0
     text = capsys.readouterr().out
-    assert str(cache_dir) in text and "5 cached entries" in text and "nothing removed" in text
-    assert "point 2, sweep 1, trajectory 2" in text and f"{size / 1000:.1f} kB" in text
-    assert len(list(cache_dir.rglob("*.npz"))) == 5
+    assert str(cache_dir) in text and "3 cached entries" in text and "nothing removed" in text
+    assert "point 2, sweep 1" in text and f"{size / 1000:.1f} kB" in text
+    assert len(list(cache_dir.rglob("*.npz"))) == 3
     assert main(["clear-cache"]) == 0
     text = capsys.readouterr().out
-    assert text.startswith("removed 5 files") and str(cache_dir) in text
+    assert text.startswith("removed 3 files") and str(cache_dir) in text
     assert not list(cache_dir.rglob("*.npz"))
     assert main(["clear-cache", "--dry-run"]) == 0
     assert "0 cached entries" in capsys.readouterr().out

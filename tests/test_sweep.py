@@ -12,7 +12,7 @@ from bearing_app.analysis import analyse_point, cached_simulate
 from bearing_app.cache import ResultCache
 from bearing_app.classes import CLEARANCE_CLASSES, class_by_name, classes_containing
 from bearing_app.rqa import MEASURES, RQASettings
-from bearing_app.sweep import COLUMNS, SweepResult, point_params, sweep
+from bearing_app.sweep import COLUMNS, point_params, sweep
 
 SIM = ba.SimConfig(n_samples=320, t_transient=60.0, dt=0.1, rtol=1e-8, atol=1e-11)
 RQA = RQASettings(m=3, tau=4)
@@ -94,6 +94,15 @@ def test_changing_any_input_misses(store, change):
     assert store.stats["misses"] > misses
 
 
+def test_base_ric_and_c_do_not_change_the_sweep(store):
+    """Every point overwrites the base's ric and c, so they are not part of the key."""
+    a = sweep(GRID, sim=SIM, rqa=RQA, base=ba.ModelParams(ric=0.3, c=0.05), cache=store)
+    misses = store.stats["misses"]
+    b = sweep(GRID, sim=SIM, rqa=RQA, base=ba.ModelParams(ric=2.0, c=0.01), cache=store)
+    assert store.stats["misses"] == misses
+    np.testing.assert_array_equal(a.columns["DET"], b.columns["DET"])
+
+
 def test_points_are_shared_between_sweeps(store):
     sweep(GRID, sim=SIM, rqa=RQA, cache=store)
     writes = store.stats["writes"]
@@ -127,7 +136,8 @@ def test_exports_carry_parameters_and_version(tmp_path, store):
     assert list(df.columns) == list(COLUMNS) and len(df) == 8
     np.testing.assert_allclose(df.DET, res.columns["DET"], rtol=1e-11)
     j = json.loads((tmp_path / "s.json").read_text())
-    assert j["meta"]["base"] == ba.ModelParams().to_dict() and len(j["rows"]) == 8
+    base = {k: v for k, v in ba.ModelParams().to_dict().items() if k not in ("ric", "c")}
+    assert j["meta"]["base"] == base and len(j["rows"]) == 8
     r, v = res.curve("constant", "LAM")
     np.testing.assert_array_equal(r, GRID)
 
