@@ -75,6 +75,19 @@ def _rms4(e0, e1, e2, e3, s0, s1, s2, s3):
     return math.sqrt(0.25 * (a * a + b * b + c * c + d * d))
 
 
+@numba.njit(types.void(float64[:, ::1], int64[::1], int64, float64, float64, float64, float64,
+                       float64, float64, int64), cache=True, nogil=True)
+def _store(out, contacts, k, x, y, vx, vy, ax, ay, nc):
+    """Write sample k: state, accelerations, contact count."""
+    out[0, k] = x
+    out[1, k] = y
+    out[2, k] = vx
+    out[3, k] = vy
+    out[4, k] = ax
+    out[5, k] = ay
+    contacts[k] = nc
+
+
 @numba.njit(types.UniTuple(int64, 5)(
     float64[::1], float64[:, ::1], float64, float64, int64, float64, float64, int64,
     float64[:, ::1], float64[:, ::1], int64[::1]),
@@ -92,13 +105,7 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
     k = 0
     # Samples at the initial instant (only when there is no transient).
     while k < n_samples and t_transient + k * dt <= t:
-        out[0, k] = x
-        out[1, k] = y
-        out[2, k] = vx
-        out[3, k] = vy
-        out[4, k] = ax1
-        out[5, k] = ay1
-        contacts[k] = nc
+        _store(out, contacts, k, x, y, vx, vy, ax1, ay1, nc)
         k += 1
     if k >= n_samples:
         return STATUS_OK, k, n_rhs, 0, 0
@@ -235,13 +242,7 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
                 svy = vy + h * (w0 * k1vy + w2 * a3y + w3 * a4y + w4 * a5y + w5 * a6y + w6 * a7y)
                 sax, say, snc = _accel(ts, sx, sy, svx, svy, p, balls)
                 n_rhs += 1
-            out[0, k] = sx
-            out[1, k] = sy
-            out[2, k] = svx
-            out[3, k] = svy
-            out[4, k] = sax
-            out[5, k] = say
-            contacts[k] = snc
+            _store(out, contacts, k, sx, sy, svx, svy, sax, say, snc)
             k += 1
         t = t_new
         x, y, vx, vy = xn, yn, vxn, vyn
