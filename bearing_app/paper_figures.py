@@ -1,0 +1,463 @@
+"""Matplotlib versions of the paper's figures, drawn from package results, and the summary
+statistics the notebooks use to say which of the paper's claims hold.
+
+Figures (each function returns a ``matplotlib.figure.Figure``; nothing is shown or saved unless
+asked, see :func:`save`):
+
+* :func:`fig2_damping` — the damping laws c̃(RIC) over the clearance classes (paper Fig. 2);
+* :func:`fig3_time_series` — vertical acceleration at two (or more) clearances (Fig. 3);
+* :func:`fig4_recurrence_plots` — their recurrence plots (Fig. 4);
+* :func:`fig_rqa_vs_clearance` — quantifiers against RIC, one column per damping law (constant
+  left, variable right, as in Figs. 5–8), translucent C2/CN/C3/C4 bands, optionally a second
+  run ("replicate") of the same sweep to show the noise floor;
+* :func:`fig_map` — maps of a quantity over clearance × another parameter (speed, load, Δτ),
+  for the operating-point exploration.
+
+Statistics (plain NumPy/pandas on :class:`~bearing_app.sweep.SweepResult` objects):
+
+* :func:`pure_zones` — the parts of each clearance class that belong to no other class;
+* :func:`replicate_agreement` — how much of a curve's variation over RIC survives a second,
+  equivalent run (another window of the same steady state): the noise floor;
+* :func:`level_changes` — class-to-class level changes that exceed the noise in both runs;
+* :func:`roughness` — point-to-point jitter of a curve (does variable damping smooth it?);
+* :func:`contrast` — two clearances side by side (the Fig. 3/4 comparison).
+
+matplotlib is imported when a figure is drawn, not by ``import bearing_app`` (it is an optional
+dependency: the ``test`` and ``notebooks`` extras).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .classes import CLEARANCE_CLASSES
+from .damping import as_law
+from .params import Bearing
+from .units import scales
+
+__all__ = [
+    "CLASS_COLORS", "LAW_COLORS", "PAPER_NINE", "PAPER_FIGURE_OF",
+    "class_bands", "fig2_damping", "fig3_time_series", "fig4_recurrence_plots",
+    "fig_rqa_vs_clearance", "fig_map", "save",
+    "pure_zones", "replicate_agreement", "level_changes", "roughness", "contrast",
+]
+
+#: Colours of the clearance classes and damping laws (the same as the app's).
+CLASS_COLORS = {"C2": "#4daf4a", "CN": "#377eb8", "C3": "#ff7f00", "C4": "#e41a1c"}
+LAW_COLORS = {"constant": "#1f77b4", "stepped": "#2ca02c", "linear": "#9467bd",
+              "table": "#8c564b"}
+LAW_TITLES = {"constant": "constant damping", "stepped": "variable (stepped) damping",
+              "linear": "variable (linear) damping", "table": "table damping"}
+
+#: The nine quantifiers the paper plots, in its order, and the figure each appears in.
+PAPER_NINE = ("DET", "L", "LAM", "TT", "Vmax", "T2", "RTE", "Clust", "Trans")
+PAPER_FIGURE_OF = {"DET": 5, "L": 5, "LAM": 6, "TT": 6, "Vmax": 6, "T2": 7, "RTE": 8,
+                   "Clust": 8, "Trans": 8}
+MEASURE_LABELS = {
+    "RR": "RR", "DET": "DET", "L": "L", "Lmax": "Lmax", "ENTR": "ENTR", "LAM": "LAM",
+    "TT": "TT", "Vmax": "Vmax", "T1": "T1", "T2": "T2 (samples)", "RTE": "RTE (T_rec)",
+    "Clust": "Clust", "Trans": "Trans", "rms": "RMS X″", "peak": "peak |X″|",
+    "rms_m_s2": "RMS acceleration [m/s²]", "peak_m_s2": "peak acceleration [m/s²]",
+    "contact_loss": "fraction of samples\nwith no ball in contact",
+}
+
+
+def _mpl():
+    import matplotlib
+    import matplotlib.pyplot as plt
+    return matplotlib, plt
+
+
+# ----------------------------------------------------------------------------------------------
+# Building blocks
+# ----------------------------------------------------------------------------------------------
+
+
+def class_bands(ax, *, alpha: float = 0.12, labels: bool = True, fontsize: float = 7.0):
+    """Shade the C2/CN/C3/C4 clearance ranges (they overlap) on an axis whose x is RIC in µm."""
+    import matplotlib.transforms as mtransforms
+    trans = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+    for k, c in enumerate(CLEARANCE_CLASSES):
+        ax.axvspan(c.lo_um, c.hi_um, color=CLASS_COLORS[c.name], alpha=alpha, lw=0, zorder=0)
+        if labels:
+            ax.text(0.5 * (c.lo_um + c.hi_um), 0.97 - 0.075 * (k % 2), c.name, transform=trans,
+                    ha="center", va="top", fontsize=fontsize, color=CLASS_COLORS[c.name],
+                    fontweight="bold", zorder=5)
+
+
+def save(fig, path, *, dpi: int = 90) -> str:
+    """Save ``fig`` as PNG (modest dpi, tight box) and return the path."""
+    import os
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight", facecolor="white")
+    return str(path)
+
+
+def _law_name(label: str) -> str:
+    return str(label).split("#")[0]
+
+
+# ----------------------------------------------------------------------------------------------
+# Fig. 2: damping laws
+# ----------------------------------------------------------------------------------------------
+
+
+def fig2_damping(laws: Sequence = ("constant", "stepped", "linear"), *, ric_max_um: float = 50.0,
+                 bearing: Bearing | None = None, figsize=(7.0, 3.6)):
+    """c̃(RIC) of each law over the clearance classes; right axis in N·s/m (c = c̃·m·ω0)."""
+    _, plt = _mpl()
+    c0 = scales(Bearing() if bearing is None else bearing).c0
+    r = np.linspace(0.0, ric_max_um, 2001)
+    fig, ax = plt.subplots(figsize=figsize)
+    class_bands(ax)
+    for law in laws:
+        law = as_law(law)
+        ax.plot(r, law.curve(r), color=LAW_COLORS.get(law.name, "k"), lw=2,
+                label=f"{law.name}: {law.describe()}", drawstyle="default")
+    ax.set_xlim(0, ric_max_um)
+    ax.set_ylim(0, 0.115)
+    ax.set_xlabel("radial internal clearance RIC [µm]")
+    ax.set_ylabel("damping c̃ (dimensionless)")
+    sec = ax.secondary_yaxis("right", functions=(lambda c: c * c0, lambda c: c / c0))
+    sec.set_ylabel("damping c [N·s/m]")
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    ax.set_title("Damping coefficient versus RIC (paper Fig. 2)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Fig. 3: time series
+# ----------------------------------------------------------------------------------------------
+
+
+def fig3_time_series(trajectories: Mapping, *, bearing: Bearing | None = None, sharey: bool = False,
+                     contacts: bool = True, figsize=None):
+    """Vertical acceleration of each trajectory (``{label: Trajectory}``), in m/s² over ms.
+
+    With ``contacts`` a thin panel under each trace shows how many balls touch (0 = the shaft
+    floats in the clearance). Titles give RMS and peak so that amplitudes compare even when the
+    y-axes differ (``sharey=False``, the default, as the amplitudes differ by an order of
+    magnitude).
+    """
+    _, plt = _mpl()
+    n = len(trajectories)
+    figsize = figsize or (5.2 * n, 3.9 if contacts else 2.9)
+    rows = 2 if contacts else 1
+    fig, axs = plt.subplots(rows, n, figsize=figsize, squeeze=False, sharex="col",
+                            sharey="row" if sharey else False,
+                            gridspec_kw={"height_ratios": [3, 1] if contacts else [1]})
+    for j, (label, tr) in enumerate(trajectories.items()):
+        ph = tr.physical(bearing)
+        t_ms = (ph["t_s"] - ph["t_s"][0]) * 1e3
+        a = ph["ax_m_s2"]
+        ax = axs[0, j]
+        ax.plot(t_ms, a, lw=0.7, color="#1f4e9c")
+        rms = float(np.sqrt(np.mean(a * a)))
+        ax.set_title(f"{label}\nRMS {rms:.3g} m/s², peak {np.max(np.abs(a)):.3g} m/s²",
+                     fontsize=9)
+        ax.set_ylabel("vertical acceleration ẍ [m/s²]" if j == 0 else "")
+        ax.grid(alpha=0.3)
+        if contacts:
+            axc = axs[1, j]
+            axc.step(t_ms, tr.contacts, where="mid", lw=0.7, color="#444444")
+            axc.set_ylim(-0.3, max(4, int(np.max(tr.contacts)) + 0.5))
+            axc.set_ylabel("balls in\ncontact" if j == 0 else "", fontsize=8)
+            axc.text(0.99, 0.95, f"no contact: {100 * tr.contact_loss_fraction:.0f} % of samples",
+                     transform=axc.transAxes, ha="right", va="top", fontsize=7)
+            axc.grid(alpha=0.3)
+        axs[-1, j].set_xlabel("time in the analysed window [ms]")
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Fig. 4: recurrence plots
+# ----------------------------------------------------------------------------------------------
+
+
+def _block_density(m: np.ndarray, max_px: int) -> tuple[np.ndarray, int]:
+    n = m.shape[0]
+    f = max(1, math.ceil(n / max_px))
+    if f == 1:
+        return m.astype(float), 1
+    k = math.ceil(n / f)
+    pad = np.zeros((k * f, k * f))
+    pad[:n, :n] = m
+    dens = pad.reshape(k, f, k, f).mean(axis=(1, 3))
+    return dens, f
+
+
+def fig4_recurrence_plots(results: Mapping, *, max_px: int = 750, figsize=None,
+                          info: Sequence[str] = ("DET", "L", "LAM", "TT")):
+    """Recurrence plots of ``{label: RQAResult}`` (the result's ``recurrence`` is drawn).
+
+    A plot larger than ``max_px`` is block-averaged (the shade is the fraction of recurrent
+    pairs in the block), so that no recurrence point disappears in the down-sampling.
+    """
+    _, plt = _mpl()
+    from matplotlib.colors import LinearSegmentedColormap
+    cmap = LinearSegmentedColormap.from_list("rp", ["#ffffff", "#1f4e9c", "#0b1f45"])
+    n = len(results)
+    figsize = figsize or (4.6 * n, 4.9)
+    fig, axs = plt.subplots(1, n, figsize=figsize, squeeze=False)
+    for j, (label, res) in enumerate(results.items()):
+        rm = res.recurrence
+        m = np.asarray(rm.matrix)
+        img, f = _block_density(m, max_px)
+        ax = axs[0, j]
+        ext = (0.5, m.shape[0] + 0.5, 0.5, m.shape[0] + 0.5)
+        ax.imshow(img, origin="lower", cmap=cmap, vmin=0.0, vmax=0.6 if f > 1 else 1.0,
+                  interpolation="nearest", extent=ext)
+        stats = ", ".join(f"{k} {res[k]:.3g}" for k in info)
+        ax.set_title(f"{label}\nε = {res.eps:.3g} (RR {100 * res['RR']:.1f} %); {stats}",
+                     fontsize=8.5)
+        ax.set_xlabel("i (embedded vector)")
+        ax.set_ylabel("j" if j == 0 else "")
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Figs. 5–8: quantifiers against RIC
+# ----------------------------------------------------------------------------------------------
+
+
+def fig_rqa_vs_clearance(result, measures: Sequence[str] = PAPER_NINE, *,
+                         laws: Sequence[str] | None = None, replicate=None,
+                         replicate_label: str = "second run (other window)",
+                         title: str | None = None, panel_size=(4.3, 1.75)):
+    """Quantifiers against RIC: one row per measure, one column per damping law.
+
+    ``result`` (and ``replicate``) are :class:`~bearing_app.sweep.SweepResult` objects; the
+    replicate, if given, is drawn as a thin grey line — where the two disagree, the curve's
+    detail is noise of the finite window, not an effect of the clearance. Rows share their
+    y-axis, so constant and variable damping compare directly. Failed points are gaps.
+    """
+    _, plt = _mpl()
+    laws = list(result.laws if laws is None else laws)
+    nr, nc = len(measures), len(laws)
+    fig, axs = plt.subplots(nr, nc, figsize=(panel_size[0] * nc, panel_size[1] * nr + 0.6),
+                            squeeze=False, sharex=True, sharey="row")
+    for j, law in enumerate(laws):
+        for i, meas in enumerate(measures):
+            ax = axs[i, j]
+            class_bands(ax, labels=(i == 0))
+            if replicate is not None and law in replicate.laws:
+                xr, yr = replicate.curve(law, meas)
+                ax.plot(xr, yr, color="0.45", lw=0.9, ls="-", alpha=0.9, zorder=2,
+                        label=replicate_label)
+            x, y = result.curve(law, meas)
+            ax.plot(x, y, color=LAW_COLORS.get(_law_name(law), "k"), lw=1.3, marker="o", ms=2.2,
+                    zorder=3, label="sweep")
+            ax.grid(alpha=0.25)
+            if j == 0:
+                fig_no = PAPER_FIGURE_OF.get(meas)
+                ax.set_ylabel((f"Fig. {fig_no}: " if fig_no else "") + MEASURE_LABELS.get(meas, meas),
+                              fontsize=8.5)
+            if i == 0:
+                ax.set_title(LAW_TITLES.get(_law_name(law), law), fontsize=9.5)
+            if i == nr - 1:
+                ax.set_xlabel("RIC [µm]")
+    axs[0, -1].legend(fontsize=7, loc="lower right", framealpha=0.9)
+    for ax in axs[0]:
+        ax.set_xlim(0, max(51.0, float(np.nanmax(result.columns["ric_um"])) + 1))
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Exploration maps
+# ----------------------------------------------------------------------------------------------
+
+
+def fig_map(frame, measures: Sequence[str], *, y: str, y_label: str | None = None,
+            laws: Sequence[str] | None = None, hlines: Mapping[str, float] | None = None,
+            mark: float | None = None, cmaps: Mapping[str, str] | None = None,
+            panel_size=(4.2, 2.5), title: str | None = None, log_measures: Sequence[str] = ()):
+    """Maps of measures over RIC (x) × ``y`` (a column of ``frame``, e.g. speed in rpm).
+
+    ``frame`` is a pandas DataFrame of stacked sweep tables (``SweepResult.to_pandas()`` with a
+    ``y`` column added). One row per measure, one column per law; each row shares its colour
+    scale. ``hlines`` draws labelled horizontal lines (e.g. the limiting speed); ``mark`` draws
+    a dashed line at the chosen value of ``y``.
+    """
+    _, plt = _mpl()
+    from matplotlib.colors import LogNorm, Normalize
+    laws = list(dict.fromkeys(frame["law"])) if laws is None else list(laws)
+    ys = np.sort(frame[y].unique())
+    xs = np.sort(frame["ric_um"].unique())
+    nr, nc = len(measures), len(laws)
+    fig, axs = plt.subplots(nr, nc, figsize=(panel_size[0] * nc + 0.8, panel_size[1] * nr + 0.5),
+                            squeeze=False, sharex=True, sharey=True)
+
+    def edges(v):
+        v = np.asarray(v, float)
+        if v.size == 1:
+            return np.array([v[0] - 0.5, v[0] + 0.5])
+        mid = 0.5 * (v[1:] + v[:-1])
+        return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+    for i, meas in enumerate(measures):
+        grids = []
+        for law in laws:
+            sub = frame[frame["law"] == law].pivot_table(index=y, columns="ric_um", values=meas)
+            grids.append(sub.reindex(index=ys, columns=xs).to_numpy())
+        allv = np.concatenate([g[np.isfinite(g)] for g in grids]) if grids else np.array([])
+        if allv.size:
+            lo, hi = np.nanpercentile(allv, [2, 98])
+            if hi <= lo:
+                lo, hi = float(np.nanmin(allv)), float(np.nanmax(allv)) + 1e-12
+        else:
+            lo, hi = 0.0, 1.0
+        if meas in log_measures and lo > 0:
+            norm = LogNorm(lo, hi)
+        else:
+            norm = Normalize(lo, hi)
+        cmap = (cmaps or {}).get(meas, "viridis")
+        for j, (law, g) in enumerate(zip(laws, grids)):
+            ax = axs[i, j]
+            pm = ax.pcolormesh(edges(xs), edges(ys), np.ma.masked_invalid(g), cmap=cmap, norm=norm,
+                               shading="flat")
+            for c in CLEARANCE_CLASSES:
+                ax.axvline(c.hi_um, color="white", lw=0.6, ls=":", alpha=0.8)
+            for name, v in (hlines or {}).items():
+                ax.axhline(v, color="red", lw=1.0)
+                ax.text(xs[0], v, f" {name}", color="red", fontsize=7, va="bottom")
+            if mark is not None:
+                ax.axhline(mark, color="white", lw=1.2, ls="--")
+            if i == 0:
+                ax.set_title(LAW_TITLES.get(_law_name(law), law), fontsize=9)
+            if i == nr - 1:
+                ax.set_xlabel("RIC [µm]")
+            if j == 0:
+                ax.set_ylabel(y_label or y, fontsize=8.5)
+        cb = fig.colorbar(pm, ax=list(axs[i]), pad=0.01, fraction=0.04)
+        cb.set_label(MEASURE_LABELS.get(meas, meas), fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Statistics for the claims
+# ----------------------------------------------------------------------------------------------
+
+
+def pure_zones(step_um: float = 1.0) -> dict[str, tuple[float, float]]:
+    """For each class, the (lo, hi) RIC range in µm covered by that class alone (Table II):
+    C2 1–5, CN 12–17, C3 24–29, C4 37–51 — the clearances that name exactly one class."""
+    out = {}
+    for c in CLEARANCE_CLASSES:
+        grid = np.arange(c.lo_um, c.hi_um + 0.5 * step_um, step_um)
+        own = [r for r in grid if sum(o.contains(r) for o in CLEARANCE_CLASSES) == 1]
+        out[c.name] = (float(min(own)), float(max(own)))
+    return out
+
+
+def _aligned(a, b, law: str, measure: str):
+    xa, ya = a.curve(law, measure)
+    xb, yb = b.curve(law, measure)
+    if xa.shape != xb.shape or not np.allclose(xa, xb):
+        raise ValueError("the two sweeps must have the same clearance grid")
+    return np.asarray(xa, float), np.asarray(ya, float), np.asarray(yb, float)
+
+
+def replicate_agreement(a, b, measures: Sequence[str] = PAPER_NINE, laws=None):
+    """How reproducible each curve is between two equivalent runs ``a`` and ``b``.
+
+    For each law and measure: ``reproducibility`` = 1 − σ²_noise / σ²_curve, where σ²_noise =
+    mean((a − b)²)/2 is the variance a single run adds at a point and σ²_curve the variance of
+    a run's values over RIC (mean of the two). 1 means the curve's shape is all signal, 0 means
+    it is all noise (negative: the runs disagree more than the curve varies).
+    ``noise`` = sqrt(σ²_noise), ``spread`` = sqrt(σ²_curve), in the measure's units.
+    """
+    import pandas as pd
+    laws = a.laws if laws is None else laws
+    rows = []
+    for law in laws:
+        for m in measures:
+            _, ya, yb = _aligned(a, b, law, m)
+            ok = np.isfinite(ya) & np.isfinite(yb)
+            ya, yb = ya[ok], yb[ok]
+            s2 = float(np.mean((ya - yb) ** 2) / 2) if ya.size else math.nan
+            v = float((ya.var() + yb.var()) / 2) if ya.size else math.nan
+            rows.append({"law": law, "measure": m, "noise": math.sqrt(s2),
+                         "spread": math.sqrt(v) if v == v else math.nan,
+                         "reproducibility": 1 - s2 / v if v > 0 else math.nan})
+    return pd.DataFrame(rows)
+
+
+def _welch_t(u: np.ndarray, v: np.ndarray) -> float:
+    u, v = u[np.isfinite(u)], v[np.isfinite(v)]
+    if u.size < 2 or v.size < 2:
+        return math.nan
+    se = math.sqrt(u.var(ddof=1) / u.size + v.var(ddof=1) / v.size)
+    d = float(v.mean() - u.mean())
+    if se == 0:
+        return 0.0 if d == 0 else math.copysign(math.inf, d)
+    return d / se
+
+
+def level_changes(a, b=None, measures: Sequence[str] = PAPER_NINE, laws=None, t_crit: float = 3.0):
+    """Level changes between neighbouring pure class zones (C2→CN, CN→C3, C3→C4).
+
+    A change counts as *robust* when Welch's t of the two zones' values exceeds ``t_crit`` in
+    run ``a`` and, if given, in the replicate ``b`` too, with the same sign. Returns a DataFrame
+    with one row per (law, measure, step): the zone means of ``a`` (and ``b``), t values and the
+    ``robust`` flag.
+    """
+    import pandas as pd
+    zones = pure_zones()
+    names = list(zones)
+    laws = a.laws if laws is None else laws
+    rows = []
+    for law in laws:
+        for m in measures:
+            runs = [a.curve(law, m)] + ([b.curve(law, m)] if b is not None else [])
+            for z1, z2 in zip(names[:-1], names[1:]):
+                row = {"law": law, "measure": m, "step": f"{z1}→{z2}"}
+                ts = []
+                for k, (x, y) in enumerate(runs):
+                    x, y = np.asarray(x, float), np.asarray(y, float)
+                    u = y[(x >= zones[z1][0]) & (x <= zones[z1][1])]
+                    v = y[(x >= zones[z2][0]) & (x <= zones[z2][1])]
+                    tag = "ab"[k]
+                    row[f"{z1}_{tag}"] = float(np.nanmean(u)) if u.size else math.nan
+                    row[f"{z2}_{tag}"] = float(np.nanmean(v)) if v.size else math.nan
+                    t = _welch_t(u, v)
+                    row[f"t_{tag}"] = t
+                    ts.append(t)
+                row["robust"] = bool(all(np.isfinite(t) and abs(t) > t_crit for t in ts)
+                                     and len({np.sign(t) for t in ts}) == 1)
+                rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def roughness(result, measure: str, law: str, *, ric_max_um: float = 44.0) -> float:
+    """Median absolute change of ``measure`` between neighbouring clearances, RIC ≤ ric_max_um.
+
+    (Above 45 µm the paper's stepped law equals the constant one, so comparisons of smoothness
+    stop at 44 µm by default.)
+    """
+    x, y = result.curve(law, measure)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    sel = x <= ric_max_um
+    d = np.abs(np.diff(y[sel]))
+    d = d[np.isfinite(d)]
+    return float(np.median(d)) if d.size else math.nan
+
+
+def contrast(result, law: str, ric_um: Sequence[float] = (15.0, 42.0),
+             columns: Sequence[str] = ("DET", "L", "LAM", "TT", "rms_m_s2", "peak_m_s2",
+                                       "contact_loss")):
+    """The rows of ``result`` at the given clearances for one law, as a small DataFrame."""
+    df = result.to_pandas()
+    df = df[df["law"] == law]
+    out = df[df["ric_um"].isin(list(ric_um))][["ric_um", "c", *columns]]
+    return out.set_index("ric_um")

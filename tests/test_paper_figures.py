@@ -1,0 +1,113 @@
+"""bearing_app.paper_figures: the figures draw from package results, the statistics are right."""
+
+import math
+
+import numpy as np
+import pytest
+
+mpl = pytest.importorskip("matplotlib")
+mpl.use("Agg")
+
+import bearing_app as ba  # noqa: E402
+from bearing_app import paper_figures as pf  # noqa: E402
+from bearing_app.params import ModelParams, SimConfig  # noqa: E402
+from bearing_app.rqa import RQASettings  # noqa: E402
+from bearing_app.sweep import SweepResult, sweep  # noqa: E402
+
+RQA = RQASettings(m=3, tau=2)
+SIM = SimConfig(dt=0.2, n_samples=204, t_transient=50.0)
+
+
+def _fake_sweep(values: dict, grid=np.arange(1.0, 51.0)) -> SweepResult:
+    """A SweepResult with given curves {(law, measure): array}, for the statistics."""
+    laws = sorted({law for law, _ in values})
+    cols = {"law": np.repeat(laws, len(grid)), "ric_um": np.tile(grid, len(laws))}
+    measures = sorted({m for _, m in values})
+    for m in measures:
+        cols[m] = np.concatenate([values[(law, m)] for law in laws])
+    return SweepResult(cols, {})
+
+
+@pytest.fixture(scope="module")
+def small_sweep():
+    return sweep([5.0, 15.0, 25.0, 42.0], ["constant", "stepped"], base=ModelParams(),
+                 sim=SIM, rqa=RQA, cache=None, workers=1)
+
+
+def test_pure_zones_match_table_ii():
+    assert pf.pure_zones() == {"C2": (1.0, 5.0), "CN": (12.0, 17.0), "C3": (24.0, 29.0),
+                               "C4": (37.0, 51.0)}
+
+
+def test_replicate_agreement_signal_and_noise():
+    grid = np.arange(1.0, 51.0)
+    rng = np.random.default_rng(1)
+    signal = np.sin(grid / 8.0)
+    a = _fake_sweep({("constant", "DET"): signal + 0.01 * rng.standard_normal(50),
+                     ("constant", "L"): rng.standard_normal(50)})
+    b = _fake_sweep({("constant", "DET"): signal + 0.01 * rng.standard_normal(50),
+                     ("constant", "L"): rng.standard_normal(50)})
+    df = pf.replicate_agreement(a, b, measures=("DET", "L")).set_index("measure")
+    assert df.loc["DET", "reproducibility"] > 0.99
+    assert df.loc["L", "reproducibility"] < 0.5          # pure noise: ≈ 0 on average
+    assert df.loc["DET", "noise"] == pytest.approx(0.01, rel=0.4)
+    # identical runs: perfectly reproducible
+    same = pf.replicate_agreement(a, a, measures=("DET",))
+    assert same["reproducibility"].iloc[0] == 1.0 and same["noise"].iloc[0] == 0.0
+
+
+def test_level_changes_need_both_runs():
+    grid = np.arange(1.0, 51.0)
+    step = np.where(grid < 20, 0.0, 1.0) + 0.01 * np.cos(grid)
+    a = _fake_sweep({("stepped", "LAM"): step})
+    flipped = _fake_sweep({("stepped", "LAM"): -step})
+    lc = pf.level_changes(a, a, measures=("LAM",)).set_index("step")
+    assert lc.loc["CN→C3", "robust"] and not lc.loc["C2→CN", "robust"]
+    assert lc.loc["CN→C3", "CN_a"] == pytest.approx(0.0, abs=0.02)
+    assert not pf.level_changes(a, flipped, measures=("LAM",))["robust"].any()
+    assert pf.level_changes(a, None, measures=("LAM",))["robust"].sum() == 1
+
+
+def test_roughness_stops_at_44um():
+    grid = np.arange(1.0, 51.0)
+    y = np.where(grid > 44, (-1.0) ** grid * 10, grid * 0.1)
+    a = _fake_sweep({("constant", "DET"): y})
+    assert pf.roughness(a, "DET", "constant") == pytest.approx(0.1)
+    assert pf.roughness(a, "DET", "constant", ric_max_um=50) == pytest.approx(0.1)  # median
+
+
+def test_figures_draw_from_package_results(small_sweep, tmp_path):
+    import matplotlib.pyplot as plt
+    f2 = pf.fig2_damping()
+    trs = {f"{r:g} µm": ba.simulate(ModelParams(ric=r / 20), SIM) for r in (15.0, 42.0)}
+    f3 = pf.fig3_time_series(trs)
+    res = {k: ba.rqa(t.ax, m=3, tau=2) for k, t in trs.items()}
+    f4 = pf.fig4_recurrence_plots(res, max_px=100)
+    f5 = pf.fig_rqa_vs_clearance(small_sweep, ("DET", "LAM"), replicate=small_sweep,
+                                 title="test")
+    df = small_sweep.to_pandas().assign(speed_rpm=1000.0)
+    df2 = small_sweep.to_pandas().assign(speed_rpm=2000.0)
+    import pandas as pd
+    f6 = pf.fig_map(pd.concat([df, df2]), ("DET", "contact_loss"), y="speed_rpm",
+                    hlines={"limit": 1800.0}, mark=1000.0)
+    for k, f in enumerate((f2, f3, f4, f5, f6)):
+        p = pf.save(f, tmp_path / f"f{k}.png", dpi=40)
+        assert (tmp_path / f"f{k}.png").stat().st_size > 1000, p
+        plt.close(f)
+    assert len(f5.axes) == 4
+
+
+def test_contrast_rows(small_sweep):
+    c = pf.contrast(small_sweep, "stepped", (15.0, 42.0))
+    assert list(c.index) == [15.0, 42.0]
+    assert c.loc[15.0, "c"] == pytest.approx(0.07)
+    assert math.isfinite(c.loc[42.0, "DET"])
+
+
+def test_import_does_not_pull_matplotlib():
+    import subprocess
+    import sys
+    code = ("import sys, bearing_app, bearing_app.paper_figures\n"
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
