@@ -106,12 +106,28 @@ class ModelParams(_Params):
     z: int = _f(8, 3, 64, "", "number of balls Z", integer=True)
     gamma: float = _f(GAMMA_6309, 0.0, 1.0, "", "D/d_p (ball / pitch diameter)",
                       lo_open=True, hi_open=True)
-    omega: float = _f(0.4, 0.0, 10.0, "", "shaft speed ω̃ = Ω/ω0")
+    # Defaults of the operating point: chosen in notebooks/04_operating_point.ipynb (numbers
+    # there and in bearing_app.presets). Each value's reason:
+    # ω̃ = 0.38 ≈ 8060 rpm, 95 % of the 6309's 8500 rpm limiting speed: in the speed band
+    # ω̃ ≈ 0.32–0.40 where, at this light load, the paper's Fig. 3/4 contrast holds in two
+    # independent windows (full contact and long diagonals at 15 µm, impacts and more isolated
+    # recurrences at 42 µm, stepped damping), and where variable damping smooths the curves
+    # most (median point-to-point jitter 0.32× the constant law's at ω̃ = 0.38, 0.5–0.9× below
+    # ω̃ = 0.36). Above ω̃ ≈ 0.42 the 42 µm bearing hardly loses contact any more.
+    omega: float = _f(0.38, 0.0, 10.0, "", "shaft speed ω̃ = Ω/ω0")
+    # fx = 0.1 ≈ 118 N: the weight of the 11.96 kg rotor and nothing else. Clearance matters
+    # most for a lightly loaded bearing; at fx = 0.3 (354 N) no clearance up to 50 µm loses
+    # contact and the 42 µm response is no larger than the 15 µm one.
     fx: float = _f(0.1, -20.0, 20.0, "", "vertical load fx = W_x/F0")
+    # fy = 0: no horizontal load (the paper names none).
     fy: float = _f(0.0, -20.0, 20.0, "", "horizontal load fy = W_y/F0")
+    # ecc = 0.1 = 2 µm: the paper's Table I.
     ecc: float = _f(0.1, 0.0, 5.0, "", "eccentricity ecc = e/x0")
     ric: float = _f(0.75, 0.0, 5.0, "", "radial internal clearance ric = RIC/x0")
     c: float = _f(0.01, 0.0, 5.0, "", "damping c̃ = c/(m·ω0)")
+    # Waviness off (a = 0): the paper gives no amplitudes; 0.2–1 µm of order 9 (= Z + 1, the
+    # order that moves the shaft radially, kept as the default order) on either race weakened
+    # the 15/42 µm contrast in the exploration (notebook 04) instead of adding anything.
     a_in: float = _f(0.0, 0.0, 2.5, "", "inner-race waviness amplitude a_in = A_in/x0")
     n_in: int = _f(9, 0, 200, "", "inner-race waviness order n_in", integer=True)
     a_out: float = _f(0.0, 0.0, 2.5, "", "outer-race waviness amplitude a_out = A_out/x0")

@@ -41,8 +41,20 @@ class Preset:
 DEFAULT = Preset(
     name="default",
     operating=OperatingPoint(),
-    sim=SimConfig(dt=0.1, t_transient=1000.0),
+    # Δτ = 0.2 ↔ 11.1 kHz sampling (CWRU's bearing data are at 12 kHz): the window of N samples
+    # is 304 time units = 137 ms ≈ 18 shaft revolutions, the delay τ = 5 samples = 1 time unit
+    # (the first minimum of the mutual information of X″ is at 1.4–2.3). Against Δτ = 0.1 the
+    # curves over RIC are more reproducible between two windows of the same steady state
+    # (median reproducibility of the nine measures 0.86 vs 0.70, stepped damping) with the
+    # same 15/42 µm contrast; at the paper's Δτ = 0.01 the window is 6.8 ms, DET ≈ LAM ≈ 1 and
+    # the curves are mostly window noise (reproducibility 0.2). Nothing above 2.5 cycles per
+    # time unit (the Nyquist frequency here) carries more than 1e-5 of the signal's power.
+    # τ_transient = 1000 (0.45 s): five decay times 2/c̃ at the smallest damping c̃ = 0.01;
+    # windows after 2000, 3000 or 5000 time units give the same levels within the noise.
+    sim=SimConfig(dt=0.2, t_transient=1000.0),
+    # m = 5, τ = 5, RR = 5 %, Euclidean: the paper's RQA settings, unchanged.
     rqa=RQASettings(m=5, tau=5, threshold=FixedRecurrenceRate(0.05)),
+    # N = 1500 vectors, as in the paper (RQA cost grows like N²).
     n_rp=1500,
     description="the app's default operating point (see notebooks/04_operating_point.ipynb)",
 )
