@@ -31,6 +31,7 @@ from helpers import (AppServer, MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider, 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--moves", type=int, default=10)
+    ap.add_argument("--query", default="", help="URL query to open, e.g. '?measures=[]'")
     args = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
@@ -39,12 +40,14 @@ def main(argv=None):
         srv = AppServer(cache).start()
         try:
             page = browser.new_page(viewport={"width": 1600, "height": 2300})
-            page.goto(srv.url)
+            page.goto(srv.url + args.query)
             wait_for_page(page)
-            page.wait_for_selector("text=/RIC .* µm \\(/")
+            page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
+                                   "m.type === 'ColumnDataSource' && 'image' in m.data && "
+                                   "m.data.image.length > 0)")
             next_paint(page)
             first_page = time.perf_counter() - srv.started_at
-            page.wait_for_selector("text=/100 points/", timeout=300_000)
+            page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
             next_paint(page)
             with_sweep = time.perf_counter() - srv.started_at
             page.evaluate(WATCH_SOURCES_JS)

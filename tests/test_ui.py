@@ -141,10 +141,12 @@ def test_slider_move_updates_the_figures_in_place(app):
     assert app.trace.fig is fig_before and app.trace.source is src   # same models, new data
     assert not np.array_equal(old_ax, src.data["ax"])
     assert not np.array_equal(old_img, app.rp.source.data["image"][0])
-    assert "42 µm" in app.trace_caption.object and "C4" in app.trace_caption.object
+    assert "42 µm" in app.trace_caption.text and "C4" in app.trace_caption.text
     assert all(sp.location == 42.0 for sp in app._grid._spans)
-    table = app.rqa_table.object
-    assert list(table.measure) == list(MEASURES)
+    rows = app._rqa_rows(app.state.point)
+    assert [r[0] for r in rows] == list(MEASURES)
+    assert rows[1][1] == f"{float(app.state.point['DET']):.4g}"
+    assert all(f"<b>{k}</b>" in app.rqa_table.text for k in MEASURES)
 
 
 def test_sweep_grid_follows_measures_and_layout(app):
@@ -165,7 +167,7 @@ def test_units_switch_changes_axes(app):
 
 def test_error_message_reaches_the_page_and_clears(app):
     app.state.param.update(variable_law="table", table="x")
-    assert "damping table" in app.state.error and app.trace_caption.object == "no trajectory"
+    assert "damping table" in app.state.error and app.trace_caption.text == "no trajectory"
     assert len(app.trace.source.data["ax"]) == 0
     app.state.table = "1:0.1, 50:0.01"
     assert app.state.error == "" and len(app.trace.source.data["ax"]) > 0

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 import panel as pn
 import param
+from bokeh.models import Div
 
 from .._version import __version__
 from ..classes import classes_containing
@@ -77,10 +78,12 @@ class BearingApp(pn.viewable.Viewer):
         self._grid: SweepGrid | None = None
         self._grid_panes: list = []
         self._bokeh_panes: list = []
-        self.trace_caption = pn.pane.HTML("", styles=_NOTE, margin=(0, 10))
-        self.rp_caption = pn.pane.HTML("", styles=_NOTE, margin=(0, 10))
-        self.rqa_table = pn.pane.DataFrame(self._rqa_frame(None), index=False,
-                                           sizing_mode="stretch_width")
+        # Texts that change on every update are Bokeh Divs: a Div re-lays out only itself,
+        # while an HTML pane update re-sends its stylesheets and re-lays out the whole page.
+        # Fixed heights spare the browser a measurement of their content on every change.
+        self.trace_caption = Div(text="", styles=_NOTE, sizing_mode="stretch_width", height=20)
+        self.rp_caption = Div(text="", styles=_NOTE, width=470, height=36)
+        self.rqa_table = Div(text=self._rqa_html(None), width=320, height=400)
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         state.param.watch(self._on_view, ["units", "show_y"])
         state.param.watch(self._on_sweep_result, ["sweep_result"])
@@ -145,9 +148,9 @@ class BearingApp(pn.viewable.Viewer):
             except ValueError:
                 laws = ()
             self.damping.update(laws, ric, None if tr is None else tr.params.c)
-            self.trace_caption.object = self._trace_text(tr)
-            self.rp_caption.object = self._rp_text(rp, point)
-            self.rqa_table.object = self._rqa_frame(point)
+            self.trace_caption.text = self._trace_text(tr)
+            self.rp_caption.text = self._rp_text(rp, point)
+            self.rqa_table.text = self._rqa_html(point)
             if self._grid is not None:
                 self._grid.set_marker(s.marker_ric)
         self._push()
@@ -184,17 +187,35 @@ class BearingApp(pn.viewable.Viewer):
                    f"{math.ceil(rp.n / 600)}-pair blocks (shade = recurrent fraction)"))
 
     @staticmethod
-    def _rqa_frame(point) -> pd.DataFrame:
-        if point is None:
-            return pd.DataFrame({"measure": list(MEASURES), "value": ["—"] * len(MEASURES),
-                                 "meaning": [MEASURE_INFO[k] for k in MEASURES]})
-        rows = [{"measure": k, "value": _fmt(float(point[k])), "meaning": MEASURE_INFO[k]}
+    def _rqa_rows(point) -> list[tuple[str, str, str]]:
+        return [(k, "—" if point is None else _fmt(float(point[k])), MEASURE_INFO[k])
                 for k in MEASURES]
-        return pd.DataFrame(rows)
+
+    @classmethod
+    def _rqa_html(cls, point) -> str:
+        rows = "".join(f"<tr><td><b>{k}</b></td><td style='text-align:right'>{v}</td>"
+                       f"<td style='color:#555'>{d}</td></tr>" for k, v, d in cls._rqa_rows(point))
+        return ("<table style='font-size:13px;border-collapse:collapse;width:100%'>"
+                "<tr><th align='left'>measure</th><th align='right'>value</th>"
+                f"<th align='left'>meaning</th></tr>{rows}</table>")
 
     # --- controls ---------------------------------------------------------------------------
     def _note(self, fn, *deps):
-        return pn.pane.HTML(pn.bind(fn, *deps), styles=_NOTE, margin=(-8, 10, 4, 10))
+        """A small text under a control, recomputed when its parameters change (a Bokeh Div,
+        so an update does not re-lay out the page)."""
+        def text():
+            return fn(*(getattr(d.owner, d.name) for d in deps))
+
+        div = Div(text=text(), styles=_NOTE, width=330, height=32)
+
+        def update(*events):
+            with self._hold():
+                div.text = text()
+            self._push()
+
+        for d in deps:
+            d.owner.param.watch(update, d.name)
+        return self._pane(div, margin=(-8, 10, 4, 10))
 
     def _law_note(self, *_):
         try:
@@ -375,12 +396,13 @@ class BearingApp(pn.viewable.Viewer):
                        dynamic=True, sizing_mode="stretch_width")
         main = [
             error,
-            pn.Column(self.trace_caption, self._pane(self.trace.fig)),
-            pn.Row(pn.Column(self.rp_caption, self._pane(self.rp.fig, sizing_mode="fixed"),
+            pn.Column(self._pane(self.trace_caption, margin=(0, 10)), self._pane(self.trace.fig)),
+            pn.Row(pn.Column(self._pane(self.rp_caption, margin=(0, 10)),
+                             self._pane(self.rp.fig, sizing_mode="fixed"),
                              width=500, height=520, sizing_mode="fixed"),
                    tabs),
             pn.Row(
-                pn.Column(pn.pane.Markdown("#### RQA of this point"), self.rqa_table,
+                pn.Column(pn.pane.Markdown("#### RQA of this point"), self._pane(self.rqa_table),
                           width=340, height=540, sizing_mode="fixed"),
                 pn.Column(
                     pn.pane.Markdown("#### Quantifiers vs clearance — sweep 1–50 µm, constant "
@@ -396,7 +418,8 @@ class BearingApp(pn.viewable.Viewer):
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = pn.template.BootstrapTemplate(
             title="Bearing clearance → vibration → recurrence", sidebar=[self._controls()],
-            main=main, header_background=_ACCENT, sidebar_width=370)
+            main=main, header_background=_ACCENT, sidebar_width=370,
+            busy_indicator=None)  # its toggling re-laid out the page on every update
         if self._sync_url and pn.state.location is not None:
             pn.state.location.sync(s, {n: n for n in s.control_names()})
         return template

@@ -68,7 +68,7 @@ class SweepGrid:
                                 [(law, f"@{{{law}}}{{0.0000}}") for law in laws],
                                 mode="vline"))
         span = Span(location=math.nan, dimension="height", line_color="black",
-                    line_dash="dashed", line_width=1)
+                    line_dash="dashed", line_width=1, level="overlay")
         fig.add_layout(span)
         if legend:
             fig.legend.location = "bottom_right"
