@@ -193,6 +193,10 @@ def _add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
                        help="damping law evaluated at --ric-um instead of --damping-ns-m "
                             "(variable = stepped, the paper's law)")
     s = p.add_argument_group("simulation (dimensionless time, τ = ω0·t)")
+    s.add_argument("--preset", choices=("default", "paper"), default=None,
+                   help="sampling of the app's default point (Δτ, transient, N + (m − 1)τ "
+                        "samples for N RQA vectors) or of the paper (Δτ = 0.01, N = 1500); "
+                        "options given below override it; without it, SimConfig's defaults")
     cfg = SimConfig()
     for name, spec in field_specs(SimConfig).items():
         s.add_argument(f"--{name.replace('_', '-')}", type=_spec_type(name, spec), default=None,
@@ -205,7 +209,7 @@ def _model_option_names(exclude=()) -> list[str]:
     from .params import SimConfig, field_specs
     from .units import OperatingPoint
     return ([n for n in field_specs(OperatingPoint) if n not in exclude] + ["damping_law"]
-            + list(field_specs(SimConfig)))
+            + ["preset"] + list(field_specs(SimConfig)))
 
 
 def _given(args, names) -> list[str]:
@@ -226,6 +230,12 @@ def _sim_config(args):
     from .params import SimConfig, field_specs
 
     cfg = SimConfig()
+    if getattr(args, "preset", None) is not None:
+        from .presets import PRESETS
+        preset = PRESETS[args.preset]
+        m = getattr(args, "m", preset.rqa.m)
+        tau = getattr(args, "tau", preset.rqa.tau)
+        cfg = preset.sim.replace(n_samples=preset.n_rp + (m - 1) * tau)
     return cfg.replace(**{n: getattr(args, n) for n in field_specs(SimConfig)
                           if getattr(args, n) is not None})
 

@@ -123,6 +123,31 @@ def test_simulate_csv_matches_the_api_in_both_units(out, capsys):
     assert "wrote 300 samples" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("preset, dt", [("paper", 0.01), ("default", None)])
+def test_preset_sets_the_sampling(out, preset, dt):
+    from bearing_app.presets import PRESETS
+    p = PRESETS[preset]
+    path = out / "sim.csv"
+    assert main(["simulate", "--preset", preset, "--t-transient", "20", "-o", str(path)]) == 0
+    df = pd.read_csv(path, comment="#")
+    assert len(df) == p.n_rp + (p.rqa.m - 1) * p.rqa.tau        # N RQA vectors + embedding span
+    step = df.t[1] - df.t[0]
+    assert step == pytest.approx(p.sim.dt if dt is None else dt, rel=1e-12)
+    assert df.t[0] == 20.0                                        # an option overrides the preset
+    # and for rqa, the embedding given on the command line sets the length
+    assert main(["rqa", "--preset", preset, "--t-transient", "20", "--m", "3", "--tau", "2",
+                 "-o", str(out / "r.json")]) == 0
+    doc = json.loads((out / "r.json").read_text())
+    assert doc["n_vectors"] == p.n_rp and doc["settings"]["m"] == 3
+
+
+def test_preset_is_refused_for_a_signal_file(out, capsys):
+    sig = out / "x.npy"
+    np.save(sig, np.sin(np.arange(400) * 0.3))
+    assert main(["rqa", "--signal", str(sig), "--preset", "paper"]) == 2
+    assert "--preset" in capsys.readouterr().err
+
+
 def test_simulate_failure_exits_1_and_writes_nothing(out, capsys):
     path = out / "sim.csv"
     assert main(["simulate", *SMALL, "--max-steps", "200", "-o", str(path)]) == 1
