@@ -11,7 +11,9 @@ asked, see :func:`save`):
   left, variable right, as in Figs. 5–8), translucent C2/CN/C3/C4 bands, optionally a second
   run ("replicate") of the same sweep to show the noise floor;
 * :func:`fig_map` — maps of a quantity over clearance × another parameter (speed, load, Δτ),
-  for the operating-point exploration.
+  for the operating-point exploration;
+* :func:`fig_hertz_contact`, :func:`fig_embedding` — teaching figures for the notebooks (the
+  contact law and the loaded zone; delay vectors and the fixed-rate threshold ε).
 
 Statistics (plain NumPy/pandas on :class:`~bearing_app.sweep.SweepResult` objects):
 
@@ -41,8 +43,9 @@ from .units import scales
 __all__ = [
     "CLASS_COLORS", "LAW_COLORS", "PAPER_NINE", "PAPER_FIGURE_OF",
     "class_bands", "fig2_damping", "fig3_time_series", "fig4_recurrence_plots",
-    "fig_rqa_vs_clearance", "fig_map", "save",
+    "fig_rqa_vs_clearance", "fig_map", "fig_hertz_contact", "fig_embedding", "save",
     "pure_zones", "replicate_agreement", "level_changes", "roughness", "contrast",
+    "decision_scores", "sweep_from_frame",
 ]
 
 #: Colours of the clearance classes and damping laws (the same as the app's).
@@ -116,14 +119,14 @@ def fig2_damping(laws: Sequence = ("constant", "stepped", "linear"), *, ric_max_
     for law in laws:
         law = as_law(law)
         ax.plot(r, law.curve(r), color=LAW_COLORS.get(law.name, "k"), lw=2,
-                label=f"{law.name}: {law.describe()}", drawstyle="default")
+                label=law.describe())
     ax.set_xlim(0, ric_max_um)
     ax.set_ylim(0, 0.115)
     ax.set_xlabel("radial internal clearance RIC [µm]")
     ax.set_ylabel("damping c̃ (dimensionless)")
     sec = ax.secondary_yaxis("right", functions=(lambda c: c * c0, lambda c: c / c0))
     sec.set_ylabel("damping c [N·s/m]")
-    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.88), fontsize=7, framealpha=0.9)
     ax.set_title("Damping coefficient versus RIC (paper Fig. 2)", fontsize=10)
     fig.tight_layout()
     return fig
@@ -159,12 +162,14 @@ def fig3_time_series(trajectories: Mapping, *, bearing: Bearing | None = None, s
         rms = float(np.sqrt(np.mean(a * a)))
         ax.set_title(f"{label}\nRMS {rms:.3g} m/s², peak {np.max(np.abs(a)):.3g} m/s²",
                      fontsize=9)
-        ax.set_ylabel("vertical acceleration ẍ [m/s²]" if j == 0 else "")
+        ax.set_ylabel("vertical acceleration ẍ [m/s²]\n(+ = load direction)" if j == 0 else "")
         ax.grid(alpha=0.3)
         if contacts:
             axc = axs[1, j]
             axc.step(t_ms, tr.contacts, where="mid", lw=0.7, color="#444444")
-            axc.set_ylim(-0.3, max(4, int(np.max(tr.contacts)) + 0.5))
+            top = max(3, int(np.max(tr.contacts)))
+            axc.set_ylim(-0.3, top + 0.5)
+            axc.set_yticks(range(0, top + 1))
             axc.set_ylabel("balls in\ncontact" if j == 0 else "", fontsize=8)
             axc.text(0.99, 0.95, f"no contact: {100 * tr.contact_loss_fraction:.0f} % of samples",
                      transform=axc.transAxes, ha="right", va="top", fontsize=7)
@@ -241,7 +246,7 @@ def fig_rqa_vs_clearance(result, measures: Sequence[str] = PAPER_NINE, *,
     laws = list(result.laws if laws is None else laws)
     nr, nc = len(measures), len(laws)
     fig, axs = plt.subplots(nr, nc, figsize=(panel_size[0] * nc, panel_size[1] * nr + 0.6),
-                            squeeze=False, sharex=True, sharey="row")
+                            squeeze=False, sharex=True, sharey="row", layout="constrained")
     for j, law in enumerate(laws):
         for i, meas in enumerate(measures):
             ax = axs[i, j]
@@ -262,12 +267,13 @@ def fig_rqa_vs_clearance(result, measures: Sequence[str] = PAPER_NINE, *,
                 ax.set_title(LAW_TITLES.get(_law_name(law), law), fontsize=9.5)
             if i == nr - 1:
                 ax.set_xlabel("RIC [µm]")
-    axs[0, -1].legend(fontsize=7, loc="lower right", framealpha=0.9)
     for ax in axs[0]:
         ax.set_xlim(0, max(51.0, float(np.nanmax(result.columns["ric_um"])) + 1))
+    handles, labels = axs[0, -1].get_legend_handles_labels()
+    fig.legend(handles[::-1], labels[::-1], loc="outside lower center", ncol=2, fontsize=8,
+               frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
     return fig
 
 
@@ -279,13 +285,15 @@ def fig_rqa_vs_clearance(result, measures: Sequence[str] = PAPER_NINE, *,
 def fig_map(frame, measures: Sequence[str], *, y: str, y_label: str | None = None,
             laws: Sequence[str] | None = None, hlines: Mapping[str, float] | None = None,
             mark: float | None = None, cmaps: Mapping[str, str] | None = None,
-            panel_size=(4.2, 2.5), title: str | None = None, log_measures: Sequence[str] = ()):
+            panel_size=(4.2, 2.5), title: str | None = None, log_measures: Sequence[str] = (),
+            log_y: bool = False):
     """Maps of measures over RIC (x) × ``y`` (a column of ``frame``, e.g. speed in rpm).
 
     ``frame`` is a pandas DataFrame of stacked sweep tables (``SweepResult.to_pandas()`` with a
     ``y`` column added). One row per measure, one column per law; each row shares its colour
     scale. ``hlines`` draws labelled horizontal lines (e.g. the limiting speed); ``mark`` draws
-    a dashed line at the chosen value of ``y``.
+    a dashed line at the chosen value of ``y``; ``log_y`` puts ``y`` on a log axis (row edges
+    at geometric midpoints).
     """
     _, plt = _mpl()
     from matplotlib.colors import LogNorm, Normalize
@@ -294,7 +302,7 @@ def fig_map(frame, measures: Sequence[str], *, y: str, y_label: str | None = Non
     xs = np.sort(frame["ric_um"].unique())
     nr, nc = len(measures), len(laws)
     fig, axs = plt.subplots(nr, nc, figsize=(panel_size[0] * nc + 0.8, panel_size[1] * nr + 0.5),
-                            squeeze=False, sharex=True, sharey=True)
+                            squeeze=False, sharex=True, sharey=True, layout="constrained")
 
     def edges(v):
         v = np.asarray(v, float)
@@ -308,39 +316,150 @@ def fig_map(frame, measures: Sequence[str], *, y: str, y_label: str | None = Non
         for law in laws:
             sub = frame[frame["law"] == law].pivot_table(index=y, columns="ric_um", values=meas)
             grids.append(sub.reindex(index=ys, columns=xs).to_numpy())
-        allv = np.concatenate([g[np.isfinite(g)] for g in grids]) if grids else np.array([])
+        logm = meas in log_measures
+        allv = np.concatenate([g[np.isfinite(g) & ((g > 0) if logm else True)] for g in grids])
+        if logm and allv.size:     # values ≤ 0 (e.g. 1 − DET = 0) are drawn at the floor
+            grids = [np.where(np.isfinite(g) & (g <= 0), allv.min(), g) for g in grids]
         if allv.size:
             lo, hi = np.nanpercentile(allv, [2, 98])
             if hi <= lo:
                 lo, hi = float(np.nanmin(allv)), float(np.nanmax(allv)) + 1e-12
         else:
             lo, hi = 0.0, 1.0
-        if meas in log_measures and lo > 0:
+        if logm and lo > 0:
             norm = LogNorm(lo, hi)
         else:
             norm = Normalize(lo, hi)
         cmap = (cmaps or {}).get(meas, "viridis")
         for j, (law, g) in enumerate(zip(laws, grids)):
             ax = axs[i, j]
-            pm = ax.pcolormesh(edges(xs), edges(ys), np.ma.masked_invalid(g), cmap=cmap, norm=norm,
+            xe = edges(xs)
+            ye = np.exp(edges(np.log(ys))) if log_y else edges(ys)
+            pm = ax.pcolormesh(xe, ye, np.ma.masked_invalid(g), cmap=cmap, norm=norm,
                                shading="flat")
+            ax.set_xlim(xe[0], xe[-1])
+            ax.set_ylim(ye[0], ye[-1])
             for c in CLEARANCE_CLASSES:
                 ax.axvline(c.hi_um, color="white", lw=0.6, ls=":", alpha=0.8)
             for name, v in (hlines or {}).items():
-                ax.axhline(v, color="red", lw=1.0)
-                ax.text(xs[0], v, f" {name}", color="red", fontsize=7, va="bottom")
+                ax.axhline(v, color="red", lw=1.2)
+                ax.text(xe[0] + 0.5, v, name, color="red", fontsize=7, va="bottom",
+                        bbox={"facecolor": "white", "alpha": 0.8, "pad": 1.0, "lw": 0})
             if mark is not None:
                 ax.axhline(mark, color="white", lw=1.2, ls="--")
+            if log_y:
+                ax.set_yscale("log")
+                ax.set_yticks(ys, [f"{v:g}" for v in ys])
+                ax.yaxis.set_minor_locator(__import__("matplotlib").ticker.NullLocator())
             if i == 0:
                 ax.set_title(LAW_TITLES.get(_law_name(law), law), fontsize=9)
             if i == nr - 1:
                 ax.set_xlabel("RIC [µm]")
             if j == 0:
                 ax.set_ylabel(y_label or y, fontsize=8.5)
-        cb = fig.colorbar(pm, ax=list(axs[i]), pad=0.01, fraction=0.04)
+        cb = fig.colorbar(pm, ax=list(axs[i]), pad=0.01, fraction=0.05, aspect=12)
         cb.set_label(MEASURE_LABELS.get(meas, meas), fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# Teaching figures: contact law, embedding and threshold
+# ----------------------------------------------------------------------------------------------
+
+
+def fig_hertz_contact(trajectory, *, sample: int = 0, bearing: Bearing | None = None,
+                      delta_max_um: float = 12.0, figsize=(10.0, 4.0)):
+    """Left: the Hertz law Q = K_b·δ^(3/2) in engineering units, with the rotor weight marked.
+    Right: the balls of ``trajectory`` at one sample — angular position, deflection δ̃_i and
+    force (MODEL.md §2), so the loaded zone and the balls out of contact are visible."""
+    _, plt = _mpl()
+    from .model import contact_deflections
+    b = Bearing() if bearing is None else bearing
+    s = scales(b)
+    fig = plt.figure(figsize=figsize)
+    ax = fig.add_subplot(1, 2, 1)
+    d_um = np.linspace(0.0, delta_max_um, 400)
+    q = b.k_b * (d_um * 1e-6) ** 1.5
+    ax.plot(d_um, q, color="#1f4e9c", lw=2, label="Q = K_b·δ^(3/2)")
+    w = b.mass_kg * 9.81
+    ax.axhline(w, color="0.4", ls="--", lw=1)
+    ax.text(0.2, w, f" rotor weight {w:.0f} N", va="bottom", fontsize=8, color="0.3")
+    ax.set_xlabel("contact deflection δ [µm]")
+    ax.set_ylabel("ball force Q [N]")
+    ax.set_title(f"Hertz contact, K_b = {b.k_b:.3g} N/m^1.5\n"
+                 f"(force scale F0 = K_b·x0^1.5 = {s.f0:.0f} N at δ = x0 = {b.x0_um:g} µm)",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    p = trajectory.params
+    k = int(sample)
+    t, x, y = float(trajectory.t[k]), float(trajectory.x[k]), float(trajectory.y[k])
+    dl = contact_deflections(p, t, x, y)
+    psi = 2 * np.pi * np.arange(p.z) / p.z + p.cage_speed * t
+    axp = fig.add_subplot(1, 2, 2, projection="polar")
+    axp.set_theta_zero_location("S")      # x (vertical, load direction) points down
+    force = b.k_b * (np.clip(dl, 0, None) * b.x0_um * 1e-6) ** 1.5
+    fmax = max(float(force.max()), 1e-9)
+    for i in range(p.z):
+        on = dl[i] > 0
+        axp.plot([psi[i], psi[i]], [0, 1], color="0.85", lw=0.8)
+        axp.scatter([psi[i]], [1.0], s=60 + 240 * force[i] / fmax,
+                    color="#e41a1c" if on else "white", edgecolors="k", zorder=3)
+        axp.text(psi[i], 1.28, f"{force[i]:.0f} N" if on else f"gap {-dl[i] * b.x0_um:.1f} µm",
+                 ha="center", va="center", fontsize=7)
+    axp.set_rmax(1.45)
+    axp.set_yticks([])
+    axp.set_xticks(np.deg2rad([0, 90, 180, 270]))
+    axp.set_xticklabels(["+x (down, load)", "+y", "−x", "−y"], fontsize=7)
+    axp.set_title(f"balls at τ = {t:.1f}: RIC {p.ric * b.x0_um:g} µm, shaft at "
+                  f"x = {x * b.x0_um:.1f} µm, y = {y * b.x0_um:.1f} µm\n"
+                  "red: in contact (size ∝ force), white: out of contact", fontsize=8.5)
+    fig.tight_layout()
+    return fig
+
+
+def fig_embedding(x, *, m: int = 5, tau: int = 5, rate: float = 0.05, dt: float | None = None,
+                  start: int = 0, length: int = 120, seed: int = 0, figsize=(10.5, 3.6)):
+    """Left: a stretch of the z-scored series with the m delayed samples of one vector v_i.
+    Right: the distribution of distances ‖v_i − v_j‖ with the fixed-rate threshold ε (the
+    ``rate`` quantile; computed exactly by :func:`bearing_app.rqa`, here from a sample of pairs
+    for the picture)."""
+    _, plt = _mpl()
+    from .embedding import embed
+    from .rqa import rqa
+    from .recurrence import FixedRecurrenceRate
+    x = np.asarray(x, float)
+    z = (x - x.mean()) / x.std()
+    v = embed(z, m, tau)
+    res = rqa(x, m=m, tau=tau, threshold=FixedRecurrenceRate(rate))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=figsize, gridspec_kw={"width_ratios": [1.4, 1]})
+    seg = np.arange(start, min(start + length, z.size))
+    tt = seg * dt if dt else seg
+    a1.plot(tt, z[seg], color="0.3", lw=1)
+    i0 = start + 10
+    idx = i0 + tau * np.arange(m)
+    a1.plot((idx * dt) if dt else idx, z[idx], "o", color="#e41a1c", ms=6,
+            label=f"v_i = (x_i, x_(i+τ), …, x_(i+(m−1)τ)), m = {m}, τ = {tau}")
+    a1.set_xlabel("time (dimensionless τ)" if dt else "sample")
+    a1.set_ylabel("z-scored X″")
+    a1.legend(fontsize=7.5, loc="upper right")
+    a1.set_title(f"delay embedding: one vector spans (m−1)τ = {(m - 1) * tau} samples"
+                 + (f" = {(m - 1) * tau * dt:g} time units" if dt else ""), fontsize=9)
+    rng = np.random.default_rng(seed)
+    n = v.shape[0]
+    i = rng.integers(0, n, 40000)
+    j = rng.integers(0, n, 40000)
+    keep = np.abs(i - j) >= 1
+    d = np.linalg.norm(v[i[keep]] - v[j[keep]], axis=1)
+    a2.hist(d, bins=80, color="#9ecae1", edgecolor="none", density=True)
+    a2.axvline(res.eps, color="#e41a1c", lw=1.5)
+    a2.text(res.eps, a2.get_ylim()[1] * 0.9, f" ε = {res.eps:.3g}\n ({100 * rate:g} % of pairs\n closer)",
+            color="#e41a1c", fontsize=8, va="top")
+    a2.set_xlabel("distance ‖v_i − v_j‖ (Euclidean)")
+    a2.set_ylabel("density of pairs")
+    a2.set_title("fixed recurrence rate: ε is a quantile", fontsize=9)
+    fig.tight_layout()
     return fig
 
 
@@ -461,3 +580,63 @@ def contrast(result, law: str, ric_um: Sequence[float] = (15.0, 42.0),
     df = df[df["law"] == law]
     out = df[df["ric_um"].isin(list(ric_um))][["ric_um", "c", *columns]]
     return out.set_index("ric_um")
+
+
+def decision_scores(a, b, *, r_small: float = 15.0, r_large: float = 42.0,
+                    measures: Sequence[str] = PAPER_NINE) -> dict:
+    """The operating-point criteria of notebook 04, from two equivalent sweeps ``a`` and ``b``
+    (constant and stepped laws, the same grid; ``b`` another window of the same steady state).
+
+    * ``fig34``: the paper's Fig. 3/4 contrast with stepped damping, in both runs — at
+      ``r_small`` every sample has a ball in contact, at ``r_large`` more than 5 % have none,
+      the RMS grows by more than 1.5×, the mean diagonal length L falls and the fraction of
+      recurrences off diagonal lines (1 − DET) grows by more than 1.5×;
+    * ``steps_stepped`` / ``steps_constant``: robust class-to-class level changes summed over
+      the measures (:func:`level_changes`, at most 3 per measure);
+    * ``repro_stepped`` / ``repro_constant``: median :func:`replicate_agreement` over measures;
+    * ``smooth_ratio``: median over measures of roughness(stepped)/roughness(constant), RIC ≤ 44.
+    Also the run-``a`` values at the two clearances (contact loss, RMS ratio, DET, L).
+    """
+    def at(res, law, col, r):
+        x, y = res.curve(law, col)
+        k = np.flatnonzero(np.isclose(x, r))
+        if k.size == 0:
+            raise ValueError(f"RIC {r:g} µm is not on the sweep's grid")
+        return float(y[k[0]])
+
+    def fig34(res):
+        cl_s, cl_l = at(res, "stepped", "contact_loss", r_small), at(res, "stepped", "contact_loss", r_large)
+        rms = at(res, "stepped", "rms", r_large) / at(res, "stepped", "rms", r_small)
+        l_s, l_l = at(res, "stepped", "L", r_small), at(res, "stepped", "L", r_large)
+        iso = (1 - at(res, "stepped", "DET", r_large)) / max(1 - at(res, "stepped", "DET", r_small), 1e-12)
+        ok = cl_s == 0 and cl_l > 0.05 and rms > 1.5 and l_s > l_l and iso > 1.5
+        return ok, cl_s, cl_l, rms, l_s, l_l, iso
+
+    ok_a, cl_s, cl_l, rms, l_s, l_l, iso = fig34(a)
+    ok_b = fig34(b)[0]
+    lc = level_changes(a, b, measures)
+    rep = replicate_agreement(a, b, measures)
+    ratios = [roughness(a, m, "stepped") / roughness(a, m, "constant") for m in measures]
+    ratios = [r for r in ratios if np.isfinite(r)]
+    return {
+        "contact_loss_small": cl_s, "contact_loss_large": cl_l, "rms_ratio": rms,
+        "DET_small": at(a, "stepped", "DET", r_small), "DET_large": at(a, "stepped", "DET", r_large),
+        "L_small": l_s, "L_large": l_l, "isolated_ratio": iso,
+        "fig34": bool(ok_a and ok_b),
+        "steps_stepped": int(lc[(lc.law == "stepped") & lc.robust].shape[0]),
+        "steps_constant": int(lc[(lc.law == "constant") & lc.robust].shape[0]),
+        "repro_stepped": float(rep[rep.law == "stepped"].reproducibility.median()),
+        "repro_constant": float(rep[rep.law == "constant"].reproducibility.median()),
+        "smooth_ratio": float(np.median(ratios)) if ratios else math.nan,
+    }
+
+
+def sweep_from_frame(frame):
+    """A :class:`~bearing_app.sweep.SweepResult` from a table of its rows (e.g. a CSV export
+    read back, or one slice of stacked sweeps), so the statistics above apply to it."""
+    import bearing_app
+    bearing_app.sweep   # bind the package's function before the submodule is first imported,
+    from .sweep import SweepResult  # which would otherwise leave bearing_app.sweep = the module
+    cols = {k: np.asarray(frame[k].to_numpy()) for k in frame.columns}
+    cols["law"] = np.asarray(frame["law"].astype(str).to_numpy())
+    return SweepResult(cols, {})
