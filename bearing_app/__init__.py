@@ -57,3 +57,4 @@ def __dir__():
 # Functions named like their modules: bind the function (see the module docstring).
 from .simulate import simulate  # noqa: E402
 from .rqa import rqa  # noqa: E402
+from .sweep import sweep  # noqa: E402
