@@ -634,9 +634,7 @@ def decision_scores(a, b, *, r_small: float = 15.0, r_large: float = 42.0,
 def sweep_from_frame(frame):
     """A :class:`~bearing_app.sweep.SweepResult` from a table of its rows (e.g. a CSV export
     read back, or one slice of stacked sweeps), so the statistics above apply to it."""
-    import bearing_app
-    bearing_app.sweep   # bind the package's function before the submodule is first imported,
-    from .sweep import SweepResult  # which would otherwise leave bearing_app.sweep = the module
+    from .sweep import SweepResult
     cols = {k: np.asarray(frame[k].to_numpy()) for k in frame.columns}
     cols["law"] = np.asarray(frame["law"].astype(str).to_numpy())
     return SweepResult(cols, {})

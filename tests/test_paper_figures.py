@@ -12,8 +12,6 @@ import bearing_app as ba  # noqa: E402
 from bearing_app import paper_figures as pf  # noqa: E402
 from bearing_app.params import ModelParams, SimConfig  # noqa: E402
 from bearing_app.rqa import RQASettings  # noqa: E402
-ba.sweep  # bind the package's function first: a first ``import bearing_app.sweep`` would leave
-# ``bearing_app.sweep`` bound to the module for the tests that run later in this process
 from bearing_app.sweep import SweepResult, sweep  # noqa: E402
 
 RQA = RQASettings(m=3, tau=2)
