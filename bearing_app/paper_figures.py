@@ -359,6 +359,12 @@ def fig_map(frame, measures: Sequence[str], *, y: str, y_label: str | None = Non
                 ax.set_ylabel(y_label or y, fontsize=8.5)
         cb = fig.colorbar(pm, ax=list(axs[i]), pad=0.01, fraction=0.05, aspect=12)
         cb.set_label(MEASURE_LABELS.get(meas, meas), fontsize=8)
+        if isinstance(norm, LogNorm):   # ticks at 1, 2, 5 × 10^k, plain numbers
+            from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+            cb.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            cb.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            cb.ax.yaxis.set_minor_formatter(NullFormatter())
+            cb.ax.tick_params(which="both", labelsize=7)
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
