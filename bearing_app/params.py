@@ -112,12 +112,13 @@ class ModelParams(_Params):
     # ω̃ ≈ 0.32–0.40 where, at this light load, the paper's Fig. 3/4 contrast holds in two
     # independent windows (full contact and long diagonals at 15 µm, impacts and more isolated
     # recurrences at 42 µm, stepped damping), and where variable damping smooths the curves
-    # most (median point-to-point jitter 0.32× the constant law's at ω̃ = 0.38, 0.5–0.9× below
-    # ω̃ = 0.36). Above ω̃ ≈ 0.42 the 42 µm bearing hardly loses contact any more.
+    # most (median point-to-point jitter 0.32× the constant law's at ω̃ = 0.38, 0.38–0.91× at
+    # the speeds tried below ω̃ = 0.36). Above ω̃ ≈ 0.42 the 42 µm bearing hardly loses contact.
     omega: float = _f(0.38, 0.0, 10.0, "", "shaft speed ω̃ = Ω/ω0")
     # fx = 0.1 ≈ 118 N: the weight of the 11.96 kg rotor and nothing else. Clearance matters
-    # most for a lightly loaded bearing; at fx = 0.3 (354 N) no clearance up to 50 µm loses
-    # contact and the 42 µm response is no larger than the 15 µm one.
+    # most for a lightly loaded bearing; at fx = 0.3 (354 N) the shaft stays in contact in
+    # ≥ 92 % of the samples at every clearance up to 50 µm and the 42 µm response is smaller
+    # than the 15 µm one (RMS ratio 0.3); at fx = 0.15 the Fig. 3/4 contrast is already lost.
     fx: float = _f(0.1, -20.0, 20.0, "", "vertical load fx = W_x/F0")
     # fy = 0: no horizontal load (the paper names none).
     fy: float = _f(0.0, -20.0, 20.0, "", "horizontal load fy = W_y/F0")

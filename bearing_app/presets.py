@@ -47,7 +47,7 @@ DEFAULT = Preset(
     # curves over RIC are more reproducible between two windows of the same steady state
     # (median reproducibility of the nine measures 0.86 vs 0.70, stepped damping) with the
     # same 15/42 µm contrast; at the paper's Δτ = 0.01 the window is 6.8 ms, DET ≈ LAM ≈ 1 and
-    # the curves are mostly window noise (reproducibility 0.2). Nothing above 2.5 cycles per
+    # the curves are mostly window noise (reproducibility 0.1–0.3). Nothing above 2.5 cycles per
     # time unit (the Nyquist frequency here) carries more than 1e-5 of the signal's power.
     # τ_transient = 1000 (0.45 s): five decay times 2/c̃ at the smallest damping c̃ = 0.01;
     # windows after 2000, 3000 or 5000 time units give the same levels within the noise.
