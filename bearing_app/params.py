@@ -117,7 +117,7 @@ class ModelParams(_Params):
     omega: float = _f(0.38, 0.0, 10.0, "", "shaft speed ω̃ = Ω/ω0")
     # fx = 0.1 ≈ 118 N: the weight of the 11.96 kg rotor and nothing else. Clearance matters
     # most for a lightly loaded bearing; at fx = 0.3 (354 N) the shaft stays in contact in
-    # ≥ 92 % of the samples at every clearance up to 50 µm and the 42 µm response is smaller
+    # ≥ 91 % of the samples at every clearance up to 50 µm and the 42 µm response is smaller
     # than the 15 µm one (RMS ratio 0.3); at fx = 0.15 the Fig. 3/4 contrast is already lost.
     fx: float = _f(0.1, -20.0, 20.0, "", "vertical load fx = W_x/F0")
     # fy = 0: no horizontal load (the paper names none).
