@@ -24,7 +24,7 @@ from bearing_app.simulate import STATUS_DIVERGED, STATUS_MAX_STEPS, _run
 # contact inside the compared window (checked below, so the cases keep testing what they claim).
 CASES = {
     "default": (ba.ModelParams(), 30.0),
-    "contact-loss": (ba.ModelParams(ric=2.5, fx=0.01, ecc=0.1), 40.0),
+    "contact-loss": (ba.ModelParams(omega=0.4, ric=2.5, fx=0.01, ecc=0.1), 40.0),
     "waviness": (ba.ModelParams(a_in=0.05, n_in=9, a_out=0.03, n_out=10), 30.0),
     "y-load": (ba.ModelParams(fx=0.05, fy=0.05, ric=1.2), 30.0),
     "fast-large-ric": (ba.ModelParams(omega=2.0, ric=2.1, fx=0.05), 30.0),
