@@ -43,8 +43,8 @@ def main(argv=None):
             page.goto(srv.url + args.query)
             wait_for_page(page)
             page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
-                                   "m.type === 'ColumnDataSource' && 'image' in m.data && "
-                                   "m.data.image.length > 0)")
+                                   "m.type === 'ColumnDataSource' && 'url' in m.data && "
+                                   "m.data.url.length > 0)")
             next_paint(page)
             first_page = time.perf_counter() - srv.started_at
             page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")

@@ -112,6 +112,41 @@ def test_parse_table():
         parse_table("  ")
 
 
+def _png_header(data_url):
+    import base64
+    import struct
+    raw = base64.b64decode(data_url.split(",", 1)[1])
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n" and raw[12:16] == b"IHDR"
+    w, h, depth, color = struct.unpack(">IIBB", raw[16:26])
+    return w, h, depth, color
+
+
+def test_rp_png_is_the_density_image_bottom_up():
+    """Decode the PNG with zlib and check pixels against the density and the palette."""
+    import base64
+    import struct
+    import zlib
+
+    from bearing_app.ui.figures import _RP_PALETTE, rp_density, rp_png
+    m = np.zeros((7, 7), dtype=bool)
+    m[0, :3] = True                         # row i = 0: three recurrences at the bottom
+    img, f = rp_density(m)
+    png = rp_png(img)
+    chunks, k = {}, 8
+    while k < len(png):
+        n = struct.unpack(">I", png[k:k + 4])[0]
+        chunks[png[k + 4:k + 8]] = png[k + 8:k + 8 + n]
+        k += 12 + n
+    rows = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(7, 8)
+    assert np.all(rows[:, 0] == 0)          # filter bytes
+    pix = rows[:, 1:]
+    assert np.array_equal(pix[::-1], img)   # PNG row 0 is the top: j = N − 1
+    assert list(pix[-1, :3]) == [255, 255, 255] and pix[-1, 3] == 0
+    pal = chunks[b"PLTE"]
+    assert pal[:3] == b"\xff\xff\xff" and len(pal) == 3 * 256
+    assert "#%02x%02x%02x" % tuple(pal[-3:]) == _RP_PALETTE[-1]
+
+
 # --- the Panel app ------------------------------------------------------------------------------
 
 @pytest.fixture
@@ -126,8 +161,9 @@ def test_app_builds_a_template_with_all_views(app):
     t = app.__panel__()
     assert isinstance(t, pn.template.BaseTemplate)
     assert len(app.trace.source.data["ax"]) == len(app.state.trajectory.ax)
-    assert app.rp.source.data["image"][0].dtype == np.uint8       # never a float N×N array
-    assert app.rp.source.data["image"][0].shape == (300, 300)
+    w, h, depth, color = _png_header(app.rp.source.data["url"][0])    # never a float N×N array
+    assert (w, h, depth, color) == (300, 300, 8, 3)                    # 8-bit palette image
+    assert app.rp.png_bytes < 300 * 300
     assert len(app.phase.source.data["x_um"]) > 0 and len(app.spectrum.source.data["f"]) > 0
     assert app._grid is not None and len(app._grid.figures) == len(PAPER_NINE)
 
@@ -135,18 +171,19 @@ def test_app_builds_a_template_with_all_views(app):
 def test_slider_move_updates_the_figures_in_place(app):
     src = app.trace.source
     old_ax = np.array(src.data["ax"])
-    old_img = app.rp.source.data["image"][0].copy()
+    old_img = app.rp.source.data["url"][0]
     fig_before = app.trace.fig
     app.state.ric_um = 42.0
     assert app.trace.fig is fig_before and app.trace.source is src   # same models, new data
     assert not np.array_equal(old_ax, src.data["ax"])
-    assert not np.array_equal(old_img, app.rp.source.data["image"][0])
+    assert old_img != app.rp.source.data["url"][0]
     assert "42 µm" in app.trace_caption.text and "C4" in app.trace_caption.text
     assert all(sp.location == 42.0 for sp in app._grid._spans)
     rows = app._rqa_rows(app.state.point)
     assert [r[0] for r in rows] == list(MEASURES)
     assert rows[1][1] == f"{float(app.state.point['DET']):.4g}"
-    assert all(f"<b>{k}</b>" in app.rqa_table.text for k in MEASURES)
+    assert all(f">{k}</th>" in app.rqa_table.text for k in MEASURES)
+    assert f">{rows[1][1]}</td>" in app.rqa_table.text
 
 
 def test_sweep_grid_follows_measures_and_layout(app):
@@ -161,8 +198,12 @@ def test_sweep_grid_follows_measures_and_layout(app):
 
 
 def test_units_switch_changes_axes(app):
+    si = np.array(app.trace.source.data["ax"], dtype=float)
     app.state.units = "dimensionless"
-    assert app.trace.ax.glyph.x == "tau" and "dimensionless" in app.trace.fig.yaxis[0].axis_label
+    assert "dimensionless" in app.trace.fig.yaxis[0].axis_label
+    np.testing.assert_allclose(app.trace.source.data["ax"], app.state.trajectory.ax, rtol=1e-6)
+    np.testing.assert_allclose(si, np.asarray(app.state.trajectory.ax) * 98.71604449, rtol=1e-6)
+    np.testing.assert_allclose(app.trace.source.data["t"], app.state.trajectory.t, rtol=1e-6)
 
 
 def test_error_message_reaches_the_page_and_clears(app):
@@ -192,3 +233,18 @@ def test_settings_dict_has_every_control_and_no_result():
     assert not {"trajectory", "rp", "point", "sweep_result", "error"} & set(names)
     assert all(not (isinstance(v, float) and math.isnan(v))
                for v in small_state(auto_sweep=False).settings_dict().values())
+
+
+@pytest.mark.parametrize("n", [300, 601, 999, 1500, 1501, 3001])
+def test_rp_density_equals_block_means(n):
+    """Each pixel is the recurrent fraction of its block (border blocks by their true size)."""
+    import math
+
+    from bearing_app.ui.figures import rp_density
+    m = np.random.default_rng(n).random((n, n)) < 0.05
+    img, f = rp_density(m)
+    assert f == max(1, math.ceil(n / 600)) and img.dtype == np.uint8
+    k = math.ceil(n / f)
+    ref = np.array([[m[a * f:(a + 1) * f, b * f:(b + 1) * f].mean() for b in range(k)]
+                    for a in range(k)])
+    np.testing.assert_array_equal(img, np.round(ref * 255).astype(np.uint8))

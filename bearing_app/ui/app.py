@@ -77,13 +77,14 @@ class BearingApp(pn.viewable.Viewer):
         self._sync_url = sync_url
         self._grid: SweepGrid | None = None
         self._grid_panes: list = []
+        self._marker_pending = False
         self._bokeh_panes: list = []
         # Texts that change on every update are Bokeh Divs: a Div re-lays out only itself,
         # while an HTML pane update re-sends its stylesheets and re-lays out the whole page.
         # Fixed heights spare the browser a measurement of their content on every change.
         self.trace_caption = Div(text="", styles=_NOTE, sizing_mode="stretch_width", height=20)
         self.rp_caption = Div(text="", styles=_NOTE, width=470, height=36)
-        self.rqa_table = Div(text=self._rqa_html(None), width=320, height=400)
+        self.rqa_table = Div(text=self._rqa_html(None), width=900, height=44)
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         state.param.watch(self._on_view, ["units", "show_y"])
         state.param.watch(self._on_sweep_result, ["sweep_result"])
@@ -93,7 +94,12 @@ class BearingApp(pn.viewable.Viewer):
         self._rebuild_grid()
         self._show_results()
         if start_sweep:
-            state.start_sweep()
+            if self._doc is not None and self._doc.session_context is not None:
+                # served: start the sweep once the page is up, so its threads don't compete
+                # with the first render for the two cores
+                pn.state.onload(state.start_sweep)
+            else:
+                state.start_sweep()
 
     # --- plumbing ---------------------------------------------------------------------------
     def _dispatch(self, fn):
@@ -151,9 +157,25 @@ class BearingApp(pn.viewable.Viewer):
             self.trace_caption.text = self._trace_text(tr)
             self.rp_caption.text = self._rp_text(rp, point)
             self.rqa_table.text = self._rqa_html(point)
-            if self._grid is not None:
-                self._grid.set_marker(s.marker_ric)
         self._push()
+        self._schedule_markers()
+
+    def _schedule_markers(self):
+        """Move the sweep markers in a second message, 0.15 s after the main views: repainting
+        nine figures in the same frame would delay the trace and the RP by ~0.1 s."""
+        doc = self._doc
+        if doc is None or doc.session_context is None:
+            self._move_markers()
+        elif not self._marker_pending:
+            self._marker_pending = True
+            doc.add_timeout_callback(self._move_markers, 150)
+
+    def _move_markers(self):
+        self._marker_pending = False
+        if self._grid is not None:
+            with self._hold():
+                self._grid.set_marker(self.state.marker_ric)
+            self._push()
 
     def _on_sweep_result(self, event):
         if self._grid is None or event.new is None:
@@ -193,11 +215,12 @@ class BearingApp(pn.viewable.Viewer):
 
     @classmethod
     def _rqa_html(cls, point) -> str:
-        rows = "".join(f"<tr><td><b>{k}</b></td><td style='text-align:right'>{v}</td>"
-                       f"<td style='color:#555'>{d}</td></tr>" for k, v, d in cls._rqa_rows(point))
-        return ("<table style='font-size:13px;border-collapse:collapse;width:100%'>"
-                "<tr><th align='left'>measure</th><th align='right'>value</th>"
-                f"<th align='left'>meaning</th></tr>{rows}</table>")
+        """The 13 measures in one row (hover a name for its meaning)."""
+        rows = cls._rqa_rows(point)
+        head = "".join(f"<th title='{d}' style='padding:0 8px'>{k}</th>" for k, _, d in rows)
+        vals = "".join(f"<td style='padding:0 8px;text-align:center'>{v}</td>" for _, v, _ in rows)
+        return ("<table style='font-size:13px;border-collapse:collapse'>"
+                f"<tr>{head}</tr><tr>{vals}</tr></table>")
 
     # --- controls ---------------------------------------------------------------------------
     def _note(self, fn, *deps):
@@ -401,17 +424,18 @@ class BearingApp(pn.viewable.Viewer):
                              self._pane(self.rp.fig, sizing_mode="fixed"),
                              width=500, height=520, sizing_mode="fixed"),
                    tabs),
-            pn.Row(
-                pn.Column(pn.pane.Markdown("#### RQA of this point"), self._pane(self.rqa_table),
-                          width=340, height=540, sizing_mode="fixed"),
-                pn.Column(
-                    pn.pane.Markdown("#### Quantifiers vs clearance — sweep 1–50 µm, constant "
-                                     "vs variable damping; bands C2 · CN · C3 · C4"),
-                    pn.Row(pn.widgets.MultiChoice.from_param(s.param.measures),
-                           pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
-                                                                  variant="outline")),
-                    progress, sweep_status,
-                    self._grid_holder)),
+            # Each item of the main area is laid out on its own, and a text that changes
+            # re-lays out its item: the RQA values therefore live apart from the nine sweep
+            # figures, which would otherwise be laid out and repainted on every slider move.
+            pn.Column(pn.pane.Markdown("#### RQA of this point (hover a name for its meaning)",
+                                       margin=(0, 10)), self._pane(self.rqa_table, margin=(0, 10))),
+            pn.Column(
+                pn.pane.Markdown("#### Quantifiers vs clearance — sweep 1–50 µm, constant vs "
+                                 "variable damping; bands C2 · CN · C3 · C4"),
+                pn.Row(pn.widgets.MultiChoice.from_param(s.param.measures),
+                       pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
+                                                              variant="outline")),
+                progress, sweep_status, self._grid_holder),
             downloads,
         ]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and

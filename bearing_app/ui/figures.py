@@ -18,7 +18,10 @@ Bokeh save tool (PNG export).
 
 from __future__ import annotations
 
+import base64
 import math
+import struct
+import zlib
 
 import numpy as np
 from bokeh.models import (ColumnDataSource, DataRange1d, HoverTool, Label, LinearColorMapper,
@@ -61,13 +64,46 @@ def rp_density(matrix: np.ndarray, max_px: int = 600) -> tuple[np.ndarray, int]:
     if f == 1:
         return m.astype(np.uint8) * np.uint8(255), 1
     k = math.ceil(n / f)
-    padded = np.zeros((k * f, k * f), dtype=np.uint16)
-    padded[:n, :n] = m
-    sums = padded.reshape(k, f, k, f).sum(axis=(1, 3), dtype=np.uint32)
+    u8 = m.view(np.uint8) if m.dtype == np.bool_ else m.astype(np.uint8)
+    if k * f != n:
+        u8 = np.pad(u8, ((0, k * f - n), (0, k * f - n)))
+    # f strided slices per axis (numpy's reductions over a short axis are ~10× slower)
+    cols = np.zeros((k * f, k), dtype=np.uint32)
+    for r in range(f):
+        cols += u8[:, r::f]
+    sums = np.zeros((k, k), dtype=np.uint32)
+    for r in range(f):
+        sums += cols[r::f, :]
     sizes = np.full(k, f, dtype=np.uint32)
     sizes[-1] = n - (k - 1) * f
     dens = sums / np.outer(sizes, sizes)
     return np.round(dens * 255).astype(np.uint8), f
+
+
+def rp_png(density: np.ndarray) -> bytes:
+    """A density image (uint8, row 0 = j = 0) as an 8-bit palette PNG, origin bottom-left.
+
+    A few tens of kB instead of the raw N/f × N/f bytes, decoded natively by the browser, with
+    the colour map applied here (no colour mapping of 250 000 values in JavaScript per update).
+    """
+    img = np.ascontiguousarray(np.flipud(np.asarray(density, dtype=np.uint8)))
+    h, w = img.shape
+    raw = np.zeros((h, w + 1), dtype=np.uint8)   # each row: filter byte 0, then the pixels
+    raw[:, 1:] = img
+    palette = b"".join(bytes(int(c[i:i + 2], 16) for i in (1, 3, 5)) for c in _RP_PALETTE)
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + tag + data
+                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 3, 0, 0, 0))
+            + chunk(b"PLTE", palette) + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
+            + chunk(b"IEND", b""))
+
+
+def _f32(a) -> np.ndarray:
+    """Display data as float32: half the bytes to the browser, 7 digits are plenty to draw."""
+    return np.asarray(a, dtype=np.float32)
 
 
 def _fig(**kw):
@@ -80,65 +116,68 @@ def _fig(**kw):
 class TraceFigure:
     """X″ (and optionally Y″) against time; SI (ms, m/s²) or dimensionless (τ, X″)."""
 
+    LABELS = {"SI": ("t (ms)", "ẍ (m/s²)"), "dimensionless": ("τ (dimensionless)",
+                                                           "X″ (dimensionless)")}
+
     def __init__(self, height: int = 260):
-        self.source = ColumnDataSource({k: [] for k in ("t_ms", "tau", "ax_si", "ax",
-                                                        "ay_si", "ay")})
+        self.source = ColumnDataSource({"t": [], "ax": [], "ay": []})
         self.fig = _fig(height=height, title="Vertical acceleration", x_range=DataRange1d(),
                         y_range=DataRange1d(), x_axis_label="t (ms)",
                         y_axis_label="ẍ (m/s²)")
-        self.ax = self.fig.line("t_ms", "ax_si", source=self.source, color="#1f77b4",
+        self.ax = self.fig.line("t", "ax", source=self.source, color="#1f77b4",
                                 line_width=1.2, legend_label="vertical X″")
-        self.ay = self.fig.line("t_ms", "ay_si", source=self.source, color="#ff7f0e",
+        self.ay = self.fig.line("t", "ay", source=self.source, color="#ff7f0e",
                                 line_width=1.0, legend_label="horizontal Y″", visible=False)
-        self.fig.add_tools(HoverTool(renderers=[self.ax], tooltips=[
-            ("t", "@t_ms{0.000} ms (τ = @tau{0.00})"), ("ẍ", "@ax_si{0.000} m/s²"),
-            ("X″", "@ax{0.00000}")]))
+        self.fig.add_tools(HoverTool(renderers=[self.ax], tooltips=[("t", "@t{0.000}"),
+                                                                    ("X″", "@ax{0.0000}")]))
         self.fig.legend.location = "top_right"
         self.fig.legend.click_policy = "hide"
         self.units = "SI"
 
     def update(self, trajectory, units: str = "SI", show_y: bool = False) -> None:
         if units != self.units:
-            x, ya, yb = ("t_ms", "ax_si", "ay_si") if units == "SI" else ("tau", "ax", "ay")
-            self.ax.glyph.update(x=x, y=ya)
-            self.ay.glyph.update(x=x, y=yb)
-            self.fig.xaxis.axis_label = "t (ms)" if units == "SI" else "τ (dimensionless)"
-            self.fig.yaxis.axis_label = "ẍ (m/s²)" if units == "SI" else "X″ (dimensionless)"
+            self.fig.xaxis.axis_label, self.fig.yaxis.axis_label = self.LABELS[units]
             self.units = units
         self.ay.visible = bool(show_y)
         if trajectory is None:
-            self.source.data = {k: [] for k in self.source.data}
+            self.source.data = {"t": [], "ax": [], "ay": []}
             return
         s = scales()
         t = np.asarray(trajectory.t)
-        self.source.data = {"t_ms": t / s.omega0 * 1e3, "tau": t,
-                            "ax_si": np.asarray(trajectory.ax) * s.a0, "ax": trajectory.ax,
-                            "ay_si": np.asarray(trajectory.ay) * s.a0, "ay": trajectory.ay}
+        ax, ay = np.asarray(trajectory.ax), np.asarray(trajectory.ay)
+        if units == "SI":
+            t, ax, ay = t / s.omega0 * 1e3, ax * s.a0, ay * s.a0
+        # Y″ is sent only when shown: a slider move then carries two columns, not three
+        self.source.data = {"t": _f32(t), "ax": _f32(ax),
+                            "ay": _f32(ay) if show_y else np.full(len(t), np.nan, np.float32)}
 
 
 class RecurrenceFigure:
-    """The recurrence plot as a density image, sample indices i, j, origin bottom-left."""
+    """The recurrence plot as a density image (sample indices i, j, origin bottom-left),
+    shipped as a small palette PNG (:func:`rp_png`)."""
 
     def __init__(self, size: int = 450, max_px: int = 600):
         self.max_px = max_px
-        self.source = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        self.source = ColumnDataSource({"url": [], "x": [], "y": [], "w": [], "h": []})
         self.fig = _fig(height=size, width=size + 30, title="Recurrence plot",
                         x_range=Range1d(0, 1), y_range=Range1d(0, 1), x_axis_label="i",
                         y_axis_label="j", sizing_mode="fixed")
-        mapper = LinearColorMapper(palette=_RP_PALETTE, low=0, high=255)
-        self.fig.image("image", x="x", y="y", dw="dw", dh="dh", source=self.source,
-                       color_mapper=mapper)
-        self.fig.add_tools(HoverTool(tooltips=[("i, j", "$x{0}, $y{0}"),
-                                               ("recurrent fraction", "@image{0}/255")]))
+        self.fig.image_url(url="url", x="x", y="y", w="w", h="h", anchor="top_left",
+                           source=self.source)
+        self.fig.add_tools(HoverTool(tooltips=[("i, j", "$x{0}, $y{0}")]))
         self.n = 0
+        self.png_bytes = 0
 
     def update(self, rp) -> None:
         if rp is None:
-            self.source.data = {"image": [], "x": [], "y": [], "dw": [], "dh": []}
+            self.source.data = {"url": [], "x": [], "y": [], "w": [], "h": []}
             return
         img, _ = rp_density(rp.matrix, self.max_px)
+        png = rp_png(img)
+        self.png_bytes = len(png)
         n = rp.n
-        self.source.data = {"image": [img], "x": [0], "y": [0], "dw": [n], "dh": [n]}
+        url = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+        self.source.data = {"url": [url], "x": [0], "y": [n], "w": [n], "h": [n]}
         if n != self.n:
             self.fig.x_range.update(start=0, end=n)
             self.fig.y_range.update(start=0, end=n)
@@ -149,11 +188,11 @@ class PhaseFigure:
     """Vertical state space: x (µm) against ẋ (m/s)."""
 
     def __init__(self, height: int = 420):
-        self.source = ColumnDataSource({"x_um": [], "v": [], "X": [], "V": []})
+        self.source = ColumnDataSource({"x_um": [], "v": []})
         self.fig = _fig(height=height, title="Phase portrait (vertical)",
                         x_axis_label="x (µm)", y_axis_label="ẋ (m/s)")
         r = self.fig.line("x_um", "v", source=self.source, color="#444444", line_width=0.9)
-        self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("x", "@x_um{0.000} µm (X = @X{0.0000})"),
+        self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("x", "@x_um{0.000} µm"),
                                                               ("ẋ", "@v{0.0000} m/s")]))
 
     def update(self, trajectory) -> None:
@@ -162,7 +201,7 @@ class PhaseFigure:
             return
         s = scales()
         x, v = np.asarray(trajectory.x), np.asarray(trajectory.vx)
-        self.source.data = {"x_um": x * s.x0 * 1e6, "v": v * s.x0 * s.omega0, "X": x, "V": v}
+        self.source.data = {"x_um": _f32(x * s.x0 * 1e6), "v": _f32(v * s.x0 * s.omega0)}
 
 
 class OrbitFigure:
@@ -185,8 +224,8 @@ class OrbitFigure:
             self.source.data = {"y_um": [], "x_um": []}
             return
         um = scales().x0 * 1e6
-        self.source.data = {"y_um": np.asarray(trajectory.y) * um,
-                            "x_um": np.asarray(trajectory.x) * um}
+        self.source.data = {"y_um": _f32(np.asarray(trajectory.y) * um),
+                            "x_um": _f32(np.asarray(trajectory.x) * um)}
 
 
 class SpectrumFigure:
@@ -228,7 +267,7 @@ class SpectrumFigure:
         w = np.hanning(len(a))
         amp = 2.0 * np.abs(np.fft.rfft(a * w)) / w.sum() * s.a0
         f = np.fft.rfftfreq(len(a), d=trajectory.config.dt / s.omega0) / 1e3
-        self.source.data = {"f": f, "amp": amp}
+        self.source.data = {"f": _f32(f), "amp": _f32(amp)}
         cf = characteristic_frequencies_dimless(trajectory.params).scaled(s.omega0 / 1e3)
         for name, spans in self.spans.items():
             f0 = getattr(cf, name)

@@ -119,8 +119,8 @@ WATCH_SOURCES_JS = """
       if (m.type !== "ColumnDataSource" || seen.has(m.id)) continue;
       seen.add(m.id);
       const cols = Object.keys(m.data);
-      const tag = cols.includes("t_ms") || cols.includes("tau") ? "trace"
-                : cols.includes("image") ? "rp" : cols.includes("ric") ? "sweep" : "other";
+      const tag = cols.includes("ax") && cols.includes("t") ? "trace"
+                : cols.includes("url") ? "rp" : cols.includes("ric") ? "sweep" : "other";
       m.change.connect(() => window.__changes.push({t: performance.now(), tag, id: m.id}));
       n++;
     }

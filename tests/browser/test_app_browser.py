@@ -40,7 +40,7 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
     time.sleep(1.0)
     tags = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                          "'ColumnDataSource').map(m => Object.keys(m.data).join('|'))")
-    assert any("t_ms" in t for t in tags) and any("image" in t for t in tags)
+    assert any(t.startswith("t|ax") for t in tags) and any(t.startswith("url") for t in tags)
     # nine sweep figures, each with data for both laws, plus four class bands per figure
     sweeps = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                            "'ColumnDataSource' && 'ric' in m.data && 'constant' in m.data)"
