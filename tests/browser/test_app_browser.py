@@ -55,7 +55,8 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
     assert strips >= 9
     assert page.console_errors == []
     ASSETS.mkdir(exist_ok=True)
-    page.screenshot(path=str(ASSETS / "app_screenshot.png"))
+    page.screenshot(path=str(ASSETS / "app_screenshot.png"),
+                    clip={"x": 0, "y": 0, "width": 1600, "height": 1830})
 
 
 def test_moving_ric_changes_trace_and_recurrence_plot(page, server):
