@@ -440,10 +440,7 @@ def _cmd_simulate(args) -> int:
     if not tr.success:
         print(f"bearing-app simulate: simulation failed: {tr.message}", file=sys.stderr)
         return 1
-    si = tr.physical()
-    cols = {"t": tr.t, "t_s": si["t_s"], "x": tr.x, "x_um": si["x_um"], "y": tr.y,
-            "y_um": si["y_um"], "ax": tr.ax, "ax_m_s2": si["ax_m_s2"], "ay": tr.ay,
-            "ay_m_s2": si["ay_m_s2"], "contacts": tr.contacts}
+    cols = tr.table()
     header = ",".join(cols)
     data = np.column_stack([np.asarray(v, dtype=float) for v in cols.values()])
     buf = io.StringIO()

@@ -84,7 +84,7 @@ class DampingLaw:
 
     def curve(self, ric_um) -> np.ndarray:
         """c̃ at each clearance of an array (µm)."""
-        r = np.ascontiguousarray(ric_um, dtype=np.float64)
+        r = np.array(ric_um, dtype=np.float64)  # a copy: read-only input is fine
         if r.ndim != 1 or not np.all(np.isfinite(r)) or np.any(r < 0):
             raise ValueError("ric_um must be a 1-D array of finite clearances ≥ 0 µm")
         code, p = self.packed()

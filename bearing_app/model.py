@@ -171,10 +171,10 @@ def accel(params: ModelParams, t, x, y, vx, vy):
 
     The public face of the kernel, for plots and for checking a trajectory against the equations.
     """
-    t = np.atleast_1d(np.asarray(t, dtype=np.float64))
-    state = np.ascontiguousarray(np.broadcast_arrays(
+    t = np.array(t, dtype=np.float64, ndmin=1)  # copies: read-only input (a Trajectory) is fine
+    state = np.array(np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (x, y, vx, vy)), t)[:4])
-    out = _accel_many(np.ascontiguousarray(t), state, pack(params), ball_table(params))
+    out = _accel_many(t, state, pack(params), ball_table(params))
     return out[0], out[1], out[2].astype(np.int64)
 
 

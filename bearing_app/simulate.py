@@ -301,12 +301,21 @@ class Trajectory:
 
     def physical(self, bearing=None) -> dict[str, np.ndarray]:
         """The samples in engineering units: t [s], x, y [µm], vx, vy [m/s], ax, ay [m/s²]."""
-        from .units import scales
-        s = scales() if bearing is None else scales(bearing)
+        from .units import accel_si, scales, time_s
+        b = {} if bearing is None else {"bearing": bearing}
+        s = scales(**b)
         um = s.x0 * 1e6
-        return {"t_s": self.t / s.omega0, "x_um": self.x * um, "y_um": self.y * um,
+        return {"t_s": time_s(self.t, **b), "x_um": self.x * um, "y_um": self.y * um,
                 "vx_m_s": self.vx * s.x0 * s.omega0, "vy_m_s": self.vy * s.x0 * s.omega0,
-                "ax_m_s2": self.ax * s.a0, "ay_m_s2": self.ay * s.a0}
+                "ax_m_s2": accel_si(self.ax, **b), "ay_m_s2": accel_si(self.ay, **b)}
+
+    def table(self, bearing=None) -> dict[str, np.ndarray]:
+        """The columns of an exported trace, each quantity dimensionless and in SI units:
+        t, t_s, x, x_um, y, y_um, ax, ax_m_s2, ay, ay_m_s2, contacts."""
+        si = self.physical(bearing)
+        return {"t": self.t, "t_s": si["t_s"], "x": self.x, "x_um": si["x_um"], "y": self.y,
+                "y_um": si["y_um"], "ax": self.ax, "ax_m_s2": si["ax_m_s2"], "ay": self.ay,
+                "ay_m_s2": si["ay_m_s2"], "contacts": self.contacts}
 
 
 def _run(p: np.ndarray, balls: np.ndarray, config: SimConfig):

@@ -92,3 +92,9 @@ def test_law_dict_round_trip(law):
     from bearing_app.damping import law_from_dict
     d = json.loads(json.dumps(law.to_dict()))
     assert law_from_dict(d) == law and d["name"] == law.name
+
+
+def test_curve_accepts_read_only_arrays():
+    r = np.linspace(0.0, 50.0, 11)
+    r.setflags(write=False)                      # e.g. a cached sweep column
+    np.testing.assert_array_equal(as_law("stepped").curve(r), [as_law("stepped").c(x) for x in r])

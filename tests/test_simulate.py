@@ -229,3 +229,24 @@ def test_characteristic_frequencies_of_the_6309():
     f_def = ba.characteristic_frequencies(ba.to_physical(ba.ModelParams()).speed_rpm)
     assert d.bpfo * omega0 == pytest.approx(f_def.bpfo, rel=1e-12)
     assert math.isclose(d.shaft, ba.ModelParams().omega / (2 * math.pi))
+
+
+def test_public_accel_reproduces_the_sampled_accelerations():
+    from bearing_app.model import accel
+    p = CASES["waviness"][0]
+    tr = ba.simulate(p, ba.SimConfig(t_transient=50.0, n_samples=200))
+    ax, ay, nc = accel(p, tr.t, tr.x, tr.y, tr.vx, tr.vy)
+    np.testing.assert_allclose(ax, tr.ax, rtol=0, atol=1e-14 * np.max(np.abs(tr.ax)))
+    np.testing.assert_allclose(ay, tr.ay, rtol=0, atol=1e-14 * np.max(np.abs(tr.ay)))
+    np.testing.assert_array_equal(nc, tr.contacts)
+
+
+def test_trace_table_has_both_units():
+    tr = ba.simulate(ba.ModelParams(), ba.SimConfig(t_transient=10.0, n_samples=100))
+    t = tr.table()
+    assert list(t) == ["t", "t_s", "x", "x_um", "y", "y_um", "ax", "ax_m_s2", "ay", "ay_m_s2",
+                       "contacts"]
+    s = ba.scales()
+    np.testing.assert_allclose(t["ax_m_s2"], np.asarray(tr.ax) * s.a0, rtol=1e-15)
+    np.testing.assert_allclose(t["t_s"], np.asarray(tr.t) / s.omega0, rtol=1e-15)
+    np.testing.assert_allclose(t["x_um"], np.asarray(tr.x) * 20.0, rtol=1e-15)

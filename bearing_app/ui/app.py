@@ -365,11 +365,7 @@ class BearingApp(pn.viewable.Viewer):
         buf.write(f"# bearing_app {__version__} trace; settings: "
                   f"{json.dumps(self.state.settings_dict())}\n")
         if tr is not None:
-            si = tr.physical()
-            pd.DataFrame({"t": tr.t, "t_s": si["t_s"], "x": tr.x, "x_um": si["x_um"], "y": tr.y,
-                          "y_um": si["y_um"], "ax": tr.ax, "ax_m_s2": si["ax_m_s2"],
-                          "ay": tr.ay, "ay_m_s2": si["ay_m_s2"], "contacts": tr.contacts}
-                         ).to_csv(buf, index=False, float_format="%.10g")
+            pd.DataFrame(tr.table()).to_csv(buf, index=False, float_format="%.10g")
         buf.seek(0)
         return buf
 
