@@ -123,7 +123,6 @@ def _png_header(data_url):
 
 def test_rp_png_is_the_density_image_bottom_up():
     """Decode the PNG with zlib and check pixels against the density and the palette."""
-    import base64
     import struct
     import zlib
 

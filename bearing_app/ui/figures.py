@@ -24,8 +24,7 @@ import struct
 import zlib
 
 import numpy as np
-from bokeh.models import (ColumnDataSource, DataRange1d, HoverTool, Label, LinearColorMapper,
-                          Range1d, Span)
+from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Label, Range1d, Span
 from bokeh.plotting import figure
 
 from ..classes import CLEARANCE_CLASSES

@@ -31,8 +31,8 @@ from ..damping import ConstantDamping, LinearDamping, SteppedDamping, TableDampi
 from ..params import Bearing, ModelParams, SimConfig, field_specs
 from ..recurrence import FixedRecurrenceRate, recurrence_matrix
 from ..rqa import MEASURES, RQASettings, rqa_from_matrix
-from ..sweep import DEFAULT_GRID_UM, sweep
 from ..presets import DEFAULT, PAPER
+from ..sweep import DEFAULT_GRID_UM, sweep
 from ..units import OperatingPoint, scales, to_model
 
 __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
