@@ -149,8 +149,8 @@ class SimConfig(_Params):
     (residual amplitude e⁻⁵ ≈ 0.7 %), and far more for the larger damping of the variable laws.
 
     Default tolerances (rtol 1e-10, atol 1e-13) make the sampled X″ agree with scipy's DOP853 at
-    rtol 1e-12 to ≤ 1.4e-7 relative over τ ∈ [30, 40] on five parameter sets
-    (tests/test_simulate.py); rtol 1e-9 gives up to 2.4e-6 there, rtol 1e-8 up to 8e-6. Over long horizons the impacting dynamics are sensitive to initial
+    rtol 1e-12 to ≤ 8.2e-7 relative over τ ∈ [30, 40] on five parameter sets (the y-load case
+    is the worst; tests/test_simulate.py); rtol 1e-9 gives up to 3.1e-5 there, 1e-8 up to 1.4e-4. Over long horizons the impacting dynamics are sensitive to initial
     conditions: two runs at different tolerances agree statistically, not sample by sample,
     after τ ≈ 1000 (two runs with the same settings are bitwise identical).
     """
