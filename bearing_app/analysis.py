@@ -1,7 +1,8 @@
 """One operating point, end to end and cached: simulate, take X″, run the RQA, summarise.
 
-This is what a sweep does at each (law, RIC) and what the app does for its current point, so
-both share the point cache: moving the RIC slider onto a sweep's grid point is a cache hit.
+This is what a sweep does at each (law, RIC) and what ``bearing-app rqa`` does for one point;
+both go through the point cache. (The app computes its current point itself, because it also
+needs the recurrence matrix for the plot; it caches only the trajectory.)
 
 * :func:`cached_simulate` — a :class:`~bearing_app.simulate.Trajectory`, cached by (params, sim).
 * :func:`analyse_point` — a :class:`PointResult`: the 13 RQA measures of the steady-state
@@ -77,10 +78,6 @@ class PointResult:
     success: bool
     message: str
     params: ModelParams = field(repr=False)
-
-    def row(self) -> dict:
-        return {**self.measures, "eps": self.eps, **self.stats, "success": self.success,
-                "message": self.message}
 
 
 def _nan_measures() -> dict[str, float]:

@@ -24,7 +24,7 @@ from bokeh.models import Div
 from .._version import __version__
 from ..classes import classes_containing
 from ..rqa import MEASURES
-from ..units import scales
+from ..units import rpm_to_omega, sampling_rate_hz, scales
 from .figures import (DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure, SpectrumFigure,
                       TraceFigure)
 from .state import AppState
@@ -197,7 +197,7 @@ class BearingApp(pn.viewable.Viewer):
                 f"({tr.params.c * sc.c0:.0f} N·s/m) · RMS <b>{np.sqrt(np.mean(ax ** 2)) * sc.a0:.3g}"
                 f" m/s²</b> · peak {np.max(np.abs(ax)) * sc.a0:.3g} m/s² · no ball in contact "
                 f"{tr.contact_loss_fraction:.0%} of the time · {tr.n_valid} samples at "
-                f"{sc.omega0 / tr.config.dt / 1e3:.1f} kHz ({tr.n_valid * tr.config.dt / sc.omega0 * 1e3:.1f} ms)")
+                f"{sampling_rate_hz(tr.config.dt, s.bearing) / 1e3:.1f} kHz ({tr.n_valid * tr.config.dt / sc.omega0 * 1e3:.1f} ms)")
 
     @staticmethod
     def _rp_text(rp, point) -> str:
@@ -279,7 +279,7 @@ class BearingApp(pn.viewable.Viewer):
                      description="Δτ = 0.01, τ = 5, m = 5, RR = 5 %, N = 1500"))
 
         speed = W.FloatSlider.from_param(s.param.speed_rpm)
-        speed_note = self._note(lambda v: f"ω̃ = Ω/ω0 = {v * 2 * math.pi / 60 / sc.omega0:.4f}"
+        speed_note = self._note(lambda v: f"ω̃ = Ω/ω0 = {rpm_to_omega(v, s.bearing):.4f}"
                                 f" · shaft {v / 60:.1f} Hz", s.param.speed_rpm)
         speed_warn = pn.pane.Alert(
             pn.bind(lambda v: f"{v:.0f} rpm exceeds the 6309's limiting speed of "
@@ -298,7 +298,7 @@ class BearingApp(pn.viewable.Viewer):
             pn.Row(W.FloatInput.from_param(s.param.a_out_um, step=0.05),
                    W.IntInput.from_param(s.param.n_out)))
         dt = W.FloatInput.from_param(s.param.dt, step=0.005)
-        dt_note = self._note(lambda d, n: f"sampling {sc.omega0 / d / 1e3:.1f} kHz · RQA window "
+        dt_note = self._note(lambda d, n: f"sampling {sampling_rate_hz(d, s.bearing) / 1e3:.1f} kHz · RQA window "
                              f"{n * d / sc.omega0 * 1e3:.1f} ms", s.param.dt, s.param.n_rp)
         n_rp = W.IntInput.from_param(s.param.n_rp, step=100)
         t_tr = W.FloatInput.from_param(s.param.t_transient, step=100)

@@ -33,7 +33,7 @@ from ..recurrence import FixedRecurrenceRate, recurrence_matrix
 from ..rqa import MEASURES, RQASettings, rqa_from_matrix
 from ..presets import DEFAULT, PAPER
 from ..sweep import DEFAULT_GRID_UM, sweep
-from ..units import OperatingPoint, scales, to_model
+from ..units import OperatingPoint, to_model
 
 __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
 
@@ -201,14 +201,6 @@ class AppState(param.Parameterized):
                            metric=self.metric, theiler=min(self.theiler, self.n_rp - 1),
                            convention=self.convention)
 
-    @property
-    def sampling_rate_khz(self) -> float:
-        return scales(self.bearing).omega0 / self.dt / 1e3
-
-    @property
-    def over_speed(self) -> bool:
-        return self.speed_rpm > self.bearing.limiting_speed_rpm
-
     # --- the current point ----------------------------------------------------------------
     def _on_point_change(self, *events):
         self.update_point()
@@ -265,10 +257,6 @@ class AppState(param.Parameterized):
         return dict(ric_um=self.grid_um, laws=self.laws(), base=base, sim=self.sim_config(),
                     rqa=self.rqa_settings(), bearing=self.bearing)
 
-    def run_sweep(self):
-        """The sweep for the current settings, in this thread (blocking)."""
-        return sweep(**self.sweep_inputs(), workers=self.sweep_workers)
-
     def start_sweep(self) -> None:
         """Cancel any running sweep and start one for the current settings in a thread."""
         try:
@@ -321,13 +309,6 @@ class AppState(param.Parameterized):
             t.join(timeout)
             return not t.is_alive()
         return True
-
-    def cancel_sweep(self) -> None:
-        with self._sweep_lock:
-            if self._sweep_cancel is not None:
-                self._sweep_cancel.set()
-            self._sweep_generation += 1
-        self.sweep_running = False
 
     # --- presets ----------------------------------------------------------------------------
     def apply_preset(self, name: str) -> None:
