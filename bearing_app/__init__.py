@@ -1,16 +1,20 @@
 """bearing_app — radial internal clearance and ball-bearing vibration, through recurrence analysis.
 
-The public API is re-exported here, mostly imported lazily (PEP 562) so that using one part does
-not load the others' kernels. Three functions share their module's name (``simulate``, ``rqa``,
-``sweep``); those are bound eagerly, because importing a submodule sets the package attribute to
-the module and would otherwise shadow the function. In code, import such modules' contents with
-``from bearing_app.simulate import ...``. Nothing in the core imports panel or holoviews; only
+The public API is re-exported here and imported lazily (PEP 562): ``import bearing_app`` loads no
+numba kernel, so the command line starts fast (``bearing-app serve`` hands over to ``panel serve``
+without paying for the kernels twice) and using one part does not load the others' kernels.
+Three functions share their module's name (``simulate``, ``rqa``, ``sweep``). Importing a
+submodule normally sets the package attribute to the module, which would shadow the function;
+the package's module class keeps the function instead. In code, import such modules' contents
+with ``from bearing_app.simulate import ...``. Nothing in the core imports panel or holoviews; only
 :mod:`bearing_app.ui` does.
 """
 
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 
 from ._version import __version__
 
@@ -54,7 +58,16 @@ def __dir__():
     return sorted(__all__)
 
 
-# Functions named like their modules: bind the function (see the module docstring).
-from .simulate import simulate  # noqa: E402
-from .rqa import rqa  # noqa: E402
-from .sweep import sweep  # noqa: E402
+# Functions named like their modules (see the module docstring).
+_SAME_NAME = frozenset({"simulate", "rqa", "sweep"})
+
+
+class _Package(types.ModuleType):
+    def __setattr__(self, name, value):
+        # the import system binds every imported submodule as an attribute of its package
+        if name in _SAME_NAME and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

@@ -174,7 +174,7 @@ def _add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
 
     Defaults are stored as None and filled in by :func:`_model_from_args`, so a command can tell
     which options were given (``rqa --signal`` refuses them)."""
-    from .damping import LAW_NAMES
+    from ._choices import LAW_NAMES
     from .params import SimConfig, field_specs
     from .units import OperatingPoint
 
@@ -251,8 +251,8 @@ def _model_from_args(args):
 
 
 def _add_rqa_args(p: argparse.ArgumentParser) -> None:
+    from ._choices import METRICS
     from .conventions import CONVENTIONS
-    from .recurrence import METRICS
 
     g = p.add_argument_group("recurrence analysis (RQA.md; defaults: the paper's m = 5, τ = 5, "
                              "RR = 5 %)")

@@ -33,6 +33,7 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+from ._choices import LAW_NAMES
 from ._validation import check_choice, check_real
 
 __all__ = [
@@ -51,8 +52,7 @@ __all__ = [
 
 C_MAX = 5.0  #: upper bound of c̃ (ModelParams.c)
 
-LAW_CODES = {"constant": 0, "stepped": 1, "linear": 2, "table": 3}
-LAW_NAMES = tuple(LAW_CODES)
+LAW_CODES = {name: code for code, name in enumerate(LAW_NAMES)}
 
 
 def _check_c(name, v):

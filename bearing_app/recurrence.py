@@ -41,6 +41,7 @@ import numpy as np
 from numba import boolean, float64, int64, types, uint8, uint64, void
 
 from ._bitset import ctz, transpose64
+from ._choices import METRICS
 from ._validation import check_choice, check_finite_array, check_int, check_real
 from .conventions import Convention, as_convention
 from .embedding import check_embedding, zscore
@@ -54,9 +55,7 @@ __all__ = [
     "squared_threshold",
 ]
 
-#: Distance names accepted by ``metric``.
-METRICS = ("euclidean", "max", "manhattan")
-_METRIC_CODE = {"euclidean": 0, "max": 1, "manhattan": 2}
+_METRIC_CODE = {name: code for code, name in enumerate(METRICS)}
 
 _ONE = np.uint64(1)
 _ZERO = np.uint64(0)

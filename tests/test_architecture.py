@@ -43,3 +43,23 @@ def test_public_names_resolve():
                  "damping_law", "characteristic_frequencies"):
         assert getattr(bearing_app, name) is not None
     assert callable(bearing_app.simulate) and not isinstance(bearing_app.simulate, type(sys))
+
+
+def test_package_and_command_line_load_no_kernel():
+    """``import bearing_app`` and building the CLI's parser load no numba: ``bearing-app serve``
+    hands over to ``panel serve`` without first paying ~1 s for kernels it would load twice."""
+    code = ("import sys, bearing_app, bearing_app.cli\n"
+            "bearing_app.cli.build_parser()\n"
+            "print('numba' in sys.modules, 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+def test_functions_named_like_their_modules_survive_submodule_imports():
+    code = ("import types, bearing_app\n"
+            "import bearing_app.simulate, bearing_app.rqa, bearing_app.sweep\n"
+            "from bearing_app.sweep import SweepResult\n"
+            "print([isinstance(getattr(bearing_app, n), types.FunctionType) "
+            "for n in ('simulate', 'rqa', 'sweep')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[True, True, True]"

@@ -247,3 +247,32 @@ def test_rp_density_equals_block_means(n):
     ref = np.array([[m[a * f:(a + 1) * f, b * f:(b + 1) * f].mean() for b in range(k)]
                     for a in range(k)])
     np.testing.assert_array_equal(img, np.round(ref * 255).astype(np.uint8))
+
+
+def test_advanced_sections_are_built_when_first_opened():
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    holders = a._advanced_sections
+    assert [len(h.objects) for h in holders] == [0, 0, 0]        # nothing built while closed
+    accordion = next(o for o in a._template.sidebar[0].objects if isinstance(o, pn.Accordion))
+    accordion.active = [0]
+    speed = holders[0].objects[0]
+    assert isinstance(speed, pn.widgets.FloatSlider) and speed.value == a.state.speed_rpm
+    assert [len(h.objects) > 0 for h in holders] == [True, False, False]
+    speed.value = 9000.0                                          # the widget drives the state
+    assert a.state.speed_rpm == 9000.0
+    assert a.speed_warning.object.visible and "8500 rpm" in a.speed_warning.object.text
+    a.state.speed_rpm = 8000.0
+    assert not a.speed_warning.object.visible
+    accordion.active = [1, 2]
+    assert all(len(h.objects) > 0 for h in holders)
+    accordion.active = [0]
+    assert holders[0].objects[0] is speed                         # built once
+
+
+def test_error_box_shows_and_hides():
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    assert not a.error_box.object.visible
+    a.state.param.update(variable_law="table", table="x")
+    assert a.error_box.object.visible and "damping table" in a.error_box.object.text
+    a.state.table = "1:0.1, 50:0.01"
+    assert not a.error_box.object.visible

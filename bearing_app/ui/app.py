@@ -16,7 +16,6 @@ import json
 import math
 
 import numpy as np
-import pandas as pd
 import panel as pn
 import param
 from bokeh.models import Div
@@ -32,7 +31,7 @@ from .sweep_view import SweepGrid
 
 __all__ = ["BearingApp", "MEASURE_INFO"]
 
-pn.extension(throttled=True, notifications=True, sizing_mode="stretch_width")
+pn.extension(throttled=True, sizing_mode="stretch_width")
 
 MEASURE_INFO = {
     "RR": "recurrence rate", "DET": "determinism", "L": "mean diagonal line length",
@@ -44,6 +43,33 @@ MEASURE_INFO = {
 
 _ACCENT = "#1f4e9c"
 _NOTE = {"color": "#555", "font-size": "12px"}
+_ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border-color": "#ffecb5"},
+          "danger": {"color": "#842029", "background-color": "#f8d7da", "border-color": "#f5c2c7"}}
+
+
+def _text(html: str, height: int | None = None, **pane_kw):
+    """Static or changing text as a Bokeh Div in a Bokeh pane.
+
+    Panel's HTML and Markdown panes would make the page load MathJax (1.8 MB of JavaScript,
+    about 0.1 s to evaluate in the browser) and re-send their stylesheets on every change; the
+    app shows no mathematics, so every text is a Div."""
+    div = Div(text=html, sizing_mode="stretch_width", height=height)
+    pane_kw.setdefault("margin", (0, 10))
+    return pn.pane.Bokeh(div, **pane_kw)
+
+
+def _heading(text: str, level: int = 3, **pane_kw):
+    size = {3: "1.3rem", 4: "1.1rem"}[level]
+    return _text(f"<div style='font-size:{size};font-weight:500;margin:4px 0'>{text}</div>",
+                 **pane_kw)
+
+
+def _alert(kind: str):
+    """A Bootstrap-coloured message box whose text is set later (``pane.object.text``)."""
+    style = {**_ALERT[kind], "border": "1px solid", "border-radius": "6px", "padding": "8px 12px",
+             "font-size": "14px"}
+    return pn.pane.Bokeh(Div(text="", styles=style, sizing_mode="stretch_width", visible=False),
+                         margin=(5, 10), visible=False)
 
 
 def _fmt(v) -> str:
@@ -249,6 +275,21 @@ class BearingApp(pn.viewable.Viewer):
         except ValueError as exc:
             return f"<span style='color:#b00'>{exc}</span>"
 
+    def _watch_text(self, pane, fn, *deps):
+        """Keep a text pane (a Div; hidden while the text is empty) equal to ``fn(*values)``."""
+        def update(*events):
+            text = fn(*(getattr(d.owner, d.name) for d in deps))
+            with self._hold():
+                pane.object.text = text or ""
+                # the Div itself: a Bokeh pane's ``visible`` does not reach the browser
+                pane.object.visible = pane.visible = bool(text)
+            self._push()
+
+        for d in deps:
+            d.owner.param.watch(update, d.name)
+        update()
+        return pane
+
     def _controls(self):
         s = self.state
         x0 = s.bearing.x0_um
@@ -277,51 +318,83 @@ class BearingApp(pn.viewable.Viewer):
             W.Button(label="Default point", on_click=lambda e: s.apply_preset("default")),
             W.Button(label="Paper settings", on_click=lambda e: s.apply_preset("paper"),
                      description="Δτ = 0.01, τ = 5, m = 5, RR = 5 %, N = 1500"))
+        # A warning that must show even while its section is closed: outside the accordion.
+        speed_warn = self.speed_warning = self._watch_text(
+            _alert("warning"),
+            lambda v: (f"{v:.0f} rpm exceeds the 6309's limiting speed of "
+                       f"{s.bearing.limiting_speed_rpm:.0f} rpm (SKF catalogue)."
+                       if v > s.bearing.limiting_speed_rpm else ""), s.param.speed_rpm)
+        return pn.Column(
+            _heading("Clearance and damping"),
+            ric, ric_note, damping, var_law, table, c_const, c_note, law_note,
+            _heading("Recurrence analysis", margin=(10, 10, 0, 10)),
+            tau, tau_note, m, rr, presets,
+            _heading("Advanced", margin=(10, 10, 0, 10)), speed_warn, self._advanced(),
+            sizing_mode="stretch_width")
 
-        speed = W.FloatSlider.from_param(s.param.speed_rpm)
-        speed_note = self._note(lambda v: f"ω̃ = Ω/ω0 = {rpm_to_omega(v, s.bearing):.4f}"
-                                f" · shaft {v / 60:.1f} Hz", s.param.speed_rpm)
-        speed_warn = pn.pane.Alert(
-            pn.bind(lambda v: f"{v:.0f} rpm exceeds the 6309's limiting speed of "
-                    f"{s.bearing.limiting_speed_rpm:.0f} rpm (SKF catalogue).", s.param.speed_rpm),
-            alert_type="warning", margin=(0, 10),
-            visible=pn.bind(lambda v: v > s.bearing.limiting_speed_rpm, s.param.speed_rpm))
-        load = W.FloatSlider.from_param(s.param.load_n)
-        load_note = self._note(lambda v: f"fx = W_x/F0 = {v / sc.f0:.4f} "
-                               f"(rotor weight ≈ {s.bearing.mass_kg * 9.81:.0f} N)", s.param.load_n)
-        load_y = W.FloatInput.from_param(s.param.load_y_n)
-        ecc = W.FloatSlider.from_param(s.param.ecc_um)
-        ecc_note = self._note(lambda v: f"ecc = e/x0 = {v / x0:.3f}", s.param.ecc_um)
-        wav = pn.Column(
+    def _advanced(self):
+        """The advanced controls, each section built when it is first opened: closed, they
+        would still be about a third of the page's models, built on the server and laid out in
+        the browser for every new session."""
+        sections = [("Operating conditions", self._operating_controls),
+                    ("Sampling and RQA details", self._sampling_controls),
+                    ("Display", self._display_controls)]
+        holders = [pn.Column(sizing_mode="stretch_width") for _ in sections]
+        self._advanced_sections = holders
+        accordion = pn.Accordion(*[(title, h) for (title, _), h in zip(sections, holders)],
+                                 active=[], sizing_mode="stretch_width")
+
+        def fill(event):
+            for i in event.new:
+                if not holders[i].objects:
+                    holders[i].objects = sections[i][1]()
+
+        accordion.param.watch(fill, "active")
+        return accordion
+
+    def _operating_controls(self) -> list:
+        s = self.state
+        x0 = s.bearing.x0_um
+        sc = scales(s.bearing)
+        W = pn.widgets
+        return [
+            W.FloatSlider.from_param(s.param.speed_rpm, format="0"),
+            self._note(lambda v: f"ω̃ = Ω/ω0 = {rpm_to_omega(v, s.bearing):.4f}"
+                       f" · shaft {v / 60:.1f} Hz", s.param.speed_rpm),
+            W.FloatSlider.from_param(s.param.load_n, format="0.0"),
+            self._note(lambda v: f"fx = W_x/F0 = {v / sc.f0:.4f} "
+                       f"(rotor weight ≈ {s.bearing.mass_kg * 9.81:.0f} N)", s.param.load_n),
+            W.FloatInput.from_param(s.param.load_y_n),
+            W.FloatSlider.from_param(s.param.ecc_um),
+            self._note(lambda v: f"ecc = e/x0 = {v / x0:.3f}", s.param.ecc_um),
+            _text("<b>Waviness</b> (amplitude µm, order)", height=20),
             pn.Row(W.FloatInput.from_param(s.param.a_in_um, step=0.05),
                    W.IntInput.from_param(s.param.n_in)),
             pn.Row(W.FloatInput.from_param(s.param.a_out_um, step=0.05),
-                   W.IntInput.from_param(s.param.n_out)))
-        dt = W.FloatInput.from_param(s.param.dt, step=0.005)
-        dt_note = self._note(lambda d, n: f"sampling {sampling_rate_hz(d, s.bearing) / 1e3:.1f} kHz · RQA window "
-                             f"{n * d / sc.omega0 * 1e3:.1f} ms", s.param.dt, s.param.n_rp)
-        n_rp = W.IntInput.from_param(s.param.n_rp, step=100)
-        t_tr = W.FloatInput.from_param(s.param.t_transient, step=100)
-        t_note = self._note(lambda t: f"= {t / sc.omega0 * 1e3:.0f} ms integrated and discarded",
-                            s.param.t_transient)
-        advanced = pn.Accordion(
-            ("Operating conditions", pn.Column(
-                speed, speed_note, speed_warn, load, load_note, load_y, ecc, ecc_note,
-                pn.pane.Markdown("**Waviness** (amplitude µm, order)", margin=(0, 10)), wav)),
-            ("Sampling and RQA details", pn.Column(
-                dt, dt_note, n_rp, t_tr, t_note, W.Select.from_param(s.param.metric),
-                W.IntInput.from_param(s.param.theiler), W.Select.from_param(s.param.convention))),
-            ("Display", pn.Column(W.RadioButtonGroup.from_param(s.param.units,
-                                                                variant="outline"),
-                                  W.Checkbox.from_param(s.param.show_y))),
-            active=[], sizing_mode="stretch_width")
-        return pn.Column(
-            pn.pane.Markdown("### Clearance and damping", margin=(0, 10)),
-            ric, ric_note, damping, var_law, table, c_const, c_note, law_note,
-            pn.pane.Markdown("### Recurrence analysis", margin=(10, 10, 0, 10)),
-            tau, tau_note, m, rr, presets,
-            pn.pane.Markdown("### Advanced", margin=(10, 10, 0, 10)), advanced,
-            sizing_mode="stretch_width")
+                   W.IntInput.from_param(s.param.n_out)),
+        ]
+
+    def _sampling_controls(self) -> list:
+        s = self.state
+        sc = scales(s.bearing)
+        W = pn.widgets
+        return [
+            W.FloatInput.from_param(s.param.dt, step=0.005),
+            self._note(lambda d, n: f"sampling {sampling_rate_hz(d, s.bearing) / 1e3:.1f} kHz · "
+                       f"RQA window {n * d / sc.omega0 * 1e3:.1f} ms", s.param.dt, s.param.n_rp),
+            W.IntInput.from_param(s.param.n_rp, step=100),
+            W.FloatInput.from_param(s.param.t_transient, step=100),
+            self._note(lambda t: f"= {t / sc.omega0 * 1e3:.0f} ms integrated and discarded",
+                       s.param.t_transient),
+            W.Select.from_param(s.param.metric),
+            W.IntInput.from_param(s.param.theiler),
+            W.Select.from_param(s.param.convention),
+        ]
+
+    def _display_controls(self) -> list:
+        s = self.state
+        return [pn.widgets.RadioButtonGroup.from_param(s.param.units, variant="outline"),
+                pn.widgets.Checkbox.from_param(s.param.show_y)]
 
     # --- the sweep grid ----------------------------------------------------------------------
     def _rebuild_grid(self, *events):
@@ -332,8 +405,9 @@ class BearingApp(pn.viewable.Viewer):
         self._grid_panes = []
         if s.sweep_result is None:
             self._grid = None
-            self._grid_holder.objects = [pn.pane.HTML("The curves appear when the sweep has "
-                                                      "finished.", styles=_NOTE)]
+            self._grid_holder.objects = [_text(f"<span style='color:#555;font-size:12px'>The "
+                                               "curves appear when the sweep has finished.</span>",
+                                               height=20)]
             return
         try:
             const, var = s.laws()
@@ -360,6 +434,8 @@ class BearingApp(pn.viewable.Viewer):
 
     # --- downloads --------------------------------------------------------------------------
     def _trace_csv(self):
+        import pandas as pd  # only here: importing it costs the server's start 0.2 s
+
         tr = self.state.trajectory
         buf = io.StringIO()
         buf.write(f"# bearing_app {__version__} trace; settings: "
@@ -388,15 +464,15 @@ class BearingApp(pn.viewable.Viewer):
     # --- layout ------------------------------------------------------------------------------
     def _build(self):
         s = self.state
-        error = pn.pane.Alert(pn.bind(lambda e: e or " ", s.param.error), alert_type="danger",
-                              visible=pn.bind(bool, s.param.error))
+        error = self.error_box = self._watch_text(_alert("danger"), lambda e: e, s.param.error)
         progress = pn.indicators.Progress(
             value=pn.bind(lambda p: int(round(100 * p)), s.param.sweep_progress),
             active=s.param.sweep_running, max=100, height=14, bar_color="primary",
             visible=s.param.sweep_running)
-        sweep_status = pn.pane.HTML(pn.bind(self._sweep_status, s.param.sweep_running,
-                                            s.param.sweep_progress, s.param.sweep_result,
-                                            s.param.sweep_error), styles=_NOTE, margin=(0, 10))
+        sweep_status = pn.pane.Bokeh(Div(styles=_NOTE, sizing_mode="stretch_width", height=20),
+                                     margin=(0, 10))
+        self._watch_text(sweep_status, self._sweep_status, s.param.sweep_running,
+                         s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error)
         downloads = pn.Row(
             pn.widgets.FileDownload(callback=self._trace_csv, filename="bearing_trace.csv",
                                     label="Trace (CSV)", color="light"),
@@ -406,8 +482,9 @@ class BearingApp(pn.viewable.Viewer):
                                     label="Sweep (CSV)", color="light"),
             pn.widgets.FileDownload(callback=self._sweep_json, filename="bearing_sweep.json",
                                     label="Sweep (JSON)", color="light"),
-            pn.pane.HTML("Plots: PNG via each plot's save tool. The page URL holds every "
-                         "setting: copy it to share this view.", styles=_NOTE))
+            _text("<span style='color:#555;font-size:12px'>Plots: PNG via each plot's save "
+                  "tool. The page URL holds every setting: copy it to share this view.</span>",
+                  height=40, min_width=260))
         tabs = pn.Tabs(("Phase portrait", self._pane(self.phase.fig)),
                        ("Shaft orbit", self._pane(self.orbit.fig)),
                        ("Spectrum", self._pane(self.spectrum.fig)),
@@ -423,11 +500,11 @@ class BearingApp(pn.viewable.Viewer):
             # Each item of the main area is laid out on its own, and a text that changes
             # re-lays out its item: the RQA values therefore live apart from the nine sweep
             # figures, which would otherwise be laid out and repainted on every slider move.
-            pn.Column(pn.pane.Markdown("#### RQA of this point (hover a name for its meaning)",
-                                       margin=(0, 10)), self._pane(self.rqa_table, margin=(0, 10))),
+            pn.Column(_heading("RQA of this point (hover a name for its meaning)", 4),
+                      self._pane(self.rqa_table, margin=(0, 10))),
             pn.Column(
-                pn.pane.Markdown("#### Quantifiers vs clearance — sweep 1–50 µm, constant vs "
-                                 "variable damping; bands C2 · CN · C3 · C4"),
+                _heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
+                         "damping; bands C2 · CN · C3 · C4", 4),
                 pn.Row(pn.widgets.MultiChoice.from_param(s.param.measures),
                        pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
                                                               variant="outline")),

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Range1d, Span
+from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
 from bokeh.plotting import figure
 
 from .figures import LAW_COLORS, bands_source
@@ -103,7 +103,8 @@ class SweepGrid:
 
     def panel(self, ncols: int | None = None):
         if not self.figures:
-            return pn.pane.Markdown("Choose at least one quantifier.")
+            return pn.pane.Bokeh(Div(text="Choose at least one quantifier.", height=24),
+                                 margin=(0, 10))
         ncols = ncols or (3 if self.mode == "overlaid" else 2)
         return pn.GridBox(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                           ncols=ncols, sizing_mode="stretch_width")

@@ -53,6 +53,11 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
     strips = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                            "'VStrip').length")
     assert strips >= 9
+    # message boxes (error, speed warning) stay hidden while they have nothing to say
+    empty = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                          "'Div' && m.visible && m.text === '' && "
+                          "'background-color' in (m.styles || {})).length")
+    assert empty == 0
     assert page.console_errors == []
     ASSETS.mkdir(exist_ok=True)
     page.screenshot(path=str(ASSETS / "app_screenshot.png"),
@@ -132,3 +137,23 @@ def test_two_sessions_stay_responsive(browser, server):
         wait_for_changes(pg, ["trace", "rp"], t0, timeout_ms=15_000)
     for pg in pages:
         pg.context.close()
+
+
+def test_advanced_section_opens_and_drives_the_model(page, server):
+    _open(page, server.url)
+    sliders = page.locator(".noUi-target").count()
+    assert page.locator("text=/exceeds the 6309/").count() == 0
+    page.get_by_text("Operating conditions").click()
+    page.locator(".noUi-target").nth(sliders).wait_for(timeout=10_000)  # built on opening
+    assert slider_title(page, 4).startswith("Shaft speed [rpm]: 806")
+    before = _caption(page)
+    t0 = page.evaluate("() => performance.now()")
+    drag_slider(page, 4, 400)                                   # to the top of the range
+    wait_for_changes(page, ["trace", "rp"], t0)
+    page.wait_for_selector("text=/exceeds the 6309's limiting speed of 8500 rpm/",
+                           timeout=10_000)
+    rpm = float(re.search(r"\[rpm\]: ([\d.]+)", slider_title(page, 4)).group(1))
+    assert rpm > 8500
+    page.wait_for_function("(before) => !document.body.innerText.includes(before)", arg=before,
+                           timeout=10_000)
+    assert page.console_errors == []
