@@ -276,3 +276,17 @@ def test_error_box_shows_and_hides():
     assert a.error_box.object.visible and "damping table" in a.error_box.object.text
     a.state.table = "1:0.1, 50:0.01"
     assert not a.error_box.object.visible
+
+
+def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    assert a._tab_figs == {} and all(not h.objects for h in a._tab_holders)
+    tabs = next(o for o in a._template.main[2].objects if isinstance(o, pn.Tabs))
+    tabs.active = 2                                              # "Spectrum"
+    assert list(a._tab_figs) == ["spectrum"] and len(a._tab_holders[1].objects) == 1
+    assert len(a.spectrum.source.data["f"]) > 0
+    a.state.ric_um = 40.0                                        # a built tab follows updates
+    amp_40 = np.array(a.spectrum.source.data["amp"])
+    a.state.ric_um = 10.0
+    assert not np.array_equal(amp_40, a.spectrum.source.data["amp"])
+    assert "orbit" not in a._tab_figs and "damping" not in a._tab_figs

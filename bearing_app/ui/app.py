@@ -14,6 +14,7 @@ import contextlib
 import io
 import json
 import math
+import threading
 
 import numpy as np
 import panel as pn
@@ -89,6 +90,9 @@ class BearingApp(pn.viewable.Viewer):
 
     state = param.ClassSelector(class_=AppState, doc="The app's controls and results")
 
+    #: Delay of the second message of an update (details after the trace and the RP), in ms.
+    DETAIL_DELAY_MS = 150
+
     def __init__(self, state: AppState | None = None, *, sync_url: bool = True, **params):
         start_sweep = state is None
         if state is None:
@@ -98,12 +102,13 @@ class BearingApp(pn.viewable.Viewer):
         state.dispatch = self._dispatch
         state.batch = self._hold
         self.trace, self.rp = TraceFigure(), RecurrenceFigure()
-        self.phase, self.orbit = PhaseFigure(), OrbitFigure()
-        self.spectrum, self.damping = SpectrumFigure(), DampingFigure()
+        self.phase = PhaseFigure()
+        self._tab_figs: dict = {}      # the other tabs' figures, built when first shown
         self._sync_url = sync_url
         self._grid: SweepGrid | None = None
         self._grid_panes: list = []
-        self._marker_pending = False
+        self._deferred: list = []
+        self._deferred_lock = threading.Lock()
         self._bokeh_panes: list = []
         # Texts that change on every update are Bokeh Divs: a Div re-lays out only itself,
         # while an HTML pane update re-sends its stylesheets and re-lays out the whole page.
@@ -118,7 +123,7 @@ class BearingApp(pn.viewable.Viewer):
         state.param.watch(self._rebuild_grid, ["measures", "overlay", "variable_law"])
         self._template = self._build()
         self._rebuild_grid()
-        self._show_results()
+        self._show_results(details_now=True)
         if start_sweep:
             if self._doc is not None and self._doc.session_context is not None:
                 # served: start the sweep once the page is up, so its threads don't compete
@@ -165,43 +170,110 @@ class BearingApp(pn.viewable.Viewer):
             self.trace.update(s.trajectory, s.units, s.show_y)
         self._push()
 
-    def _show_results(self):
+    def _show_results(self, details_now: bool = False):
+        """Publish a new point in two messages. The first carries the acceleration trace and the
+        recurrence plot alone, so the browser repaints the two main views at once; everything
+        else (the tab figures, captions, RQA table, notes, sweep markers) follows 0.15 s later
+        in a second message (:meth:`_later`, :attr:`DETAIL_DELAY_MS`). In one message they
+        would delay the first repaint by ~0.1 s: each text is laid out and the phase portrait
+        is drawn before the browser paints."""
+        s = self.state
+        with self._hold():
+            self.trace.update(s.trajectory, s.units, s.show_y)
+            self.rp.update(s.rp)
+            if details_now:      # the first page: everything in the initial document
+                self._show_details()
+        self._push()
+        if not details_now:
+            self._later(self._show_details)
+
+    def _show_details(self):
         s = self.state
         tr, rp, point = s.trajectory, s.rp, s.point
         ric = None if tr is None else tr.params.ric * s.bearing.x0_um
-        with self._hold():
-            self.trace.update(tr, s.units, s.show_y)
-            self.rp.update(rp)
-            self.phase.update(tr)
-            self.orbit.update(tr, ric if ric is not None else s.ric_um)
-            self.spectrum.update(tr)
+        self.phase.update(tr)
+        for name in self._tab_figs:
+            self._update_tab(name)
+        self.trace_caption.text = self._trace_text(tr)
+        self.rp_caption.text = self._rp_text(rp, point)
+        self.rqa_table.text = self._rqa_html(point)
+        if self._grid is not None:
+            self._grid.set_marker(s.marker_ric)
+
+    # --- the tabs beside the RP -------------------------------------------------------------
+    _TAB_FIGURES = {"orbit": ("Shaft orbit", OrbitFigure), "spectrum": ("Spectrum", SpectrumFigure),
+                    "damping": ("Damping law", DampingFigure)}
+
+    def _tab_figure(self, name):
+        """The figure of a tab, built (and filled) on first use: a hidden tab's figure would
+        cost every new session ~30 ms to build and every update its redraw."""
+        fig = self._tab_figs.get(name)
+        if fig is None:
+            fig = self._tab_figs[name] = self._TAB_FIGURES[name][1]()
+            self._update_tab(name)
+        return fig
+
+    orbit = property(lambda self: self._tab_figure("orbit"), doc="The shaft-orbit figure")
+    spectrum = property(lambda self: self._tab_figure("spectrum"), doc="The spectrum figure")
+    damping = property(lambda self: self._tab_figure("damping"), doc="The damping-law figure")
+
+    def _update_tab(self, name):
+        s = self.state
+        fig, tr = self._tab_figs[name], s.trajectory
+        ric = None if tr is None else tr.params.ric * s.bearing.x0_um
+        if name == "orbit":
+            fig.update(tr, ric if ric is not None else s.ric_um)
+        elif name == "spectrum":
+            fig.update(tr)
+        else:
             try:
                 laws = s.laws()
             except ValueError:
                 laws = ()
-            self.damping.update(laws, ric, None if tr is None else tr.params.c)
-            self.trace_caption.text = self._trace_text(tr)
-            self.rp_caption.text = self._rp_text(rp, point)
-            self.rqa_table.text = self._rqa_html(point)
-        self._push()
-        self._schedule_markers()
+            fig.update(laws, ric, None if tr is None else tr.params.c)
 
-    def _schedule_markers(self):
-        """Move the sweep markers in a second message, 0.15 s after the main views: repainting
-        nine figures in the same frame would delay the trace and the RP by ~0.1 s."""
+    def _tabs(self):
+        names = list(self._TAB_FIGURES)
+        holders = [pn.Column(sizing_mode="stretch_width") for _ in names]
+        tabs = pn.Tabs(("Phase portrait", self._pane(self.phase.fig)),
+                       *[(self._TAB_FIGURES[n][0], h) for n, h in zip(names, holders)],
+                       dynamic=True, sizing_mode="stretch_width")
+
+        def show(event):
+            if event.new >= 1 and not holders[event.new - 1].objects:
+                holders[event.new - 1].objects = [
+                    self._pane(self._tab_figure(names[event.new - 1]).fig)]
+
+        tabs.param.watch(show, "active")
+        self._tab_holders = holders
+        return tabs
+
+    def _later(self, fn):
+        """Run ``fn`` in the next deferred update: served, all such calls are collected for
+        0.15 s and sent in one message; in Jupyter or without a page, at once."""
         doc = self._doc
         if doc is None or doc.session_context is None:
-            self._move_markers()
-        elif not self._marker_pending:
-            self._marker_pending = True
-            doc.add_timeout_callback(self._move_markers, 150)
-
-    def _move_markers(self):
-        self._marker_pending = False
-        if self._grid is not None:
             with self._hold():
-                self._grid.set_marker(self.state.marker_ric)
+                fn()
             self._push()
+            return
+        with self._deferred_lock:
+            first = not self._deferred
+            if fn not in self._deferred:
+                self._deferred.append(fn)
+        if first:
+            # watchers may run in Panel's thread pool (--num-threads): only add_next_tick_callback
+            # is safe from any thread, so the timer is set from the event loop
+            doc.add_next_tick_callback(
+                lambda: doc.add_timeout_callback(self._flush_deferred, self.DETAIL_DELAY_MS))
+
+    def _flush_deferred(self):
+        with self._deferred_lock:
+            fns, self._deferred = self._deferred, []
+        with self._hold():
+            for fn in fns:
+                fn()
+        self._push()
 
     def _on_sweep_result(self, event):
         if self._grid is None or event.new is None:
@@ -258,12 +330,10 @@ class BearingApp(pn.viewable.Viewer):
         div = Div(text=text(), styles=_NOTE, width=330, height=32)
 
         def update(*events):
-            with self._hold():
-                div.text = text()
-            self._push()
+            div.text = text()
 
         for d in deps:
-            d.owner.param.watch(update, d.name)
+            d.owner.param.watch(lambda *e: self._later(update), d.name)
         return self._pane(div, margin=(-8, 10, 4, 10))
 
     def _law_note(self, *_):
@@ -485,11 +555,7 @@ class BearingApp(pn.viewable.Viewer):
             _text("<span style='color:#555;font-size:12px'>Plots: PNG via each plot's save "
                   "tool. The page URL holds every setting: copy it to share this view.</span>",
                   height=40, min_width=260))
-        tabs = pn.Tabs(("Phase portrait", self._pane(self.phase.fig)),
-                       ("Shaft orbit", self._pane(self.orbit.fig)),
-                       ("Spectrum", self._pane(self.spectrum.fig)),
-                       ("Damping law", self._pane(self.damping.fig)),
-                       dynamic=True, sizing_mode="stretch_width")
+        tabs = self._tabs()
         main = [
             error,
             pn.Column(self._pane(self.trace_caption, margin=(0, 10)), self._pane(self.trace.fig)),

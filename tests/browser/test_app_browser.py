@@ -157,3 +157,13 @@ def test_advanced_section_opens_and_drives_the_model(page, server):
     page.wait_for_function("(before) => !document.body.innerText.includes(before)", arg=before,
                            timeout=10_000)
     assert page.console_errors == []
+
+
+def test_a_tab_opened_later_shows_its_figure_with_data(page, server):
+    _open(page, server.url)
+    has_spectrum = ("() => [...Bokeh.documents[0].all_models].some(m => m.type === "
+                    "'ColumnDataSource' && 'f' in m.data && 'amp' in m.data && m.data.f.length > 0)")
+    assert not page.evaluate(has_spectrum)                      # built on first opening
+    page.get_by_text("Spectrum", exact=True).click()
+    page.wait_for_function(has_spectrum, timeout=10_000)
+    assert page.console_errors == []
