@@ -1,4 +1,4 @@
-"""Benchmark: app latency in real Chromium (Playwright + Debian's chromium).
+"""Benchmark: app latency in real Chromium (Playwright + Debian's chromium), against a peer.
 
 1. Time to first full page after server start: from spawning ``bearing-app serve`` (kernels
    already in numba's on-disk cache, result cache empty) until every live view of the page has
@@ -6,9 +6,16 @@
    runs in the background on a cold result cache).
 2. Slider latency: time from releasing the RIC slider (the mouseup event, page clock) to the
    repaint after both the acceleration trace and the recurrence plot received their new data.
-   Median of 10 moves, alternating direction, after the sweep has finished (JIT warm).
+   Median of 10 moves, alternating direction, after the sweep has finished (JIT warm). Also
+   reported: the time until the second message of an update (captions, RQA table, phase
+   portrait, sweep markers) has arrived and been painted.
 
-    .venv/bin/python benchmarks/app_latency.py [--moves 10]
+The peer, measured the same way in the same run, is ``benchmarks/peer_app.py``: the same template
+with one slider and one line, i.e. what ``panel serve``, Bokeh and Chromium cost on this machine
+before any bearing_app code runs. The machine is shared and its speed varies from run to run by
+tens of percent; the ratios to the peer vary less.
+
+    .venv/bin/python benchmarks/app_latency.py [--moves 10] [--no-peer]
 
 Targets (issue 5): ≤ 300 ms per move, ≤ 5 s to the first full page.
 """
@@ -22,55 +29,97 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "browser"))
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
 
 from helpers import (AppServer, MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider,  # noqa: E402
                      launch_chromium, next_paint, wait_for_changes, wait_for_page)
+
+# the RQA table is the last text of an update's second message
+_RQA_TEXT_JS = ("() => [...Bokeh.documents[0].all_models].find(m => m.type === 'Div' && "
+                "m.text.includes('<th title=')).text")
+
+
+def _first_page(page, srv, query: str, with_rp: bool) -> float:
+    page.goto(srv.url + query)
+    wait_for_page(page)
+    if with_rp:
+        page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
+                               "m.type === 'ColumnDataSource' && 'url' in m.data && "
+                               "m.data.url.length > 0)")
+    next_paint(page)
+    return time.perf_counter() - srv.started_at
+
+
+def _moves(page, n: int, tags: list[str], details: bool) -> tuple[list[float], list[float]]:
+    page.evaluate(WATCH_SOURCES_JS)
+    page.evaluate(MARK_MOUSEUP_JS)
+    time.sleep(1.0)
+    main, full = [], []
+    for k in range(n):
+        before = page.evaluate(_RQA_TEXT_JS) if details else None
+        drag_slider(page, 0, 45 if k % 2 == 0 else -40)
+        t_up = page.evaluate("() => window.__mouseups[window.__mouseups.length - 1]")
+        wait_for_changes(page, tags, t_up)
+        main.append(next_paint(page) - t_up)
+        if details:
+            page.wait_for_function(f"(b) => ({_RQA_TEXT_JS})() !== b", arg=before,
+                                   timeout=10_000)
+            full.append(next_paint(page) - t_up)
+        time.sleep(0.5)
+    return main, full
+
+
+def _stats(xs: list[float]) -> str:
+    return (f"median {statistics.median(xs):4.0f} ms, min {min(xs):4.0f}, max {max(xs):4.0f}"
+            f"   (all: {', '.join(f'{x:.0f}' for x in xs)})")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--moves", type=int, default=10)
     ap.add_argument("--query", default="", help="URL query to open, e.g. '?measures=[]'")
+    ap.add_argument("--no-peer", action="store_true", help="skip the peer app")
     args = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as cache, sync_playwright() as p:
         browser = launch_chromium(p)
-        srv = AppServer(cache).start()
         try:
-            page = browser.new_page(viewport={"width": 1600, "height": 2300})
-            page.goto(srv.url + args.query)
-            wait_for_page(page)
-            page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
-                                   "m.type === 'ColumnDataSource' && 'url' in m.data && "
-                                   "m.data.url.length > 0)")
-            next_paint(page)
-            first_page = time.perf_counter() - srv.started_at
-            page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
-            next_paint(page)
-            with_sweep = time.perf_counter() - srv.started_at
-            page.evaluate(WATCH_SOURCES_JS)
-            page.evaluate(MARK_MOUSEUP_JS)
-            time.sleep(1.0)
-            lat = []
-            for k in range(args.moves):
-                drag_slider(page, 0, 45 if k % 2 == 0 else -40)
-                t_up = page.evaluate("() => window.__mouseups[window.__mouseups.length - 1]")
-                wait_for_changes(page, ["trace", "rp"], t_up)
-                t_paint = next_paint(page)
-                lat.append(t_paint - t_up)
-                time.sleep(0.5)
+            srv = AppServer(cache).start()
+            try:
+                page = browser.new_page(viewport={"width": 1600, "height": 2300})
+                first_page = _first_page(page, srv, args.query, with_rp=True)
+                page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
+                next_paint(page)
+                with_sweep = time.perf_counter() - srv.started_at
+                lat, full = _moves(page, args.moves, ["trace", "rp"], details=True)
+                page.close()
+            finally:
+                srv.stop()
+            if not args.no_peer:
+                peer = AppServer(cache, script=HERE / "peer_app.py").start()
+                try:
+                    page = browser.new_page(viewport={"width": 1600, "height": 2300})
+                    peer_page = _first_page(page, peer, "", with_rp=False)
+                    peer_lat, _ = _moves(page, args.moves, ["trace"], details=False)
+                finally:
+                    peer.stop()
         finally:
-            srv.stop()
             browser.close()
 
     print(f"server ready (liveness) after      {srv.ready_after:6.2f} s")
     print(f"first full page after server start {first_page:6.2f} s   (target ≤ 5 s)")
     print(f"... with the sweep curves drawn    {with_sweep:6.2f} s   (cold result cache)")
-    print(f"RIC slider release → repaint over {len(lat)} moves: median {statistics.median(lat):.0f} ms, "
-          f"min {min(lat):.0f} ms, max {max(lat):.0f} ms   (target ≤ 300 ms)")
-    print("  all moves (ms): " + ", ".join(f"{x:.0f}" for x in lat))
+    print(f"RIC slider release → trace + RP repainted, {len(lat)} moves: {_stats(lat)}"
+          "   (target ≤ 300 ms)")
+    print(f"  ... and the second message (captions, RQA table, phase, markers): {_stats(full)}")
+    if not args.no_peer:
+        print(f"peer (benchmarks/peer_app.py): ready {peer.ready_after:.2f} s, first page "
+              f"{peer_page:.2f} s, slider {statistics.median(peer_lat):.0f} ms median "
+              f"(all: {', '.join(f'{x:.0f}' for x in peer_lat)})")
+        print(f"app / peer: first page {first_page / peer_page:.2f}×, slider "
+              f"{statistics.median(lat) / statistics.median(peer_lat):.2f}×")
 
 
 if __name__ == "__main__":

@@ -46,7 +46,10 @@ class AppServer:
     """``bearing-app serve`` on a free port; ``with AppServer(cache_dir) as srv: srv.url``."""
 
     def __init__(self, cache_dir: str | os.PathLike, port: int | None = None,
-                 timeout: float = 90.0):
+                 timeout: float = 90.0, script: str | os.PathLike | None = None):
+        """``script``: serve that Panel script with ``panel serve`` instead of the app (the
+        latency benchmark's peer)."""
+        self.script = script
         self.cache_dir = Path(cache_dir)
         self.port = port or free_port()
         self.timeout = timeout
@@ -63,10 +66,15 @@ class AppServer:
         self.cache_dir.mkdir(parents=True, exist_ok=True)
         env = {**os.environ, "BEARING_APP_CACHE_DIR": str(self.cache_dir)}
         exe = Path(sys.executable).parent / "bearing-app"
-        cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "bearing_app"]
+        if self.script is not None:
+            cmd = [sys.executable, "-m", "panel", "serve", str(self.script), "--port",
+                   str(self.port), "--liveness", "--index", Path(self.script).stem]
+        else:
+            cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "bearing_app"]) + \
+                ["serve", "--port", str(self.port)]
         self.started_at = time.perf_counter()
         self._log = open(self.log_path, "w")
-        self.proc = subprocess.Popen(cmd + ["serve", "--port", str(self.port)], env=env,
+        self.proc = subprocess.Popen(cmd, env=env,
                                      stdout=self._log, stderr=subprocess.STDOUT,
                                      start_new_session=True)
         deadline = time.time() + self.timeout
