@@ -20,6 +20,11 @@ On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from pla
 * Why ``.npz`` and not pickle-based stores such as diskcache: the entries are plain arrays, the
   format is NumPy's own, inspectable with ``np.load``, and safe to load from an untrusted dir.
 
+* Bounded: past ``disk_bytes`` (default 1 GiB, or ``$BEARING_APP_CACHE_MAX_MB``) the least
+  recently used files are deleted until 80 % of the budget is left. A read marks its file as
+  used (its mtime), so entries in use survive; the app writes one trajectory (~100 kB) per new
+  slider position, which without a bound would fill a disk over months of teaching.
+
 Arrays handed out are read-only, so a caller can't corrupt the cached copy in place.
 Thread-safe: the sweep's worker threads share one cache.
 """
@@ -28,6 +33,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import tempfile
 import threading
@@ -42,9 +48,11 @@ import numpy as np
 from ._version import __version__
 
 __all__ = ["ResultCache", "Entry", "default_cache", "cache_dir", "canonical_json", "make_key",
-           "ENV_VAR"]
+           "ENV_VAR", "MAX_ENV_VAR"]
 
 ENV_VAR = "BEARING_APP_CACHE_DIR"
+MAX_ENV_VAR = "BEARING_APP_CACHE_MAX_MB"
+DEFAULT_DISK_BYTES = 2**30
 _FORMAT = "v1"
 _META = "__meta__"
 
@@ -58,6 +66,20 @@ def cache_dir() -> Path | None:
         return Path(env).expanduser()
     import platformdirs
     return Path(platformdirs.user_cache_dir("bearing_app", appauthor=False))
+
+
+def disk_budget() -> int:
+    """The disk budget in bytes: ``$BEARING_APP_CACHE_MAX_MB`` (MiB, > 0), else 1 GiB."""
+    env = os.environ.get(MAX_ENV_VAR)
+    if env is None or not env.strip():
+        return DEFAULT_DISK_BYTES
+    try:
+        mb = float(env)
+    except ValueError:
+        mb = math.nan
+    if not (math.isfinite(mb) and mb > 0):
+        raise ValueError(f"{MAX_ENV_VAR} = {env!r} must be a number of MiB in (0, inf)")
+    return int(mb * 2**20)
 
 
 def canonical_json(obj: Any) -> str:
@@ -99,18 +121,25 @@ class ResultCache:
         Where entries live on disk; ``"default"`` = :func:`cache_dir`; None = memory only.
     memory_bytes : int
         Budget of the in-memory layer (array bytes).
+    disk_bytes : int or None
+        Budget of the disk layer (file bytes); None = :func:`disk_budget`.
     """
 
     def __init__(self, directory: str | os.PathLike | None = "default",
-                 memory_bytes: int = 256 * 2**20):
+                 memory_bytes: int = 256 * 2**20, disk_bytes: int | None = None):
         if directory == "default":
             directory = cache_dir()
         self.directory = None if directory is None else Path(directory)
         self.memory_bytes = int(memory_bytes)
+        self.disk_bytes = disk_budget() if disk_bytes is None else int(disk_bytes)
+        if self.disk_bytes <= 0:
+            raise ValueError(f"disk_bytes = {disk_bytes!r} must be > 0")
+        self._disk_used: int | None = None   # bytes on disk, scanned at the first write
         self._mem: OrderedDict[str, tuple[Entry, int]] = OrderedDict()
         self._mem_used = 0
         self._lock = threading.RLock()
-        self.stats = {"memory_hits": 0, "disk_hits": 0, "misses": 0, "corrupt": 0, "writes": 0}
+        self.stats = {"memory_hits": 0, "disk_hits": 0, "misses": 0, "corrupt": 0, "writes": 0,
+                      "evicted": 0}
 
     # -- paths -----------------------------------------------------------------------------
     def _path(self, kind: str, key: str) -> Path | None:
@@ -175,6 +204,8 @@ class ResultCache:
             with self._lock:
                 self._mem.clear()
                 self._mem_used = 0
+        if disk:
+            self._disk_used = None
         if disk and self.directory is not None:
             root = self.directory / _FORMAT
             if root.exists():
@@ -191,8 +222,14 @@ class ResultCache:
         """(number of entries, bytes) on disk."""
         if self.directory is None or not (self.directory / _FORMAT).exists():
             return 0, 0
-        files = [f for f in (self.directory / _FORMAT).rglob("*.npz") if f.is_file()]
-        return len(files), sum(f.stat().st_size for f in files)
+        n = size = 0
+        for f in (self.directory / _FORMAT).rglob("*.npz"):
+            try:
+                size += f.stat().st_size
+            except OSError:   # removed meanwhile by another thread or process
+                continue
+            n += 1
+        return n, size
 
     # -- disk layer ------------------------------------------------------------------------
     def _load(self, kind: str, key: str, inputs_json: str) -> Entry | None:
@@ -214,6 +251,10 @@ class ResultCache:
             except OSError:
                 pass
             return None
+        try:
+            os.utime(path)   # mark as recently used, for the disk budget
+        except OSError:
+            pass
         return Entry(_readonly(arrays), record.get("meta", {}))
 
     def _store(self, kind: str, key: str, entry: Entry, record: dict) -> None:
@@ -230,10 +271,47 @@ class ResultCache:
             finally:
                 if os.path.exists(tmp):
                     os.unlink(tmp)
+            size = path.stat().st_size
         except OSError:
             return  # a read-only or full disk degrades the cache to memory only
         with self._lock:
             self.stats["writes"] += 1
+            known = self._disk_used is not None
+            if known:
+                self._disk_used += size
+        if not known:   # once per process: what earlier runs left (this file included)
+            used = self.disk_usage()[1]
+            with self._lock:
+                self._disk_used = used
+        with self._lock:
+            over = self._disk_used > self.disk_bytes
+        if over:
+            self._prune()
+
+    def _prune(self) -> None:
+        """Delete the least recently used files until 80 % of the disk budget is left."""
+        files = []
+        for f in (self.directory / _FORMAT).rglob("*.npz"):
+            try:
+                st = f.stat()
+            except OSError:
+                continue
+            files.append((st.st_mtime, st.st_size, f))
+        files.sort(key=lambda t: t[0])
+        total = sum(size for _, size, _ in files)
+        evicted = 0
+        for _, size, f in files:
+            if total <= 0.8 * self.disk_bytes:
+                break
+            try:
+                f.unlink()
+            except OSError:
+                continue
+            total -= size
+            evicted += 1
+        with self._lock:
+            self._disk_used = total
+            self.stats["evicted"] += evicted
 
 
 _default: ResultCache | None = None

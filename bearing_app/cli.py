@@ -654,7 +654,7 @@ def _inventory(store) -> dict[str, tuple[int, int]]:
 
 
 def _cmd_clear_cache(args) -> int:
-    from .cache import ENV_VAR, ResultCache, cache_dir
+    from .cache import ENV_VAR, MAX_ENV_VAR, ResultCache, cache_dir
 
     d = cache_dir()
     if d is None:
@@ -666,7 +666,8 @@ def _cmd_clear_cache(args) -> int:
     kinds = ", ".join(f"{k} {c}" for k, (c, _) in _inventory(store).items())
     detail = f" ({kinds})" if kinds else ""
     if args.dry_run:
-        print(f"{d}: {n} cached entries, {_size(size)}{detail}; dry run, nothing removed")
+        print(f"{d}: {n} cached entries, {_size(size)}{detail} (budget "
+              f"{_size(store.disk_bytes)}, ${MAX_ENV_VAR}); dry run, nothing removed")
         return 0
     removed = store.clear()
     print(f"removed {removed} files: {n} cached entries, {_size(size)}{detail}, from {d}")

@@ -140,3 +140,49 @@ def test_threads_share_one_cache(tmp_path):
     for t in threads:
         t.join()
     assert errors == [] and c.disk_usage()[0] == 20
+
+
+def test_disk_layer_stays_within_its_budget_and_keeps_recently_used_entries(tmp_path):
+    import time as _time
+
+    from bearing_app.cache import ResultCache
+    arrays = {"x": np.arange(2000, dtype=np.float64)}          # ~16 kB per file
+    ResultCache(tmp_path / "probe", memory_bytes=1).put("t", {"i": 0}, arrays)
+    one = ResultCache(tmp_path / "probe").disk_usage()[1]
+    budget = 10 * one
+    c = ResultCache(tmp_path, memory_bytes=1, disk_bytes=budget)
+    for i in range(6):
+        c.put("t", {"i": i}, arrays)
+        _time.sleep(0.01)                                        # distinct mtimes
+    assert c.stats["evicted"] == 0
+    assert c.get("t", {"i": 0}) is not None                      # a read marks it as used
+    def on_disk(i):
+        return c._path("t", make_key("t", {"i": i})).exists()
+
+    first_prune_checked = False
+    for i in range(6, 30):
+        c.put("t", {"i": i}, arrays)
+        _time.sleep(0.01)
+        assert c.disk_usage()[1] <= budget                       # pruned at once when over
+        if c.stats["evicted"] and not first_prune_checked:      # the read kept 0, 1 went
+            assert on_disk(0) and not on_disk(1)
+            first_prune_checked = True
+    assert first_prune_checked
+    assert c.stats["evicted"] >= 30 - 10
+    fresh = ResultCache(tmp_path, memory_bytes=1, disk_bytes=budget)
+    assert fresh.get("t", {"i": 29}) is not None                 # the newest survive
+    assert fresh.get("t", {"i": 1}) is None                      # the least recently used went
+    assert fresh.disk_usage()[0] <= 10
+
+
+def test_disk_budget_from_the_environment(monkeypatch):
+    from bearing_app.cache import DEFAULT_DISK_BYTES, MAX_ENV_VAR, disk_budget
+    monkeypatch.delenv(MAX_ENV_VAR, raising=False)
+    assert disk_budget() == DEFAULT_DISK_BYTES == 2**30
+    monkeypatch.setenv(MAX_ENV_VAR, "64")
+    assert disk_budget() == 64 * 2**20
+    for bad in ("-1", "0", "lots", "nan"):
+        monkeypatch.setenv(MAX_ENV_VAR, bad)
+        with pytest.raises(ValueError, match=r"BEARING_APP_CACHE_MAX_MB = .* must be a number "
+                                             r"of MiB in \(0, inf\)"):
+            disk_budget()

@@ -290,3 +290,39 @@ def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
     a.state.ric_um = 10.0
     assert not np.array_equal(amp_40, a.spectrum.source.data["amp"])
     assert "orbit" not in a._tab_figs and "damping" not in a._tab_figs
+
+
+def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():
+    from bearing_app.ui.sweep_view import SweepGrid
+    s = small_state(auto_sweep=False)
+    s.start_sweep()
+    s.wait_for_sweep(120)
+    res = s.sweep_result
+    grid = SweepGrid(["DET"], ("linear", "stepped"), mode="overlaid", ric=15.0, result=res)
+    data = grid._sources[0][1].data
+    r, v = res.curve("stepped", "DET")
+    np.testing.assert_array_equal(data["ric"], r)
+    np.testing.assert_array_equal(data["stepped"], v)
+    assert np.isnan(data["linear"]).all() and len(data["linear"]) == len(r)
+    grid.update(None)
+    assert len(grid._sources[0][1].data["ric"]) == 0
+
+
+def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
+    import random
+
+    import bearing_app.ui.state as state_mod
+    seen = {}
+
+    def spy(**kw):
+        seen["cancel"] = kw["cancel"]
+        return real_sweep(**kw)
+
+    real_sweep = state_mod.sweep
+    monkeypatch.setattr(state_mod, "sweep", spy)
+    # a fresh point (no cache hit), so the sweep is still running when the page closes
+    s = small_state(auto_sweep=False, ecc_um=2.0 + random.random() * 1e-3)
+    s.start_sweep()
+    s.close()
+    assert s.wait_for_sweep(120)
+    assert seen["cancel"].is_set() and s.sweep_result is None

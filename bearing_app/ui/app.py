@@ -127,8 +127,9 @@ class BearingApp(pn.viewable.Viewer):
         if start_sweep:
             if self._doc is not None and self._doc.session_context is not None:
                 # served: start the sweep once the page is up, so its threads don't compete
-                # with the first render for the two cores
+                # with the first render for the two cores; stop it when the page is closed
                 pn.state.onload(state.start_sweep)
+                self._doc.on_session_destroyed(lambda session_context: state.close())
             else:
                 state.start_sweep()
 

@@ -298,6 +298,15 @@ class AppState(param.Parameterized):
         self._sweep_thread = t
         t.start()
 
+    def close(self) -> None:
+        """Stop a running sweep and drop its result (the app calls this when its browser
+        session ends, so a closed tab does not keep the cores busy)."""
+        with self._sweep_lock:
+            if self._sweep_cancel is not None:
+                self._sweep_cancel.set()
+            self._sweep_generation += 1
+        self.dispatch = lambda fn: None
+
     def _publish_sweep(self, **results) -> None:
         with self.batch():
             self.param.update(**results)

@@ -79,21 +79,24 @@ class SweepGrid:
         return fig
 
     def update(self, result) -> None:
-        """Show a :class:`~bearing_app.sweep.SweepResult` (None: empty curves)."""
+        """Show a :class:`~bearing_app.sweep.SweepResult` (None: empty curves). A law the
+        result does not hold is drawn as a gap; the clearances are those of the laws it holds."""
         for measure, src in self._sources:
             laws = [k for k in src.data if k != "ric"]
-            if result is None:
+            present = [] if result is None else [law for law in laws if law in result.laws]
+            if not present:
                 src.data = {"ric": [], **{law: [] for law in laws}}
                 continue
-            ric = None
+            curves = {law: result.curve(law, measure) for law in present}
+            ric = np.unique(np.concatenate([np.asarray(r, dtype=float)
+                                            for r, _ in curves.values()]))
             data = {}
             for law in laws:
-                if law in result.laws:
-                    r, v = result.curve(law, measure)
-                else:
-                    r, v = np.asarray(result.columns["ric_um"]), None
-                ric = np.asarray(r, dtype=float) if ric is None else ric
-                data[law] = np.full(len(ric), np.nan) if v is None else np.asarray(v, dtype=float)
+                y = np.full(len(ric), np.nan)
+                if law in curves:
+                    r, v = curves[law]
+                    y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
+                data[law] = y
             src.data = {"ric": ric, **data}
 
     def set_marker(self, ric: float | None) -> None:
