@@ -43,10 +43,11 @@ _RQA_TEXT_JS = ("() => [...Bokeh.documents[0].all_models].find(m => m.type === '
 def _first_page(page, srv, query: str, with_rp: bool) -> float:
     page.goto(srv.url + query)
     wait_for_page(page)
-    if with_rp:
+    if with_rp:   # the app: the RP drawn and the RQA table filled in as well
         page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
                                "m.type === 'ColumnDataSource' && 'url' in m.data && "
                                "m.data.url.length > 0)")
+        page.wait_for_function(f"() => !({_RQA_TEXT_JS})().includes('>—<')")
     next_paint(page)
     return time.perf_counter() - srv.started_at
 
