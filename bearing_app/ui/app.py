@@ -572,9 +572,14 @@ class BearingApp(pn.viewable.Viewer):
             pn.Column(
                 _heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
                          "damping; bands C2 · CN · C3 · C4", 4),
-                pn.Row(pn.widgets.MultiChoice.from_param(s.param.measures),
+                # toggle buttons: every measure visible at once, and ~0.07 s less to draw
+                # than a MultiChoice (Choices.js) on the first page
+                pn.Row(pn.widgets.CheckButtonGroup.from_param(s.param.measures,
+                                                              button_type="primary",
+                                                              button_style="outline"),
                        pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
-                                                              variant="outline")),
+                                                              variant="outline", width=260,
+                                                              sizing_mode="fixed")),
                 progress, sweep_status, self._grid_holder),
             downloads,
         ]
