@@ -575,8 +575,8 @@ class BearingApp(pn.viewable.Viewer):
                 # toggle buttons: every measure visible at once, and ~0.07 s less to draw
                 # than a MultiChoice (Choices.js) on the first page
                 pn.Row(pn.widgets.CheckButtonGroup.from_param(s.param.measures,
-                                                              button_type="primary",
-                                                              button_style="outline"),
+                                                              color="primary",
+                                                              variant="outline"),
                        pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
                                                               variant="outline", width=260,
                                                               sizing_mode="fixed")),
