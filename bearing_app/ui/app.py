@@ -579,7 +579,7 @@ class BearingApp(pn.viewable.Viewer):
                                                               variant="outline"),
                        pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
                                                               variant="outline", width=260,
-                                                              sizing_mode="fixed")),
+                                                              height=36, sizing_mode="fixed")),
                 progress, sweep_status, self._grid_holder),
             downloads,
         ]

@@ -59,6 +59,8 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
                           "'background-color' in (m.styles || {})).length")
     assert empty == 0
     assert page.console_errors == []
+    # and the server's Bokeh validation of the page's models found nothing to warn about
+    assert not re.search(r"\b[WE]-\d{4} \(", server.log()), server.log()
     ASSETS.mkdir(exist_ok=True)
     page.screenshot(path=str(ASSETS / "app_screenshot.png"),
                     clip={"x": 0, "y": 0, "width": 1600, "height": 1830})
