@@ -51,9 +51,9 @@ _ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border
 def _text(html: str, height: int | None = None, **pane_kw):
     """Static or changing text as a Bokeh Div in a Bokeh pane.
 
-    Panel's HTML and Markdown panes would make the page load MathJax (1.8 MB of JavaScript,
-    about 0.1 s to evaluate in the browser) and re-send their stylesheets on every change; the
-    app shows no mathematics, so every text is a Div."""
+    A Panel HTML or Markdown pane re-sends its stylesheets on every change and re-lays out the
+    whole main-area item it sits in; a Div of fixed height re-lays out only itself. (They do
+    not spare the page MathJax's bundle: Panel's templates always hold one HTML model.)"""
     div = Div(text=html, sizing_mode="stretch_width", height=height)
     pane_kw.setdefault("margin", (0, 10))
     return pn.pane.Bokeh(div, **pane_kw)
@@ -191,7 +191,6 @@ class BearingApp(pn.viewable.Viewer):
     def _show_details(self):
         s = self.state
         tr, rp, point = s.trajectory, s.rp, s.point
-        ric = None if tr is None else tr.params.ric * s.bearing.x0_um
         self.phase.update(tr)
         for name in self._tab_figs:
             self._update_tab(name)
@@ -405,8 +404,8 @@ class BearingApp(pn.viewable.Viewer):
 
     def _advanced(self):
         """The advanced controls, each section built when it is first opened: closed, they
-        would still be about a third of the page's models, built on the server and laid out in
-        the browser for every new session."""
+        would still be ~30 of the page's ~230 Bokeh models, built on the server and laid out
+        in the browser for every new session."""
         sections = [("Operating conditions", self._operating_controls),
                     ("Sampling and RQA details", self._sampling_controls),
                     ("Display", self._display_controls)]
@@ -476,7 +475,7 @@ class BearingApp(pn.viewable.Viewer):
         self._grid_panes = []
         if s.sweep_result is None:
             self._grid = None
-            self._grid_holder.objects = [_text(f"<span style='color:#555;font-size:12px'>The "
+            self._grid_holder.objects = [_text("<span style='color:#555;font-size:12px'>The "
                                                "curves appear when the sweep has finished.</span>",
                                                height=20)]
             return
