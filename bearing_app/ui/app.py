@@ -91,7 +91,10 @@ class BearingApp(pn.viewable.Viewer):
     state = param.ClassSelector(class_=AppState, doc="The app's controls and results")
 
     #: Delay of the second message of an update (details after the trace and the RP), in ms.
-    DETAIL_DELAY_MS = 150
+    #: Measured (benchmarks/app_latency.py, medians of 10 moves): 150 → trace + RP repainted
+    #: at 220–250 ms and the details at 390–400 ms; 100 → 220–235 and 325–340; 50 → 240–250
+    #: (maxima over 300) and 285–305.
+    DETAIL_DELAY_MS = 100
 
     def __init__(self, state: AppState | None = None, *, sync_url: bool = True, **params):
         start_sweep = state is None
@@ -174,7 +177,7 @@ class BearingApp(pn.viewable.Viewer):
     def _show_results(self, details_now: bool = False):
         """Publish a new point in two messages. The first carries the acceleration trace and the
         recurrence plot alone, so the browser repaints the two main views at once; everything
-        else (the tab figures, captions, RQA table, notes, sweep markers) follows 0.15 s later
+        else (the tab figures, captions, RQA table, notes, sweep markers) follows 0.1 s later
         in a second message (:meth:`_later`, :attr:`DETAIL_DELAY_MS`). In one message they
         would delay the first repaint by ~0.1 s: each text is laid out and the phase portrait
         is drawn before the browser paints."""
@@ -250,7 +253,7 @@ class BearingApp(pn.viewable.Viewer):
 
     def _later(self, fn):
         """Run ``fn`` in the next deferred update: served, all such calls are collected for
-        0.15 s and sent in one message; in Jupyter or without a page, at once."""
+        0.1 s and sent in one message; in Jupyter or without a page, at once."""
         doc = self._doc
         if doc is None or doc.session_context is None:
             with self._hold():
