@@ -218,18 +218,20 @@ class ResultCache:
                             pass
         return removed
 
-    def disk_usage(self) -> tuple[int, int]:
-        """(number of entries, bytes) on disk."""
+    def _disk_entries(self):
+        """(path, os.stat_result) of every entry file on disk."""
         if self.directory is None or not (self.directory / _FORMAT).exists():
-            return 0, 0
-        n = size = 0
+            return
         for f in (self.directory / _FORMAT).rglob("*.npz"):
             try:
-                size += f.stat().st_size
+                yield f, f.stat()
             except OSError:   # removed meanwhile by another thread or process
                 continue
-            n += 1
-        return n, size
+
+    def disk_usage(self) -> tuple[int, int]:
+        """(number of entries, bytes) on disk."""
+        sizes = [st.st_size for _, st in self._disk_entries()]
+        return len(sizes), sum(sizes)
 
     # -- disk layer ------------------------------------------------------------------------
     def _load(self, kind: str, key: str, inputs_json: str) -> Entry | None:
@@ -290,14 +292,8 @@ class ResultCache:
 
     def _prune(self) -> None:
         """Delete the least recently used files until 80 % of the disk budget is left."""
-        files = []
-        for f in (self.directory / _FORMAT).rglob("*.npz"):
-            try:
-                st = f.stat()
-            except OSError:
-                continue
-            files.append((st.st_mtime, st.st_size, f))
-        files.sort(key=lambda t: t[0])
+        files = sorted(((st.st_mtime, st.st_size, f) for f, st in self._disk_entries()),
+                       key=lambda t: t[0])
         total = sum(size for _, size, _ in files)
         evicted = 0
         for _, size, f in files:
