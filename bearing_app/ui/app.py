@@ -256,9 +256,7 @@ class BearingApp(pn.viewable.Viewer):
         0.1 s and sent in one message; in Jupyter or without a page, at once."""
         doc = self._doc
         if doc is None or doc.session_context is None:
-            with self._hold():
-                fn()
-            self._push()
+            self._apply([fn])
             return
         with self._deferred_lock:
             first = not self._deferred
@@ -273,6 +271,10 @@ class BearingApp(pn.viewable.Viewer):
     def _flush_deferred(self):
         with self._deferred_lock:
             fns, self._deferred = self._deferred, []
+        self._apply(fns)
+
+    def _apply(self, fns):
+        """Run ``fns`` as one update of the page (one message; pushed in Jupyter)."""
         with self._hold():
             for fn in fns:
                 fn()
