@@ -17,6 +17,7 @@ import io
 import json
 import math
 import os
+import sys
 import threading
 from dataclasses import dataclass
 from typing import Callable, Iterable, Mapping
@@ -24,7 +25,7 @@ from typing import Callable, Iterable, Mapping
 import numpy as np
 
 from ._io import atomic_write_text
-from ._validation import check_finite_array
+from ._validation import check_finite_array, check_int
 from ._version import __version__
 from .analysis import STAT_COLUMNS, analyse_point, resolve_cache
 from .damping import DampingLaw, as_law
@@ -146,11 +147,24 @@ def _py(v):
     return v
 
 
+def _be_nicer(nice: int) -> None:
+    """Make the calling (worker) thread ``nice`` steps nicer, capped at 19. On Linux a thread
+    is a task with its own niceness; elsewhere ``setpriority`` would change the whole process,
+    so nothing is done there."""
+    if nice <= 0 or not sys.platform.startswith("linux"):
+        return
+    tid = threading.get_native_id()
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + nice))
+    except OSError:   # not permitted here: run at the normal priority
+        pass
+
+
 def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: ModelParams | None = None,
           sim: SimConfig | None = None, rqa: RQASettings | None = None, *,
           bearing: Bearing | None = None, progress: Callable[[int, int], None] | None = None,
           workers: int | None = None, cache="default",
-          cancel: threading.Event | None = None) -> SweepResult:
+          cancel: threading.Event | None = None, nice: int = 0) -> SweepResult:
     """RQA of the vertical acceleration at each (law, RIC).
 
     Parameters
@@ -165,6 +179,10 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     cache : "default", None (no caching) or a ResultCache
     cancel : an Event; when set, pending points are dropped and the sweep raises
         ``concurrent.futures.CancelledError``
+    nice : 0–19; the worker threads run that much nicer than the caller, so a background sweep
+        takes only the CPU that interactive work leaves (the app's sweep uses 10). Linux only,
+        where each thread has its own niceness; elsewhere it is ignored. With ``workers=1``
+        the points run on one worker thread, so the calling thread keeps its priority.
     """
     bearing = Bearing() if bearing is None else bearing
     grid = check_grid(list(ric_um) if not isinstance(ric_um, np.ndarray) else ric_um, bearing)
@@ -178,6 +196,7 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     if workers < 1:
         raise ValueError(f"workers = {workers} is outside the allowed range [1, inf)")
+    nice = check_int("nice", nice, 0, 19)
     store = resolve_cache(cache)
 
     # ric and c of the base are replaced at every point: keep them out of the key and the export
@@ -202,7 +221,7 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
                              cache=store if store is not None else None)
 
     done = 0
-    if workers == 1:
+    if workers == 1 and nice == 0:
         for i in range(total):
             if cancel is not None and cancel.is_set():
                 raise cf.CancelledError("sweep cancelled")
@@ -211,7 +230,8 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
             if progress is not None:
                 progress(done, total)
     else:
-        with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep") as pool:
+        with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
+                                   initializer=_be_nicer, initargs=(nice,)) as pool:
             futures = {pool.submit(run, i): i for i in range(total)}
             try:
                 for fut in cf.as_completed(futures):

@@ -2,6 +2,9 @@
 
 import json
 import math
+import os
+import sys
+import threading
 
 import numpy as np
 import pandas as pd
@@ -51,6 +54,30 @@ def test_parallel_and_serial_tables_are_identical(store):
             np.testing.assert_array_equal(a, b)
         else:
             assert list(a) == list(b)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_nice_lowers_the_worker_threads_priority_only(monkeypatch, workers):
+    if not sys.platform.startswith("linux"):
+        pytest.skip("per-thread niceness is Linux's")
+    sweep_mod = sys.modules["bearing_app.sweep"]   # bearing_app.sweep is the function
+    prio = lambda: os.getpriority(os.PRIO_PROCESS, threading.get_native_id())  # noqa: E731
+    caller, seen = prio(), []
+    real = sweep_mod.analyse_point
+
+    def spy(*a, **kw):
+        seen.append((threading.get_native_id(), prio()))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(sweep_mod, "analyse_point", spy)
+    res = sweep(GRID[:2], sim=SIM, rqa=RQA, cache=None, workers=workers, nice=3)
+    assert len(res) == 4 and all(res.columns["success"])
+    assert len(seen) == 4 and {p for _, p in seen} == {min(19, caller + 3)}
+    assert threading.get_native_id() not in {t for t, _ in seen}
+    assert prio() == caller                       # the caller keeps its priority
+    seen.clear()
+    sweep(GRID[:2], sim=SIM, rqa=RQA, cache=None, workers=workers)
+    assert {p for _, p in seen} == {caller}       # nice=0: workers at the caller's priority
 
 
 def test_progress_reaches_total_in_order(store):
@@ -152,6 +179,8 @@ def test_exports_carry_parameters_and_version(tmp_path, store):
     (dict(laws=()), "at least one damping law"),
     (dict(laws=("stepped", "stepped")), "same law twice"),
     (dict(workers=0), "workers = 0"),
+    (dict(nice=20), "nice = 20 is outside the allowed range [0, 19]"),
+    (dict(nice=-1), "nice = -1 is outside the allowed range [0, 19]"),
     (dict(rqa=RQASettings(m=30, tau=20)), "(m - 1)*tau = (30 - 1)*20 = 580 must be < len(x) - 1 = 319"),
 ])
 def test_bad_sweep_input(kw, fragment, store):

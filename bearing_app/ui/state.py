@@ -142,6 +142,11 @@ class AppState(param.Parameterized):
                     "theiler", "convention", "speed_rpm", "load_n", "load_y_n", "ecc_um",
                     "a_in_um", "n_in", "a_out_um", "n_out", "dt", "t_transient")
 
+    #: The background sweep's threads run this much nicer than the server (Linux), so they take
+    #: only what the browser and the slider's own point leave of the CPU: on 2 cores, a sweep
+    #: at normal priority delayed the first page's paint by ~0.3 s.
+    SWEEP_NICE = 10
+
     def __init__(self, *, auto_sweep: bool = True, grid_um=DEFAULT_GRID_UM,
                  dispatch: Callable[[Callable[[], None]], None] | None = None,
                  sweep_workers: int | None = None, **params):
@@ -280,7 +285,7 @@ class AppState(param.Parameterized):
         def work():
             try:
                 res = sweep(**inputs, progress=progress, cancel=cancel,
-                            workers=self.sweep_workers)
+                            workers=self.sweep_workers, nice=self.SWEEP_NICE)
             except cf.CancelledError:
                 return
             except Exception as exc:  # noqa: BLE001 - reported in the page
