@@ -675,8 +675,9 @@ def _cmd_clear_cache(args) -> int:
 
 
 def _cmd_warmup(args) -> int:
-    from .warmup import warm_up
+    from .warmup import compile_bytecode, warm_up
 
+    compile_bytecode()
     if not args.quiet:
         print("compiling / loading numba kernels:", file=sys.stderr)
     times = warm_up(verbose=not args.quiet)
@@ -687,6 +688,10 @@ def _cmd_warmup(args) -> int:
 
 def _cmd_serve(args) -> int:
     from pathlib import Path
+
+    from .warmup import compile_bytecode
+
+    compile_bytecode()   # the server imports every module: from .pyc, ~0.15 s sooner
 
     ui = Path(__file__).parent / "ui"
     cmd = [sys.executable, "-m", "panel", "serve", str(ui / "serve_app.py"),

@@ -4,8 +4,9 @@ session, so the first page and the first slider move don't pay for imports or co
 import time
 
 t0 = time.perf_counter()
-import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models)
-from bearing_app.warmup import warm_up  # noqa: E402
+from bearing_app.warmup import warm_up, without_numba_blas_probe  # noqa: E402
 
-warm_up()
+with without_numba_blas_probe():   # 0.3–0.4 s less of server start (see its docstring)
+    import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models, the kernels)
+    warm_up()
 print(f"bearing_app: UI imported and kernels warm in {time.perf_counter() - t0:.1f} s", flush=True)
