@@ -253,8 +253,9 @@ def test_advanced_sections_are_built_when_first_opened():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     holders = a._advanced_sections
     assert [len(h.objects) for h in holders] == [0, 0, 0]        # nothing built while closed
-    accordion = next(o for o in a._template.sidebar[0].objects if isinstance(o, pn.Accordion))
-    accordion.active = [0]
+    cards = a._advanced_cards
+    assert all(c.collapsed for c in cards)
+    cards[0].collapsed = False
     speed = holders[0].objects[0]
     assert isinstance(speed, pn.widgets.FloatSlider) and speed.value == a.state.speed_rpm
     assert [len(h.objects) > 0 for h in holders] == [True, False, False]
@@ -263,9 +264,10 @@ def test_advanced_sections_are_built_when_first_opened():
     assert a.speed_warning.object.visible and "8500 rpm" in a.speed_warning.object.text
     a.state.speed_rpm = 8000.0
     assert not a.speed_warning.object.visible
-    accordion.active = [1, 2]
+    cards[1].collapsed = cards[2].collapsed = False
     assert all(len(h.objects) > 0 for h in holders)
-    accordion.active = [0]
+    cards[0].collapsed = True
+    cards[0].collapsed = False
     assert holders[0].objects[0] is speed                         # built once
 
 
@@ -326,3 +328,20 @@ def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     s.close()
     assert s.wait_for_sweep(120)
     assert seen["cancel"].is_set() and s.sweep_result is None
+
+
+def test_the_page_holds_no_panel_html_model_so_no_mathjax_bundle():
+    from bokeh.document import Document
+    from panel.io.resources import Resources, bundle_resources
+    from panel.io.state import set_curdoc
+
+    doc = Document()
+    with set_curdoc(doc):
+        a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+        a.__panel__().server_doc(doc)
+        for card in a._advanced_cards:                  # every section built as well
+            card.collapsed = False
+    js = [str(f) for f in bundle_resources(doc.roots, Resources(mode="server")).js_files]
+    assert any("bokeh.min.js" in f for f in js)
+    assert not any("mathjax" in f for f in js), js
+    assert "js_area" in [r.name for r in doc.roots]     # the template's root is still there

@@ -52,8 +52,8 @@ def _text(html: str, height: int | None = None, **pane_kw):
     """Static or changing text as a Bokeh Div in a Bokeh pane.
 
     A Panel HTML or Markdown pane re-sends its stylesheets on every change and re-lays out the
-    whole main-area item it sits in; a Div of fixed height re-lays out only itself. (They do
-    not spare the page MathJax's bundle: Panel's templates always hold one HTML model.)"""
+    whole main-area item it sits in; a Div of fixed height re-lays out only itself. And no
+    Panel HTML model in the page means no MathJax bundle (:func:`_without_mathjax`)."""
     div = Div(text=html, sizing_mode="stretch_width", height=height)
     pane_kw.setdefault("margin", (0, 10))
     return pn.pane.Bokeh(div, **pane_kw)
@@ -63,6 +63,22 @@ def _heading(text: str, level: int = 3, **pane_kw):
     size = {3: "1.3rem", 4: "1.1rem"}[level]
     return _text(f"<div style='font-size:{size};font-weight:500;margin:4px 0'>{text}</div>",
                  **pane_kw)
+
+
+def _without_mathjax(template):
+    """The template with its ``js_area`` root (an empty Panel HTML pane that Panel never
+    writes to) replaced by a Spacer.
+
+    Panel ships BokehJS's MathJax bundle (1.8 MB, ~0.15 s of the browser's main thread on the
+    first page) whenever the page holds a Panel HTML model, whatever its text; with this and
+    Div texts everywhere else, the page holds none. ``js_area`` is a private detail of Panel's
+    templates: if a Panel release renames it, this does nothing, and the browser test that
+    checks the page loads no MathJax bundle fails."""
+    items = getattr(template, "_render_items", {})
+    if "js_area" in items:
+        template._js_area = pn.Spacer(width=0, height=0, margin=0)
+        items["js_area"] = (template._js_area, [])
+    return template
 
 
 def _alert(kind: str):
@@ -408,24 +424,30 @@ class BearingApp(pn.viewable.Viewer):
             sizing_mode="stretch_width")
 
     def _advanced(self):
-        """The advanced controls, each section built when it is first opened: closed, they
-        would still be ~30 of the page's ~230 Bokeh models, built on the server and laid out
-        in the browser for every new session."""
+        """The advanced controls in three collapsed cards, each section built when it is first
+        opened: closed, they would still be ~30 of the page's ~200 Bokeh models, built on the
+        server and laid out in the browser for every new session. Cards with Div headers
+        rather than an Accordion: its titles are Panel HTML models, and any of those makes
+        Panel ship the 1.8 MB MathJax bundle (see :func:`_without_mathjax`)."""
         sections = [("Operating conditions", self._operating_controls),
                     ("Sampling and RQA details", self._sampling_controls),
                     ("Display", self._display_controls)]
         holders = [pn.Column(sizing_mode="stretch_width") for _ in sections]
         self._advanced_sections = holders
-        accordion = pn.Accordion(*[(title, h) for (title, _), h in zip(sections, holders)],
-                                 active=[], sizing_mode="stretch_width")
+        cards = []
+        for (title, build), holder in zip(sections, holders):
+            header = pn.pane.Bokeh(Div(text=title, styles={"font-size": "1rem"}), margin=(2, 5))
+            card = pn.Card(holder, header=header, collapsed=True, sizing_mode="stretch_width",
+                           margin=(3, 10))
 
-        def fill(event):
-            for i in event.new:
-                if not holders[i].objects:
-                    holders[i].objects = sections[i][1]()
+            def fill(event, holder=holder, build=build):
+                if not event.new and not holder.objects:
+                    holder.objects = build()
 
-        accordion.param.watch(fill, "active")
-        return accordion
+            card.param.watch(fill, "collapsed")
+            cards.append(card)
+        self._advanced_cards = cards
+        return pn.Column(*cards, sizing_mode="stretch_width")
 
     def _operating_controls(self) -> list:
         s = self.state
@@ -589,10 +611,10 @@ class BearingApp(pn.viewable.Viewer):
         ]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
-        template = pn.template.BootstrapTemplate(
+        template = _without_mathjax(pn.template.BootstrapTemplate(
             title="Bearing clearance → vibration → recurrence", sidebar=[self._controls()],
             main=main, header_background=_ACCENT, sidebar_width=370,
-            busy_indicator=None)  # its toggling re-laid out the page on every update
+            busy_indicator=None))  # its toggling re-laid out the page on every update
         if self._sync_url and pn.state.location is not None:
             pn.state.location.sync(s, {n: n for n in s.control_names()})
         return template

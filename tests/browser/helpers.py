@@ -88,7 +88,7 @@ class AppServer:
                         self.ready_after = time.perf_counter() - self.started_at
                         return self
             except OSError:
-                time.sleep(0.2)
+                time.sleep(0.05)   # the benchmark reads the start time off this loop
         self.stop()
         raise RuntimeError(f"server did not answer within {self.timeout} s:\n{self.log()}")
 

@@ -61,6 +61,11 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
     assert page.console_errors == []
     # and the server's Bokeh validation of the page's models found nothing to warn about
     assert not re.search(r"\b[WE]-\d{4} \(", server.log()), server.log()
+    # BokehJS's 1.8 MB MathJax bundle is not loaded (the page holds no Panel HTML model)
+    scripts = page.evaluate("() => performance.getEntriesByType('resource')"
+                            ".map(r => r.name).filter(n => n.includes('.js'))")
+    assert any("bokeh.min.js" in n for n in scripts)
+    assert not [n for n in scripts if "mathjax" in n.lower()], scripts
     ASSETS.mkdir(exist_ok=True)
     page.screenshot(path=str(ASSETS / "app_screenshot.png"),
                     clip={"x": 0, "y": 0, "width": 1600, "height": 1830})
