@@ -84,6 +84,22 @@ def test_failed_simulation_shows_why(monkeypatch):
     assert s.trajectory is not None and not s.trajectory.success and s.point is None
 
 
+@pytest.mark.parametrize("interval, expect_all", [(0.0, True), (1e6, False)])
+def test_sweep_progress_updates_are_throttled(monkeypatch, interval, expect_all):
+    monkeypatch.setattr(AppState, "PROGRESS_INTERVAL_S", interval)
+    s = small_state(auto_sweep=False)
+    seen = []
+    s.param.watch(lambda e: seen.append(e.new), "sweep_progress")
+    s.start_sweep()
+    assert s.wait_for_sweep(120) and s.sweep_result is not None
+    total = 2 * len(GRID)
+    points = [v for v in seen if v > 0]
+    if expect_all:      # one update per finished point
+        assert points == [k / total for k in range(1, total + 1)]
+    else:               # the first point, then only the final 100 %
+        assert points == [1 / total, 1.0]
+
+
 def test_background_sweep_and_its_cancellation():
     s = small_state(auto_sweep=True)
     assert s.wait_for_sweep(120)

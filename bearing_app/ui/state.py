@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import math
 import threading
+import time
 import traceback
 from typing import Callable
 
@@ -146,6 +148,9 @@ class AppState(param.Parameterized):
     #: only what the browser and the slider's own point leave of the CPU: on 2 cores, a sweep
     #: at normal priority delayed the first page's paint by ~0.3 s.
     SWEEP_NICE = 10
+    #: Shortest time between two progress updates of the background sweep (the final one,
+    #: 100 %, is always sent): ~4 per second instead of one per point (20–30 per second).
+    PROGRESS_INTERVAL_S = 0.25
 
     def __init__(self, *, auto_sweep: bool = True, grid_um=DEFAULT_GRID_UM,
                  dispatch: Callable[[Callable[[], None]], None] | None = None,
@@ -278,8 +283,15 @@ class AppState(param.Parameterized):
             self._sweep_cancel = cancel
         self.param.update(sweep_running=True, sweep_progress=0.0, sweep_error="")
 
+        last = [-math.inf]
+
         def progress(done, total):
-            if gen == self._sweep_generation:
+            # at most every PROGRESS_INTERVAL_S: each update is a message and a re-layout of
+            # the progress bar and status line in every page showing this sweep
+            now = time.monotonic()
+            if gen == self._sweep_generation and (now - last[0] >= self.PROGRESS_INTERVAL_S
+                                                  or done == total):
+                last[0] = now
                 self.dispatch(lambda: self.param.update(sweep_progress=done / total))
 
         def work():
