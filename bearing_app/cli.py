@@ -694,7 +694,7 @@ def _cmd_serve(args) -> int:
     compile_bytecode()   # the server imports every module: from .pyc, ~0.15 s sooner
 
     ui = Path(__file__).parent / "ui"
-    cmd = [sys.executable, "-m", "panel", "serve", str(ui / "serve_app.py"),
+    cmd = ["panel", "serve", str(ui / "serve_app.py"),
            "--port", str(args.port), "--address", args.address,
            "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
            "--index", "serve_app", "--liveness"]
@@ -703,10 +703,13 @@ def _cmd_serve(args) -> int:
     if args.show:
         cmd.append("--show")
     print(f"bearing-app serve: http://{args.address}:{args.port}/serve_app", file=sys.stderr)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os.execv(sys.executable, cmd)
-    return 0  # not reached
+    # `panel serve` in this process, not exec'ed: a second interpreter would start from
+    # scratch and import NumPy again (~0.2 s of the server's start)
+    from panel.command import main as panel_main
+
+    sys.argv = cmd
+    panel_main()
+    return 0
 
 
 # ----------------------------------------------------------------------------------------------
