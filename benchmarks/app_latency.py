@@ -1,8 +1,10 @@
 """Benchmark: app latency in real Chromium (Playwright + Debian's chromium), against a peer.
 
 1. Time to first full page after server start: from spawning ``bearing-app serve`` (kernels
-   already in numba's on-disk cache, result cache empty) until every live view of the page has
-   data and has been painted; and until the clearance-sweep curves are drawn too (the sweep
+   already in numba's on-disk cache, result cache empty; the browser opens the page as soon
+   as ``/liveness`` answers) until every live view of the page has data and has been painted
+   (BokehJS idle, the recurrence plot's image and the RQA table there, two frames later),
+   read off the page's clock; and until the clearance-sweep curves are drawn too (the sweep
    runs in the background on a cold result cache).
 2. Slider latency: time from releasing the RIC slider (the mouseup event, page clock) to the
    repaint after both the acceleration trace and the recurrence plot received their new data.
@@ -39,17 +41,39 @@ from helpers import (AppServer, MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider, 
 _RQA_TEXT_JS = ("() => [...Bokeh.documents[0].all_models].find(m => m.type === 'Div' && "
                 "m.text.includes('<th title=')).text")
 
+# Installed before the page loads: on every animation frame, test whether the page is complete
+# (BokehJS idle, i.e. every view rendered, and the page's own condition); two frames later
+# (painted), note the page clock. Read in the page, so no Playwright polling latency is counted.
+_FIRST_PAGE_INIT = """
+(() => {
+  const done = (doc) => { %s };
+  const poll = () => {
+    const doc = window.Bokeh && Bokeh.documents && Bokeh.documents[0];
+    if (doc && doc.is_idle && done(doc)) {
+      requestAnimationFrame(() => requestAnimationFrame(() => {
+        window.__first_page = performance.timeOrigin + performance.now(); }));
+      return;
+    }
+    requestAnimationFrame(poll);
+  };
+  requestAnimationFrame(poll);
+})();
+"""
+# the app: the recurrence plot's image and the RQA table filled in; the peer: its line's data
+_APP_DONE = ("const ms = [...doc.all_models]; return ms.some(m => m.type === 'ColumnDataSource' "
+             "&& 'url' in m.data && m.data.url.length > 0) && ms.some(m => m.type === 'Div' && "
+             "m.text.includes('<th title=') && !m.text.includes('>—<'));")
+_PEER_DONE = ("return [...doc.all_models].some(m => m.type === 'ColumnDataSource' && "
+              "'ax' in m.data && m.data.ax.length > 0);")
 
-def _first_page(page, srv, query: str, with_rp: bool) -> float:
+
+def _first_page(page, srv, query: str, app: bool) -> float:
+    """Seconds from spawning the server to the first complete, painted page (page clock)."""
+    page.add_init_script(_FIRST_PAGE_INIT % (_APP_DONE if app else _PEER_DONE))
     page.goto(srv.url + query)
     wait_for_page(page)
-    if with_rp:   # the app: the RP drawn and the RQA table filled in as well
-        page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => "
-                               "m.type === 'ColumnDataSource' && 'url' in m.data && "
-                               "m.data.url.length > 0)")
-        page.wait_for_function(f"() => !({_RQA_TEXT_JS})().includes('>—<')")
-    next_paint(page)
-    return time.perf_counter() - srv.started_at
+    page.wait_for_function("() => window.__first_page !== undefined", timeout=60_000)
+    return page.evaluate("() => window.__first_page") / 1e3 - srv.started_epoch
 
 
 def _moves(page, n: int, tags: list[str], details: bool) -> tuple[list[float], list[float]]:
@@ -90,7 +114,7 @@ def main(argv=None):
             srv = AppServer(cache).start()
             try:
                 page = browser.new_page(viewport={"width": 1600, "height": 2300})
-                first_page = _first_page(page, srv, args.query, with_rp=True)
+                first_page = _first_page(page, srv, args.query, app=True)
                 page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
                 next_paint(page)
                 with_sweep = time.perf_counter() - srv.started_at
@@ -102,7 +126,7 @@ def main(argv=None):
                 peer = AppServer(cache, script=HERE / "peer_app.py").start()
                 try:
                     page = browser.new_page(viewport={"width": 1600, "height": 2300})
-                    peer_page = _first_page(page, peer, "", with_rp=False)
+                    peer_page = _first_page(page, peer, "", app=False)
                     peer_lat, _ = _moves(page, args.moves, ["trace"], details=False)
                 finally:
                     peer.stop()

@@ -54,7 +54,8 @@ class AppServer:
         self.port = port or free_port()
         self.timeout = timeout
         self.proc: subprocess.Popen | None = None
-        self.started_at = 0.0
+        self.started_at = 0.0        # perf_counter() at the spawn
+        self.started_epoch = 0.0     # time.time() at the spawn (to compare with page clocks)
         self.ready_after = float("nan")
         self.log_path = self.cache_dir / f"server-{self.port}.log"
 
@@ -72,7 +73,7 @@ class AppServer:
         else:
             cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "bearing_app"]) + \
                 ["serve", "--port", str(self.port)]
-        self.started_at = time.perf_counter()
+        self.started_at, self.started_epoch = time.perf_counter(), time.time()
         self._log = open(self.log_path, "w")
         self.proc = subprocess.Popen(cmd, env=env,
                                      stdout=self._log, stderr=subprocess.STDOUT,
