@@ -409,7 +409,7 @@ class BearingApp(pn.viewable.Viewer):
             W.Button(label="Default point", on_click=lambda e: s.apply_preset("default")),
             W.Button(label="Paper settings", on_click=lambda e: s.apply_preset("paper"),
                      description="Δτ = 0.01, τ = 5, m = 5, RR = 5 %, N = 1500"))
-        # A warning that must show even while its section is closed: outside the accordion.
+        # A warning that must show even while its section is closed: outside the cards.
         speed_warn = self.speed_warning = self._watch_text(
             _alert("warning"),
             lambda v: (f"{v:.0f} rpm exceeds the 6309's limiting speed of "
