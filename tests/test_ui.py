@@ -271,7 +271,9 @@ def test_advanced_sections_are_built_when_first_opened():
     assert [len(h.objects) for h in holders] == [0, 0, 0]        # nothing built while closed
     cards = a._advanced_cards
     assert all(c.collapsed for c in cards)
+    assert cards[0].header.object.text == "▸ Operating conditions"
     cards[0].collapsed = False
+    assert cards[0].header.object.text == "▾ Operating conditions"
     speed = holders[0].objects[0]
     assert isinstance(speed, pn.widgets.FloatSlider) and speed.value == a.state.speed_rpm
     assert [len(h.objects) > 0 for h in holders] == [True, False, False]

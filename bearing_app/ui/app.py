@@ -86,7 +86,7 @@ def _alert(kind: str):
     style = {**_ALERT[kind], "border": "1px solid", "border-radius": "6px", "padding": "8px 12px",
              "font-size": "14px"}
     return pn.pane.Bokeh(Div(text="", styles=style, sizing_mode="stretch_width", visible=False),
-                         margin=(5, 10), visible=False)
+                         margin=(5, 10))
 
 
 def _fmt(v) -> str:
@@ -372,8 +372,10 @@ class BearingApp(pn.viewable.Viewer):
             text = fn(*(getattr(d.owner, d.name) for d in deps))
             with self._hold():
                 pane.object.text = text or ""
-                # the Div itself: a Bokeh pane's ``visible`` does not reach the browser
-                pane.object.visible = pane.visible = bool(text)
+                # the Div itself: a Bokeh pane's ``visible`` does not reach the browser, and
+                # setting it copies the served model's stylesheet objects into the pane's
+                # string list (Panel 1.9: a TypeError in the server log, later watchers skipped)
+                pane.object.visible = bool(text)
             self._push()
 
         for d in deps:
@@ -436,11 +438,14 @@ class BearingApp(pn.viewable.Viewer):
         self._advanced_sections = holders
         cards = []
         for (title, build), holder in zip(sections, holders):
-            header = pn.pane.Bokeh(Div(text=title, styles={"font-size": "1rem"}), margin=(2, 5))
-            card = pn.Card(holder, header=header, collapsed=True, sizing_mode="stretch_width",
-                           margin=(3, 10))
+            label = Div(text=f"▸ {title}", styles={"font-size": "1rem"})
+            card = pn.Card(holder, header=pn.pane.Bokeh(label, margin=(2, 5)), collapsed=True,
+                           sizing_mode="stretch_width", margin=(3, 10))
 
-            def fill(event, holder=holder, build=build):
+            def fill(event, holder=holder, build=build, label=label, title=title):
+                with self._hold():   # may run on Panel's thread pool: a held change is safe
+                    label.text = f"{'▸' if event.new else '▾'} {title}"
+                self._push()
                 if not event.new and not holder.objects:
                     holder.objects = build()
 

@@ -31,3 +31,17 @@ def page(browser):
     pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
     yield pg
     ctx.close()
+
+
+@pytest.fixture(autouse=True)
+def _no_server_traceback(request):
+    """Fail a test during which the server logged a traceback: an exception in a callback
+    never reaches the page, it only shows as a control that does nothing."""
+    if "server" not in request.fixturenames:
+        yield
+        return
+    srv = request.getfixturevalue("server")
+    start = len(srv.log())
+    yield
+    new = srv.log()[start:]
+    assert "Traceback" not in new, new[-3000:]
