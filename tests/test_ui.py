@@ -348,6 +348,16 @@ def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     assert seen["cancel"].is_set() and s.sweep_result is None
 
 
+def test_figures_carry_no_unused_glyph_copies():
+    a = BearingApp(small_state(), sync_url=False)
+    a.state.wait_for_sweep(120)
+    figs = [a.trace.fig, a.rp.fig, a.phase.fig, a.orbit.fig, a.spectrum.fig, a.damping.fig,
+            *a._grid.figures]
+    renderers = [r for f in figs for r in f.renderers if hasattr(r, "glyph")]
+    assert len(renderers) > 20
+    assert all(r.nonselection_glyph is None and r.muted_glyph is None for r in renderers)
+
+
 def test_the_page_holds_no_panel_html_model_so_no_mathjax_bundle():
     from bokeh.document import Document
     from panel.io.resources import Resources, bundle_resources

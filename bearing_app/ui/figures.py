@@ -24,7 +24,8 @@ import struct
 import zlib
 
 import numpy as np
-from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Label, Range1d, Span
+from bokeh.models import (ColumnDataSource, DataRange1d, GlyphRenderer, HoverTool, Label,
+                          Range1d, Span)
 from bokeh.plotting import figure
 
 from ..classes import CLEARANCE_CLASSES
@@ -32,7 +33,8 @@ from ..frequencies import characteristic_frequencies_dimless
 from ..units import scales
 
 __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "RecurrenceFigure",
-           "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source"]
+           "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source",
+           "lean"]
 
 CLASS_COLORS = {"C2": "#4daf4a", "CN": "#377eb8", "C3": "#ff7f00", "C4": "#e41a1c"}
 LAW_COLORS = {"constant": "#1f77b4", "stepped": "#2ca02c", "linear": "#9467bd", "table": "#8c564b"}
@@ -105,6 +107,17 @@ def _f32(a) -> np.ndarray:
     return np.asarray(a, dtype=np.float32)
 
 
+def lean(fig):
+    """Drop the glyph copies Bokeh makes for every renderer and these figures never show: the
+    non-selection and muted looks (no selection tools, no muting legend). Two models fewer per
+    renderer to build, send and draw (on the first page 8 of ~195; in the sweep grid ~50)."""
+    for r in fig.renderers:
+        if isinstance(r, GlyphRenderer):
+            r.nonselection_glyph = None
+            r.muted_glyph = None
+    return fig
+
+
 def _fig(**kw):
     kw.setdefault("tools", TOOLS)
     kw.setdefault("sizing_mode", "stretch_width")
@@ -132,6 +145,7 @@ class TraceFigure:
         self.fig.legend.location = "top_right"
         self.fig.legend.click_policy = "hide"
         self.units = "SI"
+        lean(self.fig)
 
     def update(self, trajectory, units: str = "SI", show_y: bool = False) -> None:
         if units != self.units:
@@ -166,6 +180,7 @@ class RecurrenceFigure:
         self.fig.add_tools(HoverTool(tooltips=[("i, j", "$x{0}, $y{0}")]))
         self.n = 0
         self.png_bytes = 0
+        lean(self.fig)
 
     def update(self, rp) -> None:
         if rp is None:
@@ -193,6 +208,7 @@ class PhaseFigure:
         r = self.fig.line("x_um", "v", source=self.source, color="#444444", line_width=0.9)
         self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("x", "@x_um{0.000} µm"),
                                                               ("ẋ", "@v{0.0000} m/s")]))
+        lean(self.fig)
 
     def update(self, trajectory) -> None:
         if trajectory is None:
@@ -214,6 +230,7 @@ class OrbitFigure:
                         y_axis_label="x, vertical, + = load direction (µm)", match_aspect=True)
         self.fig.line("y", "x", source=self.circle, color="#999999", line_dash="dashed")
         self.fig.line("y_um", "x_um", source=self.source, color="#444444", line_width=0.9)
+        lean(self.fig)
 
     def update(self, trajectory, ric_um: float | None) -> None:
         phi = np.linspace(0, 2 * np.pi, 241)
@@ -255,6 +272,7 @@ class SpectrumFigure:
                         text=name.upper(), text_color=color, text_font_size="10px")
             self.fig.add_layout(lab)
             self.labels[name] = lab
+        lean(self.fig)
 
     def update(self, trajectory) -> None:
         if trajectory is None or trajectory.n_valid < 8:
@@ -297,6 +315,7 @@ class DampingFigure:
         self.fig.add_tools(HoverTool(renderers=[r1, self.var_line], tooltips=[
             ("RIC", "@ric{0.00} µm"), ("c̃", "@c{0.0000}"), ("c", "@c_si{0} N·s/m")]))
         self.fig.legend.location = "top_right"
+        lean(self.fig)
 
     def update(self, laws, ric_um: float | None, c_now: float | None, rmax: float = 50.0):
         c0 = scales().c0

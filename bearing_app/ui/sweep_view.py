@@ -21,7 +21,7 @@ import panel as pn
 from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
 from bokeh.plotting import figure
 
-from .figures import LAW_COLORS, bands_source
+from .figures import LAW_COLORS, bands_source, lean
 
 __all__ = ["SweepGrid"]
 
@@ -76,7 +76,7 @@ class SweepGrid:
             fig.legend.background_fill_alpha = 0.6
         self._sources.append((measure, src))
         self._spans.append(span)
-        return fig
+        return lean(fig)
 
     def update(self, result) -> None:
         """Show a :class:`~bearing_app.sweep.SweepResult` (None: empty curves). A law the
