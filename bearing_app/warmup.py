@@ -47,7 +47,8 @@ def compile_bytecode() -> bool:
     import compileall
 
     try:
-        return bool(compileall.compile_dir(Path(__file__).parent, quiet=1))
+        # quiet=2: not even errors (a read-only install would print one per module)
+        return bool(compileall.compile_dir(Path(__file__).parent, quiet=2))
     except OSError:
         return False
 
