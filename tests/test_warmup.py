@@ -61,3 +61,16 @@ def test_every_kernel_compiles_from_scratch_without_numba_blas_and_agrees(tmp_pa
     for k, v in here.items():
         w = got["measures"][k]
         assert w == float(v) or (w != w and float(v) != float(v)), k
+
+
+def test_server_setup_initialises_numba_inside_the_block():
+    """``ui/_setup.py`` (the ``panel serve --setup`` script) must let numba initialise while
+    the probe is skipped, or the 0.3–0.4 s saving silently disappears."""
+    code = ("import runpy, sys, panel\n"
+            f"runpy.run_path({str(PKG / 'ui' / '_setup.py')!r})\n"
+            "import numba.np.arraymath as am\n"
+            "print(am._HAVE_BLAS, 'scipy.linalg' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.strip().splitlines()[-1] == "False False"

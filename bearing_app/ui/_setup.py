@@ -6,7 +6,12 @@ import time
 t0 = time.perf_counter()
 from bearing_app.warmup import warm_up, without_numba_blas_probe  # noqa: E402
 
-with without_numba_blas_probe():   # 0.3–0.4 s less of server start (see its docstring)
-    import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models, the kernels)
-    warm_up()
+# numba initialises its compiler when the first kernel loads (here, _bitset's): without the
+# BLAS probe that is 0.3–0.4 s sooner (see the docstring). Only that is inside the block, so an
+# import of scipy.linalg elsewhere would still work.
+with without_numba_blas_probe():
+    import bearing_app._bitset  # noqa: E402,F401
+import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models, the other kernels)
+
+warm_up()
 print(f"bearing_app: UI imported and kernels warm in {time.perf_counter() - t0:.1f} s", flush=True)
