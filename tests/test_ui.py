@@ -253,8 +253,6 @@ def test_settings_dict_has_every_control_and_no_result():
 @pytest.mark.parametrize("n", [300, 601, 999, 1500, 1501, 3001])
 def test_rp_density_equals_block_means(n):
     """Each pixel is the recurrent fraction of its block (border blocks by their true size)."""
-    import math
-
     from bearing_app.ui.figures import rp_density
     m = np.random.default_rng(n).random((n, n)) < 0.05
     img, f = rp_density(m)
@@ -331,7 +329,6 @@ def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():
 def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     import random
 
-    import bearing_app.ui.state as state_mod
     seen = {}
 
     def spy(**kw):

@@ -48,13 +48,13 @@ _ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border
           "danger": {"color": "#842029", "background-color": "#f8d7da", "border-color": "#f5c2c7"}}
 
 
-def _text(html: str, height: int | None = None, **pane_kw):
+def _text(html: str, height: int | None = None, styles: dict | None = None, **pane_kw):
     """Static or changing text as a Bokeh Div in a Bokeh pane.
 
     A Panel HTML or Markdown pane re-sends its stylesheets on every change and re-lays out the
     whole main-area item it sits in; a Div of fixed height re-lays out only itself. And no
     Panel HTML model in the page means no MathJax bundle (:func:`_without_mathjax`)."""
-    div = Div(text=html, sizing_mode="stretch_width", height=height)
+    div = Div(text=html, sizing_mode="stretch_width", height=height, styles=styles or {})
     pane_kw.setdefault("margin", (0, 10))
     return pn.pane.Bokeh(div, **pane_kw)
 
@@ -167,6 +167,14 @@ class BearingApp(pn.viewable.Viewer):
             return contextlib.nullcontext()
         return pn.io.hold(self._doc)
 
+    @contextlib.contextmanager
+    def _update(self):
+        """One update of the page: its changes go out in one message (:meth:`_hold`) and, in
+        Jupyter, are pushed when it ends (:meth:`_push`)."""
+        with self._hold():
+            yield
+        self._push()
+
     def _pane(self, fig, **kw):
         pane = pn.pane.Bokeh(fig, **kw)
         self._bokeh_panes.append(pane)
@@ -186,9 +194,8 @@ class BearingApp(pn.viewable.Viewer):
 
     def _on_view(self, *events):
         s = self.state
-        with self._hold():
+        with self._update():
             self.trace.update(s.trajectory, s.units, s.show_y)
-        self._push()
 
     def _show_results(self, details_now: bool = False):
         """Publish a new point in two messages. The first carries the acceleration trace and the
@@ -198,12 +205,11 @@ class BearingApp(pn.viewable.Viewer):
         would delay the first repaint by ~0.1 s: each text is laid out and the phase portrait
         is drawn before the browser paints."""
         s = self.state
-        with self._hold():
+        with self._update():
             self.trace.update(s.trajectory, s.units, s.show_y)
             self.rp.update(s.rp)
             if details_now:      # the first page: everything in the initial document
                 self._show_details()
-        self._push()
         if not details_now:
             self._later(self._show_details)
 
@@ -291,18 +297,16 @@ class BearingApp(pn.viewable.Viewer):
 
     def _apply(self, fns):
         """Run ``fns`` as one update of the page (one message; pushed in Jupyter)."""
-        with self._hold():
+        with self._update():
             for fn in fns:
                 fn()
-        self._push()
 
     def _on_sweep_result(self, event):
         if self._grid is None or event.new is None:
             self._rebuild_grid()
             return
-        with self._hold():
+        with self._update():
             self._grid.update(event.new)
-        self._push()
 
     def _trace_text(self, tr) -> str:
         if tr is None or tr.n_valid == 0:
@@ -370,13 +374,12 @@ class BearingApp(pn.viewable.Viewer):
         """Keep a text pane (a Div; hidden while the text is empty) equal to ``fn(*values)``."""
         def update(*events):
             text = fn(*(getattr(d.owner, d.name) for d in deps))
-            with self._hold():
+            with self._update():
                 pane.object.text = text or ""
                 # the Div itself: a Bokeh pane's ``visible`` does not reach the browser, and
                 # setting it copies the served model's stylesheet objects into the pane's
                 # string list (Panel 1.9: a TypeError in the server log, later watchers skipped)
                 pane.object.visible = bool(text)
-            self._push()
 
         for d in deps:
             d.owner.param.watch(update, d.name)
@@ -443,9 +446,8 @@ class BearingApp(pn.viewable.Viewer):
                            sizing_mode="stretch_width", margin=(3, 10))
 
             def fill(event, holder=holder, build=build, label=label, title=title):
-                with self._hold():   # may run on Panel's thread pool: a held change is safe
+                with self._update():   # may run on Panel's thread pool: held, it is safe
                     label.text = f"{'▸' if event.new else '▾'} {title}"
-                self._push()
                 if not event.new and not holder.objects:
                     holder.objects = build()
 
@@ -507,9 +509,8 @@ class BearingApp(pn.viewable.Viewer):
         self._grid_panes = []
         if s.sweep_result is None:
             self._grid = None
-            self._grid_holder.objects = [_text("<span style='color:#555;font-size:12px'>The "
-                                               "curves appear when the sweep has finished.</span>",
-                                               height=20)]
+            self._grid_holder.objects = [_text("The curves appear when the sweep has finished.",
+                                               height=20, styles=_NOTE)]
             return
         try:
             const, var = s.laws()
@@ -571,10 +572,9 @@ class BearingApp(pn.viewable.Viewer):
             value=pn.bind(lambda p: int(round(100 * p)), s.param.sweep_progress),
             active=s.param.sweep_running, max=100, height=14, bar_color="primary",
             visible=s.param.sweep_running)
-        sweep_status = pn.pane.Bokeh(Div(styles=_NOTE, sizing_mode="stretch_width", height=20),
-                                     margin=(0, 10))
-        self._watch_text(sweep_status, self._sweep_status, s.param.sweep_running,
-                         s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error)
+        sweep_status = self._watch_text(
+            _text("", height=20, styles=_NOTE), self._sweep_status, s.param.sweep_running,
+            s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error)
         downloads = pn.Row(
             pn.widgets.FileDownload(callback=self._trace_csv, filename="bearing_trace.csv",
                                     label="Trace (CSV)", color="light"),
@@ -584,9 +584,8 @@ class BearingApp(pn.viewable.Viewer):
                                     label="Sweep (CSV)", color="light"),
             pn.widgets.FileDownload(callback=self._sweep_json, filename="bearing_sweep.json",
                                     label="Sweep (JSON)", color="light"),
-            _text("<span style='color:#555;font-size:12px'>Plots: PNG via each plot's save "
-                  "tool. The page URL holds every setting: copy it to share this view.</span>",
-                  height=40, min_width=260))
+            _text("Plots: PNG via each plot's save tool. The page URL holds every setting: "
+                  "copy it to share this view.", height=40, styles=_NOTE, min_width=260))
         tabs = self._tabs()
         main = [
             error,
