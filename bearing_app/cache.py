@@ -278,16 +278,14 @@ class ResultCache:
             return  # a read-only or full disk degrades the cache to memory only
         with self._lock:
             self.stats["writes"] += 1
-            known = self._disk_used is not None
-            if known:
+            if self._disk_used is not None:
                 self._disk_used += size
-        if not known:   # once per process: what earlier runs left (this file included)
+            used = self._disk_used
+        if used is None:   # once per process: what earlier runs left (this file included)
             used = self.disk_usage()[1]
             with self._lock:
                 self._disk_used = used
-        with self._lock:
-            over = self._disk_used > self.disk_bytes
-        if over:
+        if used > self.disk_bytes:
             self._prune()
 
     def _prune(self) -> None:
