@@ -345,6 +345,18 @@ def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     assert seen["cancel"].is_set() and s.sweep_result is None
 
 
+def test_phase_portrait_is_in_micrometres_and_millimetres_per_second():
+    from bearing_app.units import scales
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    tr, sc, data = a.state.trajectory, scales(), a.phase.source.data
+    np.testing.assert_allclose(data["x_um"], np.asarray(tr.x) * sc.x0 * 1e6, rtol=1e-6)
+    np.testing.assert_allclose(data["v"], np.asarray(tr.vx) * sc.x0 * sc.omega0 * 1e3,
+                               rtol=1e-6)
+    assert a.phase.fig.yaxis[0].axis_label == "ẋ (mm/s)"
+    assert 0.1 < float(np.max(np.abs(data["v"]))) < 100     # ticks of order 1, not 1e-3
+
+
 def test_figures_carry_no_unused_glyph_copies():
     a = BearingApp(small_state(), sync_url=False)
     a.state.wait_for_sweep(120)

@@ -199,15 +199,15 @@ class RecurrenceFigure:
 
 
 class PhaseFigure:
-    """Vertical state space: x (µm) against ẋ (m/s)."""
+    """Vertical state space: x (µm) against ẋ (mm/s, so the ticks read 1, 2, … not 2.000e−3)."""
 
     def __init__(self, height: int = 420):
         self.source = ColumnDataSource({"x_um": [], "v": []})
         self.fig = _fig(height=height, title="Phase portrait (vertical)",
-                        x_axis_label="x (µm)", y_axis_label="ẋ (m/s)")
+                        x_axis_label="x (µm)", y_axis_label="ẋ (mm/s)")
         r = self.fig.line("x_um", "v", source=self.source, color="#444444", line_width=0.9)
         self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("x", "@x_um{0.000} µm"),
-                                                              ("ẋ", "@v{0.0000} m/s")]))
+                                                              ("ẋ", "@v{0.000} mm/s")]))
         lean(self.fig)
 
     def update(self, trajectory) -> None:
@@ -216,7 +216,7 @@ class PhaseFigure:
             return
         s = scales()
         x, v = np.asarray(trajectory.x), np.asarray(trajectory.vx)
-        self.source.data = {"x_um": _f32(x * s.x0 * 1e6), "v": _f32(v * s.x0 * s.omega0)}
+        self.source.data = {"x_um": _f32(x * s.x0 * 1e6), "v": _f32(v * s.x0 * s.omega0 * 1e3)}
 
 
 class OrbitFigure:
