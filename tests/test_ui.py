@@ -357,6 +357,19 @@ def test_phase_portrait_is_in_micrometres_and_millimetres_per_second():
     assert 0.1 < float(np.max(np.abs(data["v"]))) < 100     # ticks of order 1, not 1e-3
 
 
+def test_sweep_heading_keys_the_bands_by_their_colours():
+    """The bands in the sweep figures carry no labels: the heading names each class, its RIC
+    range and the colour its band is drawn in."""
+    from bearing_app.ui.figures import CLASS_COLORS, bands_source
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    heading = a.__panel__().main[4][0].object.text     # the sweep section's heading Div
+    bands = bands_source().data
+    for name, color, lo, hi in zip(bands["name"], bands["color"], bands["x0"], bands["x1"]):
+        assert CLASS_COLORS[name] == color
+        assert f"solid {color};" in heading and f"{name} ({lo:g}–{hi:g} µm)" in heading
+
+
 def test_figures_carry_no_unused_glyph_copies():
     a = BearingApp(small_state(), sync_url=False)
     a.state.wait_for_sweep(120)

@@ -22,11 +22,11 @@ import param
 from bokeh.models import Div
 
 from .._version import __version__
-from ..classes import classes_containing
+from ..classes import CLEARANCE_CLASSES, classes_containing
 from ..rqa import MEASURES
 from ..units import rpm_to_omega, sampling_rate_hz, scales
-from .figures import (DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure, SpectrumFigure,
-                      TraceFigure)
+from .figures import (CLASS_COLORS, DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure,
+                      SpectrumFigure, TraceFigure)
 from .state import AppState
 from .sweep_view import SweepGrid
 
@@ -63,6 +63,17 @@ def _heading(text: str, level: int = 3, **pane_kw):
     size = {3: "1.3rem", 4: "1.1rem"}[level]
     return _text(f"<div style='font-size:{size};font-weight:500;margin:4px 0'>{text}</div>",
                  **pane_kw)
+
+
+def _band_key() -> str:
+    """The colour key of the clearance bands drawn in the sweep figures (same colours, the
+    swatch a little stronger than the bands' 12 % so it reads on white)."""
+    items = "".join(
+        f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
+        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:6px;white-space:nowrap'>"
+        f"{c.label}</span>" for c in CLEARANCE_CLASSES)
+    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'>Clearance classes "
+            f"(the bands; they overlap):{items}</div>")
 
 
 def _without_mathjax(template):
@@ -601,7 +612,7 @@ class BearingApp(pn.viewable.Viewer):
                       self._pane(self.rqa_table, margin=(0, 10))),
             pn.Column(
                 _heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
-                         "damping; bands C2 · CN · C3 · C4", 4),
+                         f"damping{_band_key()}", 4),
                 # toggle buttons: every measure visible at once, and ~0.07 s less to draw
                 # than a MultiChoice (Choices.js) on the first page
                 pn.Row(pn.widgets.CheckButtonGroup.from_param(s.param.measures,
