@@ -370,6 +370,15 @@ def test_sweep_heading_keys_the_bands_by_their_colours():
         assert f"solid {color};" in heading and f"{name} ({lo:g}–{hi:g} µm)" in heading
 
 
+def test_spectrum_labels_of_close_marks_sit_in_different_rows():
+    from bearing_app.ui.figures import SpectrumFigure
+
+    lab = SpectrumFigure().labels
+    # FTF ≈ 0.4 × shaft and BPFO/BPFI 1.9 shaft orders apart: neighbours, so not one row
+    assert lab["shaft"].y_offset != lab["ftf"].y_offset
+    assert lab["bpfo"].y_offset != lab["bpfi"].y_offset
+
+
 def test_figures_carry_no_unused_glyph_copies():
     a = BearingApp(small_state(), sync_url=False)
     a.state.wait_for_sweep(120)

@@ -260,7 +260,7 @@ class SpectrumFigure:
                                                               ("|ẍ|", "@amp{0.0000} m/s²")]))
         self.spans: dict[str, list[Span]] = {}
         self.labels: dict[str, Label] = {}
-        for name, color in self.MARKS.items():
+        for row, (name, color) in enumerate(self.MARKS.items()):
             n = 1 if name == "shaft" else harmonics
             self.spans[name] = []
             for _ in range(n):
@@ -268,8 +268,10 @@ class SpectrumFigure:
                           line_dash="dotted", line_width=1.3)
                 self.fig.add_layout(sp)
                 self.spans[name].append(sp)
-            lab = Label(x=math.nan, y=0, y_units="screen", y_offset=4, x_offset=2,
-                        text=name.upper(), text_color=color, text_font_size="10px")
+            # two rows of labels: FTF sits at 0.4× the shaft frequency and BPFI 1.9 shaft
+            # orders above BPFO, so neighbours in one row would overprint each other
+            lab = Label(x=math.nan, y=0, y_units="screen", y_offset=4 + 13 * (row % 2),
+                        x_offset=2, text=name.upper(), text_color=color, text_font_size="10px")
             self.fig.add_layout(lab)
             self.labels[name] = lab
         lean(self.fig)
