@@ -68,12 +68,14 @@ def _heading(text: str, level: int = 3, **pane_kw):
 def _band_key() -> str:
     """The colour key of the clearance bands drawn in the sweep figures (same colours, the
     swatch a little stronger than the bands' 12 % so it reads on white)."""
-    items = "".join(
+    # joined by spaces: the line may break between two swatches, never inside one
+    items = " ".join(
         f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
-        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:6px;white-space:nowrap'>"
+        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:2px;white-space:nowrap'>"
         f"{c.label}</span>" for c in CLEARANCE_CLASSES)
-    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'>Clearance classes "
-            f"(the bands; they overlap):{items}</div>")
+    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'><span "
+            f"style='white-space:nowrap'>Clearance classes (the bands; they overlap):</span> "
+            f"{items}</div>")
 
 
 def _without_mathjax(template):
@@ -143,9 +145,12 @@ class BearingApp(pn.viewable.Viewer):
         # Texts that change on every update are Bokeh Divs: a Div re-lays out only itself,
         # while an HTML pane update re-sends its stylesheets and re-lays out the whole page.
         # Fixed heights spare the browser a measurement of their content on every change.
-        self.trace_caption = Div(text="", styles=_NOTE, sizing_mode="stretch_width", height=20)
+        # two lines: one on a wide screen, the whole caption wraps to two below ~1400 px
+        self.trace_caption = Div(text="", styles=_NOTE, sizing_mode="stretch_width", height=36)
         self.rp_caption = Div(text="", styles=_NOTE, width=470, height=36)
-        self.rqa_table = Div(text=self._rqa_html(None), width=900, height=44)
+        # the table is ~720 px wide: on a narrow window it scrolls inside its Div, not the page
+        self.rqa_table = Div(text=self._rqa_html(None), sizing_mode="stretch_width", height=58,
+                             styles={"overflow-x": "auto"})
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         state.param.watch(self._on_view, ["units", "show_y"])
         state.param.watch(self._on_sweep_result, ["sweep_result"])
@@ -273,7 +278,10 @@ class BearingApp(pn.viewable.Viewer):
         holders = [pn.Column(sizing_mode="stretch_width") for _ in names]
         tabs = pn.Tabs(("Phase portrait", self._pane(self.phase.fig)),
                        *[(self._TAB_FIGURES[n][0], h) for n, h in zip(names, holders)],
-                       dynamic=True, sizing_mode="stretch_width")
+                       dynamic=True, sizing_mode="stretch_width",
+                       # CSS, not min_width: Panel would add a min_width to every enclosing
+                       # layout (the row could not wrap, the page would scroll sideways)
+                       styles={"min-width": "360px"})
 
         def show(event):
             if event.new >= 1 and not holders[event.new - 1].objects:
@@ -601,10 +609,12 @@ class BearingApp(pn.viewable.Viewer):
         main = [
             error,
             pn.Column(self._pane(self.trace_caption, margin=(0, 10)), self._pane(self.trace.fig)),
+            # wraps: below ~870 px of main area (windows under ~1270 px: a projector, a laptop)
+            # the tabs go under the recurrence plot instead of being squeezed beside it
             pn.Row(pn.Column(self._pane(self.rp_caption, margin=(0, 10)),
                              self._pane(self.rp.fig, sizing_mode="fixed"),
                              width=500, height=520, sizing_mode="fixed"),
-                   tabs),
+                   tabs, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width"),
             # Each item of the main area is laid out on its own, and a text that changes
             # re-lays out its item: the RQA values therefore live apart from the nine sweep
             # figures, which would otherwise be laid out and repainted on every slider move.
@@ -615,12 +625,15 @@ class BearingApp(pn.viewable.Viewer):
                          f"damping{_band_key()}", 4),
                 # toggle buttons: every measure visible at once, and ~0.07 s less to draw
                 # than a MultiChoice (Choices.js) on the first page
-                pn.Row(pn.widgets.CheckButtonGroup.from_param(s.param.measures,
-                                                              color="primary",
-                                                              variant="outline"),
+                # on a narrow window the 13 buttons wrap to more lines (each keeps its width)
+                pn.Row(pn.widgets.CheckButtonGroup.from_param(
+                           s.param.measures, color="primary", variant="outline",
+                           stylesheets=[".bk-btn-group { flex-wrap: wrap; } "
+                                        ".bk-btn-group > .bk-btn { flex-grow: 0; }"]),
                        pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
                                                               variant="outline", width=260,
-                                                              height=36, sizing_mode="fixed")),
+                                                              height=36, sizing_mode="fixed"),
+                       styles={"flex-wrap": "wrap"}),
                 progress, sweep_status, self._grid_holder),
             downloads,
         ]

@@ -68,7 +68,7 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
     assert not [n for n in scripts if "mathjax" in n.lower()], scripts
     ASSETS.mkdir(exist_ok=True)
     page.screenshot(path=str(ASSETS / "app_screenshot.png"),
-                    clip={"x": 0, "y": 0, "width": 1600, "height": 1830})
+                    clip={"x": 0, "y": 0, "width": 1600, "height": 1880})
 
 
 def test_moving_ric_changes_trace_and_recurrence_plot(page, server):
@@ -174,3 +174,30 @@ def test_a_tab_opened_later_shows_its_figure_with_data(page, server):
     page.get_by_text("Spectrum", exact=True).click()
     page.wait_for_function(has_spectrum, timeout=10_000)
     assert page.console_errors == []
+
+
+@pytest.mark.parametrize("width, stacked", [(1024, True), (1600, False)])
+def test_narrow_window_puts_the_tabs_under_the_recurrence_plot(browser, server, width, stacked):
+    """On a projector's 1024 px the tabs go under the RP instead of being squeezed beside it;
+    on a wide screen they stay beside it. Neither scrolls sideways."""
+    ctx = browser.new_context(viewport={"width": width, "height": 900})
+    pg = ctx.new_page()
+    try:
+        _open(pg, server.url)
+        rp = pg.locator("text=/^N = \\d+, ε = /").first.bounding_box()      # the RP caption
+        tab = pg.get_by_text("Phase portrait", exact=True).first.bounding_box()
+        if stacked:
+            assert tab["y"] > rp["y"] + 450            # below the 500 px RP column
+            assert tab["x"] < rp["x"] + 30
+        else:
+            assert abs(tab["y"] - rp["y"]) < 40        # the same row
+            assert tab["x"] > rp["x"] + 450
+        overflow = pg.evaluate("""() => [document.documentElement, ...document.querySelectorAll(
+            '#main, .main')].map(e => e.scrollWidth - e.clientWidth)""")
+        assert max(overflow) <= 1, overflow
+        # closed while the sweep still sends progress, Tornado logs a write to the closed
+        # socket (its own "Task exception was never retrieved"), which the traceback check
+        # of the next test would report
+        _wait_sweep(pg)
+    finally:
+        ctx.close()
