@@ -38,7 +38,7 @@ from functools import cached_property
 
 import numba
 import numpy as np
-from numba import boolean, float64, int64, types, uint8, uint64, void
+from numba import boolean, float64, int64, types, uint8, uint32, uint64, void
 
 from ._bitset import ctz, transpose64
 from ._choices import METRICS
@@ -480,6 +480,19 @@ def _pack_dense(dense, bits):
                 bits[i, j >> 6] |= _ONE << np.uint64(j & 63)
 
 
+@numba.njit(void(_BITS_RO, int64, int64, uint32[:, ::1]), cache=True, nogil=True)
+def _block_counts(bits, n, f, out):
+    """out[a, b] += the recurrent pairs (i, j) with i // f = a and j // f = b (set bits only)."""
+    for i in range(n):
+        a = i // f
+        for wi in range(bits.shape[1]):
+            word = bits[i, wi]
+            while word != _ZERO:
+                j = wi * 64 + ctz(word)
+                word &= word - _ONE
+                out[a, j // f] += 1
+
+
 @numba.njit(void(_BITS_RO, uint8[:, ::1]), cache=True, nogil=True)
 def _unpack(bits, out):
     n = out.shape[0]
@@ -519,6 +532,16 @@ class RecurrenceMatrix:
         _unpack(self.bits, out)
         out = out.view(np.bool_)
         out.flags.writeable = False
+        return out
+
+    def block_counts(self, f: int) -> np.ndarray:
+        """The recurrent pairs in each f×f block, a ⌈N/f⌉ × ⌈N/f⌉ uint32 array (the last row
+        and column of blocks may be smaller): a coarse picture of R for display, counted from
+        the bit-set without unpacking the N×N matrix."""
+        f = check_int("f", f, 1, self.n)
+        k = -(-self.n // f)
+        out = np.zeros((k, k), dtype=np.uint32)
+        _block_counts(self.bits, self.n, f, out)
         return out
 
     @property

@@ -255,3 +255,27 @@ def test_threshold_rules_are_frozen_values():
     assert hash(ba.FixedRecurrenceRate(0.05)) == hash(ba.FixedRecurrenceRate(0.05))
     with pytest.raises(AttributeError):
         ba.FixedThreshold(0.5).eps = 1.0
+
+
+@pytest.mark.parametrize("n, f", [(10, 1), (10, 3), (64, 2), (65, 4), (130, 7), (300, 300)])
+def test_block_counts_equal_sums_over_the_dense_blocks(n, f):
+    """RecurrenceMatrix.block_counts (counted from the bit-set) against plain sums over the
+    blocks of the unpacked matrix, border blocks included."""
+    x = np.sin(np.arange(n + 8) * 0.37) + 0.3 * np.cos(np.arange(n + 8) * 1.91)
+    rec = rc.recurrence_matrix(x, 3, 4, ba.FixedRecurrenceRate(0.2), theiler=1)
+    assert rec.n == n
+    dense = np.asarray(rec.matrix, dtype=np.int64)
+    k = math.ceil(n / f)
+    ref = np.array([[dense[a * f:(a + 1) * f, b * f:(b + 1) * f].sum() for b in range(k)]
+                    for a in range(k)])
+    got = rec.block_counts(f)
+    assert got.dtype == np.uint32 and got.shape == (k, k)
+    np.testing.assert_array_equal(got, ref)
+    assert int(got.sum()) == rec.recurrence_count
+
+
+def test_block_counts_rejects_a_block_size_outside_1_to_n():
+    rec = rc.recurrence_matrix(np.sin(np.arange(40) * 0.5), 2, 1, ba.FixedThreshold(0.5))
+    for bad in (0, rec.n + 1):
+        with pytest.raises(ValueError, match="f"):
+            rec.block_counts(bad)

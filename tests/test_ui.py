@@ -263,6 +263,19 @@ def test_rp_density_equals_block_means(n):
     np.testing.assert_array_equal(img, np.round(ref * 255).astype(np.uint8))
 
 
+@pytest.mark.parametrize("n", [300, 601, 1501])
+def test_rp_density_of_a_bitset_equals_that_of_its_dense_matrix(n):
+    """The figure counts blocks from the RecurrenceMatrix's bit-set; same image as the array."""
+    from bearing_app.recurrence import FixedRecurrenceRate, recurrence_matrix
+    from bearing_app.ui.figures import rp_density
+    x = np.sin(np.arange(n + 20) * 0.21) * np.cos(np.arange(n + 20) * 0.013)
+    rec = recurrence_matrix(x, 5, 5, FixedRecurrenceRate(0.05))
+    img_bits, f_bits = rp_density(rec)
+    img_dense, f_dense = rp_density(np.asarray(rec.matrix))
+    assert f_bits == f_dense
+    np.testing.assert_array_equal(img_bits, img_dense)
+
+
 def test_advanced_sections_are_built_when_first_opened():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     holders = a._advanced_sections

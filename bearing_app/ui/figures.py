@@ -30,6 +30,7 @@ from bokeh.plotting import figure
 
 from ..classes import CLEARANCE_CLASSES
 from ..frequencies import characteristic_frequencies_dimless
+from ..recurrence import RecurrenceMatrix
 from ..units import scales
 
 __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "RecurrenceFigure",
@@ -52,19 +53,32 @@ def bands_source() -> ColumnDataSource:
         "color": [CLASS_COLORS[c.name] for c in CLEARANCE_CLASSES]})
 
 
-def rp_density(matrix: np.ndarray, max_px: int = 600) -> tuple[np.ndarray, int]:
-    """Block-average a 0/1 matrix down to at most ``max_px`` per side, as uint8 (0–255).
+def rp_density(matrix, max_px: int = 600) -> tuple[np.ndarray, int]:
+    """Block-average a recurrence matrix down to at most ``max_px`` per side, as uint8 (0–255).
 
-    Returns (image, block size f). A block is the fraction of recurrent pairs it holds (border
-    blocks normalised by their true size), so the picture keeps the density of the full plot;
-    N ≤ max_px is shipped at full resolution. Never a float N×N array.
+    ``matrix``: a :class:`~bearing_app.recurrence.RecurrenceMatrix` (its blocks are counted
+    from the bit-set, ~1 ms at N = 1500 instead of ~10 ms through the N×N array) or a 0/1
+    array. Returns (image, block size f). A block is the fraction of recurrent pairs it holds
+    (border blocks normalised by their true size), so the picture keeps the density of the full
+    plot; N ≤ max_px is shipped at full resolution. Never a float N×N array.
     """
-    m = np.asarray(matrix)
-    n = m.shape[0]
+    bitset = isinstance(matrix, RecurrenceMatrix)
+    n = matrix.n if bitset else np.asarray(matrix).shape[0]
     f = max(1, math.ceil(n / max_px))
     if f == 1:
+        m = matrix.matrix if bitset else np.asarray(matrix)
         return m.astype(np.uint8) * np.uint8(255), 1
     k = math.ceil(n / f)
+    sums = matrix.block_counts(f) if bitset else _block_sums(np.asarray(matrix), f, k)
+    sizes = np.full(k, f, dtype=np.uint32)
+    sizes[-1] = n - (k - 1) * f
+    dens = sums / np.outer(sizes, sizes)
+    return np.round(dens * 255).astype(np.uint8), f
+
+
+def _block_sums(m: np.ndarray, f: int, k: int) -> np.ndarray:
+    """The recurrent pairs per f×f block of a dense 0/1 matrix (k blocks per side)."""
+    n = m.shape[0]
     u8 = m.view(np.uint8) if m.dtype == np.bool_ else m.astype(np.uint8)
     if k * f != n:
         u8 = np.pad(u8, ((0, k * f - n), (0, k * f - n)))
@@ -75,10 +89,7 @@ def rp_density(matrix: np.ndarray, max_px: int = 600) -> tuple[np.ndarray, int]:
     sums = np.zeros((k, k), dtype=np.uint32)
     for r in range(f):
         sums += cols[r::f, :]
-    sizes = np.full(k, f, dtype=np.uint32)
-    sizes[-1] = n - (k - 1) * f
-    dens = sums / np.outer(sizes, sizes)
-    return np.round(dens * 255).astype(np.uint8), f
+    return sums
 
 
 def rp_png(density: np.ndarray) -> bytes:
@@ -186,7 +197,7 @@ class RecurrenceFigure:
         if rp is None:
             self.source.data = {"url": [], "x": [], "y": [], "w": [], "h": []}
             return
-        img, _ = rp_density(rp.matrix, self.max_px)
+        img, _ = rp_density(rp, self.max_px)
         png = rp_png(img)
         self.png_bytes = len(png)
         n = rp.n

@@ -31,8 +31,8 @@ import param
 from ..analysis import cached_simulate
 from ..damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
 from ..params import Bearing, ModelParams, SimConfig, field_specs
-from ..recurrence import FixedRecurrenceRate, recurrence_matrix
-from ..rqa import MEASURES, RQASettings, rqa_from_matrix
+from ..recurrence import FixedRecurrenceRate
+from ..rqa import MEASURES, RQASettings, rqa
 from ..presets import DEFAULT, PAPER
 from ..sweep import DEFAULT_GRID_UM, sweep
 from ..units import OperatingPoint, to_model
@@ -239,12 +239,10 @@ class AppState(param.Parameterized):
                 self._publish(trajectory=tr, rp=None, point=None,
                               error=f"Simulation failed: {tr.message}")
                 return
-            rm = recurrence_matrix(tr.ax, settings.m, settings.tau, settings.threshold,
-                                   metric=settings.metric, theiler=settings.theiler,
-                                   convention=settings.convention)
-            res = rqa_from_matrix(rm, lmin=settings.lmin, vmin=settings.vmin,
-                                  theiler=settings.theiler, convention=settings.convention)
-            self._publish(trajectory=tr, rp=rm, point=res, error="")
+            # one pass: the measures straight from the bit-set, which is also the plot's
+            # matrix (rqa_from_matrix would unpack it to N×N and pack it again, ~12 ms)
+            res = rqa(tr.ax, settings=settings)
+            self._publish(trajectory=tr, rp=res.recurrence, point=res, error="")
         except ValueError as exc:
             self._publish(trajectory=None, rp=None, point=None, error=str(exc))
         except Exception as exc:  # noqa: BLE001 - never let a callback raise into the server
