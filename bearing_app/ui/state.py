@@ -216,7 +216,7 @@ class AppState(param.Parameterized):
         self.update_point()
 
     def update_point(self) -> None:
-        """Simulate the current point and compute its RP and RQA (synchronously, ~40–60 ms here).
+        """Simulate the current point and compute its RP and RQA (synchronously, ~20–35 ms here).
 
         Safe when events arrive on several threads (``panel serve --num-threads``): points are
         computed one at a time and a result is published only if no newer request came in.
