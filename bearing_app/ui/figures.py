@@ -57,8 +57,8 @@ def rp_density(matrix, max_px: int = 600) -> tuple[np.ndarray, int]:
     """Block-average a recurrence matrix down to at most ``max_px`` per side, as uint8 (0–255).
 
     ``matrix``: a :class:`~bearing_app.recurrence.RecurrenceMatrix` (its blocks are counted
-    from the bit-set, ~1 ms at N = 1500 instead of ~10 ms through the N×N array) or a 0/1
-    array. Returns (image, block size f). A block is the fraction of recurrent pairs it holds
+    from the bit-set: 2.7 ms at N = 1500, against 6 ms for unpacking it and summing the N×N
+    array) or a 0/1 array. Returns (image, block size f). A block is the fraction of recurrent pairs it holds
     (border blocks normalised by their true size), so the picture keeps the density of the full
     plot; N ≤ max_px is shipped at full resolution. Never a float N×N array.
     """
