@@ -1,45 +1,43 @@
 """bearing_app — radial internal clearance and ball-bearing vibration, through recurrence analysis.
 
+The package is built in layers, each a subpackage that imports only the layers below it:
+
+* :mod:`bearing_app.dynamics` — the 2-DOF Hertzian bearing model and its integrator;
+* :mod:`bearing_app.recurrence` — recurrence plots and RQA of any 1-D signal (no bearing inside);
+* :mod:`bearing_app.study` — the paper's experiment: one point, the clearance sweep, the cache;
+* :mod:`bearing_app.figures` — matplotlib figures for the notebooks;
+* :mod:`bearing_app.cli` and :mod:`bearing_app.ui` — the command line and the Panel app.
+
 The public API is re-exported here and imported lazily (PEP 562): ``import bearing_app`` loads no
 numba kernel, so the command line starts fast (``bearing-app serve`` hands over to ``panel serve``
 without paying for the kernels twice) and using one part does not load the others' kernels.
-Three functions share their module's name (``simulate``, ``rqa``, ``sweep``). Importing a
-submodule normally sets the package attribute to the module, which would shadow the function;
-the package's module class keeps the function instead. In code, import such modules' contents
-with ``from bearing_app.simulate import ...``. Nothing in the core imports panel or holoviews; only
-:mod:`bearing_app.ui` does.
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 
 from ._version import __version__
 
-# public name -> module that defines it
-_EXPORTS = {
-    # parameters and units
-    "ModelParams": "params", "SimConfig": "params", "Bearing": "params",
-    "OperatingPoint": "units", "to_model": "units", "to_physical": "units", "scales": "units",
-    # damping laws
-    "damping_law": "damping", "as_law": "damping", "c_tilde": "damping",
-    "ConstantDamping": "damping", "SteppedDamping": "damping", "LinearDamping": "damping",
-    "TableDamping": "damping",
-    # simulator
-    "simulate": "simulate", "Trajectory": "simulate",
-    "characteristic_frequencies": "frequencies", "CharacteristicFrequencies": "frequencies",
-    # recurrence analysis
-    "embed": "embedding",
-    "FixedThreshold": "recurrence", "FixedRecurrenceRate": "recurrence",
-    "recurrence_matrix": "recurrence", "RecurrenceMatrix": "recurrence",
-    "rqa": "rqa", "rqa_from_matrix": "rqa", "RQAResult": "rqa", "MEASURES": "rqa",
-    "Convention": "conventions", "CRP": "conventions", "PYUNICORN": "conventions",
-    # sweep, classes, cache
-    "sweep": "sweep", "SweepResult": "sweep", "RQASettings": "rqa",
-    "CLEARANCE_CLASSES": "classes", "ClearanceClass": "classes", "classes_containing": "classes",
+# module (under bearing_app) -> the public names it defines
+_MODULES = {
+    "dynamics.params": ("ModelParams", "SimConfig", "Bearing"),
+    "dynamics.units": ("OperatingPoint", "to_model", "to_physical", "scales"),
+    "dynamics.damping": ("damping_law", "as_law", "c_tilde", "ConstantDamping", "SteppedDamping",
+                         "LinearDamping", "TableDamping"),
+    "dynamics.integrator": ("simulate", "Trajectory"),
+    "dynamics.frequencies": ("characteristic_frequencies", "CharacteristicFrequencies"),
+    "recurrence.embedding": ("embed",),
+    "recurrence.thresholds": ("FixedThreshold", "FixedRecurrenceRate"),
+    "recurrence.matrix": ("recurrence_matrix", "RecurrenceMatrix"),
+    "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
+    "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
+    "study.sweep": ("sweep", "SweepResult"),
+    "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
 }
+
+#: public name -> module that defines it
+_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = ["__version__", *_EXPORTS]
 
@@ -56,18 +54,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(__all__)
-
-
-# Functions named like their modules (see the module docstring).
-_SAME_NAME = frozenset({"simulate", "rqa", "sweep"})
-
-
-class _Package(types.ModuleType):
-    def __setattr__(self, name, value):
-        # the import system binds every imported submodule as an attribute of its package
-        if name in _SAME_NAME and isinstance(value, types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

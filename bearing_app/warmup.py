@@ -15,9 +15,9 @@ from pathlib import Path
 
 # Each entry: module and the function in it that exercises its kernels on a tiny input.
 _STEPS = [
-    ("bearing_app.damping", "_warm"),
-    ("bearing_app.simulate", "_warm"),
-    ("bearing_app.rqa", "_warm"),
+    ("bearing_app.dynamics.damping", "_warm"),
+    ("bearing_app.dynamics.integrator", "_warm"),
+    ("bearing_app.recurrence.measures", "_warm"),
 ]
 
 #: numba's BLAS probe imports this module (and with it all of scipy.linalg).

@@ -1,4 +1,4 @@
-"""Benchmark: bearing_app.rqa (13 measures) vs pyunicorn 1.0 RecurrencePlot + RecurrenceNetwork.
+"""Benchmark: bearing_app.recurrence.measures (13 measures) vs pyunicorn 1.0 RecurrencePlot + RecurrenceNetwork.
 
 The paper's settings (issue 3): the bearing acceleration X″ of the default operating point,
 n = 1520 samples → N = 1500 vectors, m = 5, τ = 5, Euclidean, fixed RR = 5 %, lmin = vmin = 2.
@@ -32,7 +32,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 import bearing_app as ba
-from bearing_app.rqa import rqa
+from bearing_app.recurrence.measures import rqa
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")

@@ -26,10 +26,10 @@ import time
 
 import numpy as np
 
-from bearing_app.cache import ResultCache
-from bearing_app.params import SimConfig
-from bearing_app.rqa import RQASettings
-from bearing_app.sweep import COLUMNS, DEFAULT_GRID_UM, DEFAULT_LAWS, sweep
+from bearing_app.study.cache import ResultCache
+from bearing_app.dynamics.params import SimConfig
+from bearing_app.recurrence.measures import RQASettings
+from bearing_app.study.sweep import COLUMNS, DEFAULT_GRID_UM, DEFAULT_LAWS, sweep
 from bearing_app.warmup import warm_up
 
 SIM = SimConfig(dt=0.01, n_samples=1520, t_transient=1000.0, rtol=1e-7, atol=1e-10)

@@ -64,7 +64,7 @@ def contact_count(p, t, X, Y):
 # Each function below is a literal transcription of one rule of RQA.md (section numbers in the
 # docstrings), written with plain loops over a dense 0/1 matrix so that it is easy to check by
 # eye. The two conventions are spelled out as explicit branches on the name ("crp" or
-# "pyunicorn"), independently of bearing_app.conventions.
+# "pyunicorn"), independently of bearing_app.recurrence.conventions.
 
 
 def rqa_zscore(x, ddof):

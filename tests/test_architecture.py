@@ -1,36 +1,124 @@
-"""Structure rules: the core never imports panel/holoviews/bokeh; kernels follow the numba rules."""
+"""Structure rules: the layers import only downwards, the core loads no plotting or UI library,
+subpackage ``__init__``s load no kernel, and the kernels follow the numba rules."""
 
+import ast
 import importlib
 import pkgutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numba
+import pytest
 
 import bearing_app
 
-CORE = sorted(m.name for m in pkgutil.iter_modules(bearing_app.__path__)
-              if m.name not in {"ui", "__main__"})
+PKG = Path(bearing_app.__file__).parent
+SUBPACKAGES = ("dynamics", "recurrence", "study", "figures", "cli", "ui")
+
+# subpackage -> the subpackages it must never import (directly or in a function body)
+FORBIDDEN = {
+    "dynamics": {"recurrence", "study", "figures", "cli", "ui"},
+    "recurrence": {"dynamics", "study", "figures", "cli", "ui"},
+    "study": {"figures", "cli", "ui"},
+    "figures": {"cli", "ui"},
+    "cli": {"ui", "figures"},
+    "ui": {"cli", "figures"},
+}
+# third-party libraries the core (dynamics, recurrence, study, top-level modules) never imports
+PLOTTING = {"panel", "holoviews", "bokeh", "matplotlib"}
 
 
-def test_core_imports_no_panel_or_holoviews():
+def _modules():
+    for path in sorted(PKG.rglob("*.py")):
+        rel = path.relative_to(PKG).with_suffix("")
+        yield path, ("bearing_app", *rel.parts)
+
+
+def _imports(path, dotted):
+    """Absolute names of every module ``path`` imports, at any depth of its code."""
+    package = dotted[:-1]   # the package a relative import starts from (also for __init__)
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - node.level + 1]
+                name = ".".join(base + ((node.module,) if node.module else ()))
+                if node.module is None:   # from . import x: x may be a module
+                    yield from (f"{name}.{a.name}" for a in node.names)
+                    continue
+            else:
+                name = node.module
+            yield name
+
+
+def _layer(dotted_name):
+    parts = dotted_name.split(".")
+    if parts[0] != "bearing_app":
+        return None
+    return parts[1] if len(parts) > 1 and parts[1] in SUBPACKAGES else "core"
+
+
+def test_layers_import_only_downwards():
+    crossings = []
+    for path, dotted in _modules():
+        layer = _layer(".".join(dotted))
+        for name in _imports(path, dotted):
+            target = _layer(name)
+            top = name.split(".")[0]
+            if target in FORBIDDEN.get(layer, ()):
+                crossings.append(f"{'.'.join(dotted)} imports {name}")
+            if layer in ("core", "dynamics", "recurrence", "study") and top in PLOTTING:
+                crossings.append(f"{'.'.join(dotted)} (core) imports {name}")
+    assert not crossings, "\n".join(crossings)
+
+
+def test_layer_rule_sees_a_crossing(tmp_path):
+    """The checker itself: an import from dynamics into recurrence is reported."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("def f():\n    from ..recurrence.measures import rqa\n")
+    names = list(_imports(bad, ("bearing_app", "dynamics", "bad")))
+    assert names == ["bearing_app.recurrence.measures"]
+    assert _layer(names[0]) in FORBIDDEN["dynamics"]
+
+
+def test_core_imports_no_plotting_or_ui_library_at_run_time():
+    core = [".".join(d[1:]) for _, d in _modules()
+            if d[1] in ("dynamics", "recurrence", "study") or len(d) == 2]
+    core = [c.removesuffix(".__init__") for c in core if c not in ("__init__", "__main__")]
     code = ("import sys, importlib\n"
-            f"for m in {CORE!r}: importlib.import_module('bearing_app.' + m)\n"
-            "bad = [m for m in ('panel', 'holoviews', 'bokeh') if m in sys.modules]\n"
-            "print(','.join(bad))")
+            f"for m in {core!r}: importlib.import_module('bearing_app.' + m)\n"
+            f"print(','.join(m for m in {sorted(PLOTTING)!r} if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "", f"core pulled in: {out.stdout.strip()}"
-    assert "simulate" in CORE and "params" in CORE
+    assert "dynamics.integrator" in core and "recurrence.measures" in core
+
+
+@pytest.mark.parametrize("sub", SUBPACKAGES)
+def test_subpackage_init_is_a_docstring_and_loads_no_kernel(sub):
+    tree = ast.parse((PKG / sub / "__init__.py").read_text())
+    assert ast.get_docstring(tree), f"bearing_app/{sub}/__init__.py has no docstring"
+    code = (f"import sys, bearing_app.{sub}\n"
+            "print('numba' in sys.modules, 'scipy' in sys.modules, 'panel' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False", "False"]
+
+
+def _kernels():
+    for path, dotted in _modules():
+        name = ".".join(dotted).removesuffix(".__init__")
+        if _layer(name) not in ("dynamics", "recurrence", "study"):
+            continue
+        mod = importlib.import_module(name)
+        for attr, obj in vars(mod).items():
+            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == name:
+                yield f"{name}.{attr}", obj
 
 
 def test_kernels_cache_nogil_single_signature_no_fastmath():
-    kernels = []
-    for name in CORE:
-        mod = importlib.import_module(f"bearing_app.{name}")
-        for attr, obj in vars(mod).items():
-            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == mod.__name__:
-                kernels.append((f"{name}.{attr}", obj))
-    assert kernels
+    kernels = list(_kernels())
+    assert len(kernels) > 20
     for qual, k in kernels:
         assert type(k._cache).__name__ == "FunctionCache", qual  # cache=True
         assert k.targetoptions.get("nogil") is True, qual
@@ -38,11 +126,13 @@ def test_kernels_cache_nogil_single_signature_no_fastmath():
         assert len(k.signatures) == 1, (qual, k.signatures)
 
 
-def test_public_names_resolve():
-    for name in ("ModelParams", "SimConfig", "simulate", "Trajectory", "to_model", "to_physical",
-                 "damping_law", "characteristic_frequencies"):
-        assert getattr(bearing_app, name) is not None
-    assert callable(bearing_app.simulate) and not isinstance(bearing_app.simulate, type(sys))
+def test_public_names_resolve_to_what_the_readme_documents():
+    import types
+    for name in bearing_app.__all__:
+        assert hasattr(bearing_app, name), name
+    for fn in ("simulate", "rqa", "sweep", "to_model", "damping_law", "characteristic_frequencies"):
+        assert isinstance(getattr(bearing_app, fn), types.FunctionType), fn
+    assert isinstance(bearing_app.ModelParams(), bearing_app.ModelParams)
 
 
 def test_package_and_command_line_load_no_kernel():
@@ -55,11 +145,16 @@ def test_package_and_command_line_load_no_kernel():
     assert out.stdout.split() == ["False", "False"]
 
 
-def test_functions_named_like_their_modules_survive_submodule_imports():
-    code = ("import types, bearing_app\n"
-            "import bearing_app.simulate, bearing_app.rqa, bearing_app.sweep\n"
-            "from bearing_app.sweep import SweepResult\n"
+def test_functions_stay_functions_after_every_submodule_import():
+    """No module shares a public function's name, so importing all of them leaves
+    ``bearing_app.simulate`` / ``.rqa`` / ``.sweep`` the functions."""
+    code = ("import types, importlib, pkgutil, bearing_app\n"
+            "for m in pkgutil.walk_packages(bearing_app.__path__, 'bearing_app.'):\n"
+            "    if not m.name.startswith(('bearing_app.ui', 'bearing_app.figures', "
+            "'bearing_app.__main__')): importlib.import_module(m.name)\n"
             "print([isinstance(getattr(bearing_app, n), types.FunctionType) "
             "for n in ('simulate', 'rqa', 'sweep')])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[True, True, True]"
+    top = {m.name for m in pkgutil.iter_modules(bearing_app.__path__)}
+    assert not top & set(bearing_app.__all__)

@@ -5,8 +5,8 @@ import threading
 import numpy as np
 import pytest
 
-from bearing_app import cache as cache_mod
-from bearing_app.cache import ResultCache, make_key
+from bearing_app.study import cache as cache_mod
+from bearing_app.study.cache import ResultCache, make_key
 
 
 def _inputs(**kw):
@@ -145,7 +145,7 @@ def test_threads_share_one_cache(tmp_path):
 def test_disk_layer_stays_within_its_budget_and_keeps_recently_used_entries(tmp_path):
     import time as _time
 
-    from bearing_app.cache import ResultCache
+    from bearing_app.study.cache import ResultCache
     arrays = {"x": np.arange(2000, dtype=np.float64)}          # ~16 kB per file
     ResultCache(tmp_path / "probe", memory_bytes=1).put("t", {"i": 0}, arrays)
     one = ResultCache(tmp_path / "probe").disk_usage()[1]
@@ -176,7 +176,7 @@ def test_disk_layer_stays_within_its_budget_and_keeps_recently_used_entries(tmp_
 
 
 def test_disk_budget_from_the_environment(monkeypatch):
-    from bearing_app.cache import DEFAULT_DISK_BYTES, MAX_ENV_VAR, disk_budget
+    from bearing_app.study.cache import DEFAULT_DISK_BYTES, MAX_ENV_VAR, disk_budget
     monkeypatch.delenv(MAX_ENV_VAR, raising=False)
     assert disk_budget() == DEFAULT_DISK_BYTES == 2**30
     monkeypatch.setenv(MAX_ENV_VAR, "64")

@@ -19,11 +19,11 @@ import pytest
 import bearing_app as ba
 from bearing_app import cli
 from bearing_app.cli import main
-from bearing_app.params import ModelParams, SimConfig, field_specs
-from bearing_app.recurrence import FixedRecurrenceRate, FixedThreshold
-from bearing_app.rqa import MEASURES, RQASettings
-from bearing_app.sweep import COLUMNS, sweep
-from bearing_app.units import OperatingPoint, scales, to_model
+from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
+from bearing_app.recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
+from bearing_app.recurrence.measures import MEASURES, RQASettings
+from bearing_app.study.sweep import COLUMNS, sweep
+from bearing_app.dynamics.units import OperatingPoint, scales, to_model
 
 SMALL = ["--n-samples", "300", "--t-transient", "50", "--dt", "0.1"]
 SIM = SimConfig(n_samples=300, t_transient=50.0, dt=0.1)
@@ -125,7 +125,7 @@ def test_simulate_csv_matches_the_api_in_both_units(out, capsys):
 
 @pytest.mark.parametrize("preset, dt", [("paper", 0.01), ("default", None)])
 def test_preset_sets_the_sampling(out, preset, dt):
-    from bearing_app.presets import PRESETS
+    from bearing_app.study.presets import PRESETS
     p = PRESETS[preset]
     path = out / "sim.csv"
     assert main(["simulate", "--preset", preset, "--t-transient", "20", "-o", str(path)]) == 0

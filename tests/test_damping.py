@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.damping import LAW_CODES, as_law, damping_law
+from bearing_app.dynamics.damping import LAW_CODES, as_law, damping_law
 
 RICS = np.concatenate([np.arange(0.0, 50.5, 0.25), [4.999999, 5.0, 44.99999, 45.0, 50.0]])
 
@@ -89,7 +89,7 @@ def test_to_model_with_a_law_uses_the_clearance():
 def test_law_dict_round_trip(law):
     import json
 
-    from bearing_app.damping import law_from_dict
+    from bearing_app.dynamics.damping import law_from_dict
     d = json.loads(json.dumps(law.to_dict()))
     assert law_from_dict(d) == law and d["name"] == law.name
 

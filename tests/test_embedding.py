@@ -7,7 +7,7 @@ import pytest
 
 import bearing_app as ba
 import naive
-from bearing_app.embedding import zscore
+from bearing_app.recurrence.embedding import zscore
 from rqa_signals import SIGNALS
 
 

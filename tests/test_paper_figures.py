@@ -1,4 +1,4 @@
-"""bearing_app.paper_figures: the figures draw from package results, the statistics are right."""
+"""bearing_app.figures.paper: the figures draw from package results, the statistics are right."""
 
 import math
 
@@ -9,10 +9,10 @@ mpl = pytest.importorskip("matplotlib")
 mpl.use("Agg")
 
 import bearing_app as ba  # noqa: E402
-from bearing_app import paper_figures as pf  # noqa: E402
-from bearing_app.params import ModelParams, SimConfig  # noqa: E402
-from bearing_app.rqa import RQASettings  # noqa: E402
-from bearing_app.sweep import SweepResult, sweep  # noqa: E402
+from bearing_app.figures import paper as pf  # noqa: E402
+from bearing_app.dynamics.params import ModelParams, SimConfig  # noqa: E402
+from bearing_app.recurrence.measures import RQASettings  # noqa: E402
+from bearing_app.study.sweep import SweepResult, sweep  # noqa: E402
 
 RQA = RQASettings(m=3, tau=2)
 SIM = SimConfig(dt=0.2, n_samples=204, t_transient=50.0)
@@ -107,7 +107,7 @@ def test_contrast_rows(small_sweep):
 def test_import_does_not_pull_matplotlib():
     import subprocess
     import sys
-    code = ("import sys, bearing_app, bearing_app.paper_figures\n"
+    code = ("import sys, bearing_app, bearing_app.figures.paper\n"
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

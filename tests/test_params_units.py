@@ -5,8 +5,8 @@ import math
 import pytest
 
 import bearing_app as ba
-from bearing_app.params import field_specs, is_close_params
-from bearing_app.units import accel_si, omega_to_rpm, rpm_to_omega, sampling_rate_hz, scales
+from bearing_app.dynamics.params import field_specs, is_close_params
+from bearing_app.dynamics.units import accel_si, omega_to_rpm, rpm_to_omega, sampling_rate_hz, scales
 
 
 def test_scales_of_the_6309():

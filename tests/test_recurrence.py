@@ -14,9 +14,9 @@ import pytest
 
 import bearing_app as ba
 import naive
-from bearing_app import recurrence as rc
-from bearing_app._bitset import ctz, popcount, transpose64
-from bearing_app.conventions import CRP, PYUNICORN
+from bearing_app.recurrence import matrix as rc
+from bearing_app.recurrence._bitset import ctz, popcount, transpose64
+from bearing_app.recurrence.conventions import CRP, PYUNICORN
 from rqa_signals import SIGNALS
 
 METRICS = ["euclidean", "max", "manhattan"]

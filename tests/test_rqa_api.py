@@ -9,8 +9,8 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 import bearing_app as ba
-from bearing_app.conventions import as_convention
-from bearing_app.rqa import MEASURES, RQAResult, RQASettings, rqa
+from bearing_app.recurrence.conventions import as_convention
+from bearing_app.recurrence.measures import MEASURES, RQAResult, RQASettings, rqa
 from rqa_signals import SIGNALS
 
 X = SIGNALS["noisy_sine"](400)
@@ -109,5 +109,5 @@ def test_threads_give_the_serial_results():
 def test_warm_up_is_registered_and_runs():
     from bearing_app import warmup
 
-    assert ("bearing_app.rqa", "_warm") in warmup._STEPS
-    importlib.import_module("bearing_app.rqa")._warm()
+    assert ("bearing_app.recurrence.measures", "_warm") in warmup._STEPS
+    importlib.import_module("bearing_app.recurrence.measures")._warm()

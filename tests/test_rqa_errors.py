@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.rqa import RQASettings, rqa
+from bearing_app.recurrence.measures import RQASettings, rqa
 
 X = np.sin(np.arange(100) * 0.3)
 RATE = ba.FixedRecurrenceRate(0.05)

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.rqa import rqa
+from bearing_app.recurrence.measures import rqa
 import naive
-from bearing_app.lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
-from bearing_app.network import degrees_and_triangles
+from bearing_app.recurrence.lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
+from bearing_app.recurrence.network import degrees_and_triangles
 from rqa_signals import SIGNALS
 
 METRICS = ["euclidean", "max", "manhattan"]

@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 
 import bearing_app as ba
 import naive
-from bearing_app.lines import WHITE_ALL, diagonal_histogram, vertical_statistics
-from bearing_app.rqa import rqa
+from bearing_app.recurrence.lines import WHITE_ALL, diagonal_histogram, vertical_statistics
+from bearing_app.recurrence.measures import rqa
 
 SETTINGS = settings(max_examples=60, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

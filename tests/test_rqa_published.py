@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.rqa import rqa
+from bearing_app.recurrence.measures import rqa
 
 # x = sin(linspace(0, 2π·10, 1000)), m = 2, τ = 25 (N = 975), Euclidean, fixed ε = 0.1,
 # no normalisation, Theiler w = 1, lmin = vmin = 2 ("crp").

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.rqa import rqa
+from bearing_app.recurrence.measures import rqa
 from rqa_signals import SIGNALS, float32_exact
 
 with warnings.catch_warnings():

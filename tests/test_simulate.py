@@ -16,9 +16,9 @@ import pytest
 
 import bearing_app as ba
 import naive
-from bearing_app.frequencies import characteristic_frequencies_dimless
-from bearing_app.model import P_C, ball_table, pack
-from bearing_app.simulate import STATUS_DIVERGED, STATUS_MAX_STEPS, _run
+from bearing_app.dynamics.frequencies import characteristic_frequencies_dimless
+from bearing_app.dynamics.model import P_C, ball_table, pack
+from bearing_app.dynamics.integrator import STATUS_DIVERGED, STATUS_MAX_STEPS, _run
 
 # Parameter sets for the reference comparison: each has contact and, except the first, loss of
 # contact inside the compared window (checked below, so the cases keep testing what they claim).
@@ -206,7 +206,7 @@ def test_simulate_rejects_wrong_types(bad):
 
 def test_kernel_loaded_from_numba_cache_in_a_fresh_process():
     ba.simulate()  # make sure the cache is populated
-    code = ("from bearing_app.simulate import _dopri5; st = _dopri5.stats; "
+    code = ("from bearing_app.dynamics.integrator import _dopri5; st = _dopri5.stats; "
             "print(sum(st.cache_hits.values()), sum(st.cache_misses.values()))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     hits, misses = map(int, out.stdout.split())
@@ -232,7 +232,7 @@ def test_characteristic_frequencies_of_the_6309():
 
 
 def test_public_accel_reproduces_the_sampled_accelerations():
-    from bearing_app.model import accel
+    from bearing_app.dynamics.model import accel
     p = CASES["waviness"][0]
     tr = ba.simulate(p, ba.SimConfig(t_transient=50.0, n_samples=200))
     ax, ay, nc = accel(p, tr.t, tr.x, tr.y, tr.vx, tr.vy)

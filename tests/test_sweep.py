@@ -11,11 +11,11 @@ import pandas as pd
 import pytest
 
 import bearing_app as ba
-from bearing_app.analysis import analyse_point, cached_simulate
-from bearing_app.cache import ResultCache
-from bearing_app.classes import CLEARANCE_CLASSES, class_by_name, classes_containing
-from bearing_app.rqa import MEASURES, RQASettings
-from bearing_app.sweep import COLUMNS, point_params, sweep
+from bearing_app.study.point import analyse_point, cached_simulate
+from bearing_app.study.cache import ResultCache
+from bearing_app.study.classes import CLEARANCE_CLASSES, class_by_name, classes_containing
+from bearing_app.recurrence.measures import MEASURES, RQASettings
+from bearing_app.study.sweep import COLUMNS, point_params, sweep
 
 SIM = ba.SimConfig(n_samples=320, t_transient=60.0, dt=0.1, rtol=1e-8, atol=1e-11)
 RQA = RQASettings(m=3, tau=4)
@@ -60,7 +60,7 @@ def test_parallel_and_serial_tables_are_identical(store):
 def test_nice_lowers_the_worker_threads_priority_only(monkeypatch, workers):
     if not sys.platform.startswith("linux"):
         pytest.skip("per-thread niceness is Linux's")
-    sweep_mod = sys.modules["bearing_app.sweep"]   # bearing_app.sweep is the function
+    sweep_mod = sys.modules["bearing_app.study.sweep"]
     prio = lambda: os.getpriority(os.PRIO_PROCESS, threading.get_native_id())  # noqa: E731
     caller, seen = prio(), []
     real = sweep_mod.analyse_point

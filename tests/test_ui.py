@@ -9,8 +9,8 @@ import pandas as pd
 import panel as pn
 import pytest
 
-from bearing_app.cache import ResultCache
-from bearing_app.rqa import MEASURES
+from bearing_app.study.cache import ResultCache
+from bearing_app.recurrence.measures import MEASURES
 from bearing_app.ui import state as state_mod
 from bearing_app.ui.app import BearingApp
 from bearing_app.ui.state import PAPER_NINE, PRESETS, AppState, parse_table
@@ -20,7 +20,7 @@ GRID = (5.0, 15.0, 30.0, 42.0)
 
 @pytest.fixture(autouse=True)
 def _private_cache(tmp_path, monkeypatch):
-    from bearing_app import cache
+    from bearing_app.study import cache
     monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
 
 
@@ -266,7 +266,7 @@ def test_rp_density_equals_block_means(n):
 @pytest.mark.parametrize("n", [300, 601, 1501])
 def test_rp_density_of_a_bitset_equals_that_of_its_dense_matrix(n):
     """The figure counts blocks from the RecurrenceMatrix's bit-set; same image as the array."""
-    from bearing_app.recurrence import FixedRecurrenceRate, recurrence_matrix
+    from bearing_app import FixedRecurrenceRate, recurrence_matrix
     from bearing_app.ui.figures import rp_density
     x = np.sin(np.arange(n + 20) * 0.21) * np.cos(np.arange(n + 20) * 0.013)
     rec = recurrence_matrix(x, 5, 5, FixedRecurrenceRate(0.05))
@@ -359,7 +359,7 @@ def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
 
 
 def test_phase_portrait_is_in_micrometres_and_millimetres_per_second():
-    from bearing_app.units import scales
+    from bearing_app.dynamics.units import scales
 
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     tr, sc, data = a.state.trajectory, scales(), a.phase.source.data

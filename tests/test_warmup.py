@@ -23,8 +23,8 @@ names = sorted(m.name for m in pkgutil.walk_packages(bearing_app.__path__, "bear
 with without_numba_blas_probe():
     for name in names:
         importlib.import_module(name)
-    from bearing_app.analysis import analyse_point
-    from bearing_app.params import ModelParams
+    from bearing_app.study.point import analyse_point
+    from bearing_app.dynamics.params import ModelParams
     res = analyse_point(ModelParams(), cache=None)
 import numba.np.arraymath
 print(json.dumps({"measures": {k: float(v) for k, v in res.measures.items()},
@@ -55,8 +55,8 @@ def test_every_kernel_compiles_from_scratch_without_numba_blas_and_agrees(tmp_pa
     assert got["modules"] >= len(list(pkgutil.iter_modules(bearing_app.__path__))) - 2
     assert any((tmp_path / "numba").rglob("*.nbi"))        # compiled here, not loaded
 
-    from bearing_app.analysis import analyse_point
-    from bearing_app.params import ModelParams
+    from bearing_app.study.point import analyse_point
+    from bearing_app.dynamics.params import ModelParams
     here = analyse_point(ModelParams(), cache=None).measures   # this process: with BLAS
     for k, v in here.items():
         w = got["measures"][k]

@@ -10,7 +10,7 @@ from bearing_app.warmup import warm_up, without_numba_blas_probe  # noqa: E402
 # BLAS probe that is 0.3–0.4 s sooner (see the docstring). Only that is inside the block, so an
 # import of scipy.linalg elsewhere would still work.
 with without_numba_blas_probe():
-    import bearing_app._bitset  # noqa: E402,F401
+    import bearing_app.recurrence._bitset  # noqa: E402,F401
 import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models, the other kernels)
 
 warm_up()

@@ -22,9 +22,9 @@ import param
 from bokeh.models import Div
 
 from .._version import __version__
-from ..classes import CLEARANCE_CLASSES, classes_containing
-from ..rqa import MEASURES
-from ..units import rpm_to_omega, sampling_rate_hz, scales
+from ..study.classes import CLEARANCE_CLASSES, classes_containing
+from ..recurrence.measures import MEASURES
+from ..dynamics.units import rpm_to_omega, sampling_rate_hz, scales
 from .figures import (CLASS_COLORS, DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure,
                       SpectrumFigure, TraceFigure)
 from .state import AppState

@@ -28,10 +28,10 @@ from bokeh.models import (ColumnDataSource, DataRange1d, GlyphRenderer, HoverToo
                           Range1d, Span)
 from bokeh.plotting import figure
 
-from ..classes import CLEARANCE_CLASSES
-from ..frequencies import characteristic_frequencies_dimless
-from ..recurrence import RecurrenceMatrix
-from ..units import scales
+from ..study.classes import CLEARANCE_CLASSES
+from ..dynamics.frequencies import characteristic_frequencies_dimless
+from ..recurrence.matrix import RecurrenceMatrix
+from ..dynamics.units import scales
 
 __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "RecurrenceFigure",
            "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source",
@@ -56,7 +56,7 @@ def bands_source() -> ColumnDataSource:
 def rp_density(matrix, max_px: int = 600) -> tuple[np.ndarray, int]:
     """Block-average a recurrence matrix down to at most ``max_px`` per side, as uint8 (0–255).
 
-    ``matrix``: a :class:`~bearing_app.recurrence.RecurrenceMatrix` (its blocks are counted
+    ``matrix``: a :class:`~bearing_app.recurrence.matrix.RecurrenceMatrix` (its blocks are counted
     from the bit-set: 2.7 ms at N = 1500, against 6 ms for unpacking it and summing the N×N
     array) or a 0/1 array. Returns (image, block size f). A block is the fraction of recurrent pairs it holds
     (border blocks normalised by their true size), so the picture keeps the density of the full

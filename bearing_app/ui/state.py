@@ -5,7 +5,7 @@ browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, th
 ``.trajectory``, ``.point``, ``.rp``, ``.sweep_result``).
 
 * Bounds are the core's bounds (from the ``FieldSpec`` metadata of ModelParams / SimConfig,
-  mapped to engineering units by :mod:`bearing_app.units`); ``softbounds`` only narrow the slider
+  mapped to engineering units by :mod:`bearing_app.dynamics.units`); ``softbounds`` only narrow the slider
   to the useful range.
 * The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
   of τ, m and N can be too short for the embedding.
@@ -28,14 +28,14 @@ from typing import Callable
 
 import param
 
-from ..analysis import cached_simulate
-from ..damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
-from ..params import Bearing, ModelParams, SimConfig, field_specs
-from ..recurrence import FixedRecurrenceRate
-from ..rqa import MEASURES, RQASettings, rqa
-from ..presets import DEFAULT, PAPER
-from ..sweep import DEFAULT_GRID_UM, sweep
-from ..units import OperatingPoint, to_model
+from ..study.point import cached_simulate
+from ..dynamics.damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
+from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
+from ..recurrence.thresholds import FixedRecurrenceRate
+from ..recurrence.measures import MEASURES, RQASettings, rqa
+from ..study.presets import DEFAULT, PAPER
+from ..study.sweep import DEFAULT_GRID_UM, sweep
+from ..dynamics.units import OperatingPoint, to_model
 
 __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
 
@@ -360,7 +360,7 @@ def _paper_preset() -> dict:
 
 
 #: One-click settings of the app: "default" (every control back to its default) and "paper"
-#: (the paper's sampling and RQA settings, bearing_app.presets.PAPER).
+#: (the paper's sampling and RQA settings, bearing_app.study.presets.PAPER).
 PRESETS = {
     "default": {n: AppState.param[n].default for n in AppState.SWEEP_INPUTS + AppState.POINT_ONLY},
     "paper": _paper_preset(),

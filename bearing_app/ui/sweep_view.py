@@ -79,7 +79,7 @@ class SweepGrid:
         return lean(fig)
 
     def update(self, result) -> None:
-        """Show a :class:`~bearing_app.sweep.SweepResult` (None: empty curves). A law the
+        """Show a :class:`~bearing_app.study.sweep.SweepResult` (None: empty curves). A law the
         result does not hold is drawn as a gap; the clearances are those of the laws it holds."""
         for measure, src in self._sources:
             laws = [k for k in src.data if k != "ric"]

@@ -16,7 +16,7 @@
 
 The state is kept in four scalars (x, y, vx, vy); position stages are the velocities, so each
 stage costs one evaluation of the forces. The trigonometric phases come from libm once per step
-and are turned to the stage times by angle addition (:func:`bearing_app.model._advance`).
+and are turned to the stage times by angle addition (:func:`bearing_app.dynamics.model._advance`).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Clearance sweep: RQA quantifiers against RIC for several damping laws (the paper's Figs. 5–8).
 
 For every law and every clearance of the grid (µm), the point's ModelParams are the base
-parameters with ``ric = RIC/x0`` and ``c = law(RIC)``; :func:`bearing_app.analysis.analyse_point`
+parameters with ``ric = RIC/x0`` and ``c = law(RIC)``; :func:`bearing_app.study.point.analyse_point`
 does the rest. Points run in parallel on threads (the simulator and RQA kernels release the
 GIL), results come back in grid order whatever order they finish in, and a point that fails is a
 row with ``success=False`` and NaN measures — never an aborted sweep.
@@ -24,14 +24,14 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-from ._io import atomic_write_text
-from ._validation import check_finite_array, check_int
-from ._version import __version__
-from .analysis import STAT_COLUMNS, analyse_point, resolve_cache
-from .damping import DampingLaw, as_law
-from .params import Bearing, ModelParams, SimConfig, field_specs
-from .rqa import MEASURES, RQASettings
-from .units import scales
+from .._io import atomic_write_text
+from .._validation import check_finite_array, check_int
+from .._version import __version__
+from .point import STAT_COLUMNS, analyse_point, resolve_cache
+from ..dynamics.damping import DampingLaw, as_law
+from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
+from ..recurrence.measures import MEASURES, RQASettings
+from ..dynamics.units import scales
 
 __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS", "point_params",
            "check_grid"]
@@ -170,7 +170,7 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     Parameters
     ----------
     ric_um : clearances in µm, strictly increasing (default 1, 2, …, 50)
-    laws : damping law names or :class:`~bearing_app.damping.DampingLaw` values
+    laws : damping law names or :class:`~bearing_app.dynamics.damping.DampingLaw` values
     base : ModelParams of everything but ric and c (default ``ModelParams()``; its ric and c are
         ignored, and are not part of the cache key)
     sim, rqa : SimConfig and RQASettings (defaults: their defaults)

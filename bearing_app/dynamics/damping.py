@@ -2,7 +2,7 @@
 
 A law is a small frozen value, chosen by name in the API::
 
-    >>> from bearing_app.damping import as_law
+    >>> from bearing_app.dynamics.damping import as_law
     >>> as_law("stepped").c(12.0)
     0.08
 
@@ -33,8 +33,8 @@ from typing import ClassVar
 import numba
 import numpy as np
 
-from ._choices import LAW_NAMES
-from ._validation import check_choice, check_real
+from .._validation import check_choice, check_real
+from .params import LAW_NAMES
 
 __all__ = [
     "DampingLaw",

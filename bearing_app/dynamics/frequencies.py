@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from ._validation import check_int, check_real
+from .._validation import check_int, check_real
 from .params import Bearing, ModelParams
 
 __all__ = ["CharacteristicFrequencies", "characteristic_frequencies",

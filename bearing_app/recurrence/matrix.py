@@ -1,6 +1,6 @@
 """Recurrence matrices: thresholds, distances, the exact fixed-rate ε and a bit-set R (RQA.md §1).
 
-Definitions (RQA.md §1; the convention's rules in :mod:`bearing_app.conventions`):
+Definitions (RQA.md §1; the convention's rules in :mod:`bearing_app.recurrence.conventions`):
 
 * distance between delay vectors v_i, v_j (i, j = 0..N−1): a sequential loop over the m
   coordinates c = 0..m−1 of d_c = x_{i+cτ} − x_{j+cτ}: Euclidean √(Σ d_c²), maximum norm
@@ -41,14 +41,12 @@ import numpy as np
 from numba import boolean, float64, int64, types, uint8, uint32, uint64, void
 
 from ._bitset import ctz, transpose64
-from ._choices import METRICS
-from ._validation import check_choice, check_finite_array, check_int, check_real
-from .conventions import Convention, as_convention
+from .._validation import check_choice, check_finite_array, check_int, check_real
+from .conventions import METRICS, Convention, as_convention
 from .embedding import check_embedding, zscore
+from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold
 
 __all__ = [
-    "FixedThreshold",
-    "FixedRecurrenceRate",
     "RecurrenceMatrix",
     "recurrence_matrix",
     "METRICS",
@@ -68,51 +66,6 @@ _SAMPLE_MIN = 8192
 _DIRECT_PAIRS = 40_000      # below this many pairs, collect them all and select directly
 _COLLECT_CAP = 1 << 18      # collect a bin (or bracket) of at most this many pairs
 _SEED = 0x2545F4914F6CDD1D
-
-
-# ----------------------------------------------------------------------------------------------
-# Threshold rules
-# ----------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class FixedThreshold:
-    """R_ij = [d_ij < ε] for a given distance ε > 0."""
-
-    eps: float
-
-    def __post_init__(self):
-        object.__setattr__(self, "eps", check_real("eps", self.eps, 0.0, math.inf,
-                                                   lo_open=True, hi_open=True))
-
-    def to_dict(self) -> dict:
-        return {"kind": "eps", "value": self.eps}
-
-
-@dataclass(frozen=True)
-class FixedRecurrenceRate:
-    """ε chosen so that a fraction ``rate`` ∈ (0, 1) of the pairs recur (rule per convention)."""
-
-    rate: float
-
-    def __post_init__(self):
-        object.__setattr__(self, "rate", check_real("rate", self.rate, 0.0, 1.0,
-                                                    lo_open=True, hi_open=True))
-
-    def to_dict(self) -> dict:
-        return {"kind": "rate", "value": self.rate}
-
-
-def as_threshold(threshold):
-    if isinstance(threshold, (FixedThreshold, FixedRecurrenceRate)):
-        return threshold
-    raise ValueError(f"threshold = {threshold!r} must be FixedThreshold(eps) or "
-                     "FixedRecurrenceRate(rate)")
-
-
-def threshold_from_dict(d: dict):
-    kind = check_choice("threshold kind", d.get("kind"), ("eps", "rate"))
-    return FixedThreshold(d["value"]) if kind == "eps" else FixedRecurrenceRate(d["value"])
 
 
 def squared_threshold(eps: float, strict: bool) -> float:

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ._validation import check_finite_array, check_int
+from .._validation import check_finite_array, check_int
 
 __all__ = ["embed", "check_embedding", "zscore"]
 

@@ -1,6 +1,6 @@
 """Line histograms and recurrence-time statistics of a bit-set recurrence matrix (RQA.md §2, §3).
 
-All kernels read R (N rows × ⌈N/64⌉ uint64 words, see :mod:`bearing_app._bitset`); R is
+All kernels read R (N rows × ⌈N/64⌉ uint64 words, see :mod:`bearing_app.recurrence._bitset`); R is
 symmetric, so the runs of a column are the runs of the row with the same index.
 
 * :func:`diagonal_histogram` — P(l), the number of diagonal lines (maximal runs of 1 along

@@ -1,6 +1,6 @@
 """Dimensionless ↔ engineering units (MODEL.md §3). Every conversion of the project lives here.
 
-Scales of the dimensionless form, from a :class:`~bearing_app.params.Bearing`:
+Scales of the dimensionless form, from a :class:`~bearing_app.dynamics.params.Bearing`:
 
 * length  x0 (20 µm by default),
 * time    1/ω0 with ω0 = sqrt(K_b·x0^(1/2)/m)  (≈ 2221.7 rad/s, so one time unit ≈ 0.45 ms),
@@ -122,7 +122,7 @@ def to_model(op: OperatingPoint, bearing: Bearing = _DEFAULT_BEARING, *, damping
     """Engineering units → :class:`ModelParams`.
 
     ``damping`` optionally overrides ``op.damping_ns_m`` with a damping law
-    (:mod:`bearing_app.damping`) evaluated at ``op.ric_um``; the result is validated against the
+    (:mod:`bearing_app.dynamics.damping`) evaluated at ``op.ric_um``; the result is validated against the
     ModelParams bounds, so an out-of-range physical value fails with the dimensionless range named.
     """
     s = scales(bearing)

@@ -4,8 +4,8 @@
 * :class:`SimConfig` — the simulation protocol of MODEL.md §5 (sampling, transient, tolerances).
 * :class:`Bearing` — geometry, contact constant, mass and length scale (SI side, MODEL.md §1).
 
-:class:`bearing_app.units.OperatingPoint` is the same set as ModelParams in engineering units
-(µm, rpm, N, N·s/m); :mod:`bearing_app.units` converts between the two.
+:class:`bearing_app.dynamics.units.OperatingPoint` is the same set as ModelParams in engineering units
+(µm, rpm, N, N·s/m); :mod:`bearing_app.dynamics.units` converts between the two.
 
 Every field carries ``metadata["spec"]``, a :class:`FieldSpec` with its allowed range, unit and
 label; the UI builds its sliders from the same specs, so controls and validation never disagree.
@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ._validation import check_int, check_real
+from .._validation import check_int, check_real
 
 __all__ = [
     "FieldSpec",
@@ -29,7 +29,12 @@ __all__ = [
     "field_specs",
     "GAMMA_6309",
     "is_close_params",
+    "LAW_NAMES",
 ]
+
+#: Damping-law names, in the order of their integer codes inside the kernels
+#: (``ModelParams`` carries the resolved c̃; :mod:`.damping` implements the laws).
+LAW_NAMES = ("constant", "stepped", "linear", "table")
 
 #: D/d_p of the 6309 (MODEL.md §1): 17.462 mm / 72.5 mm.
 GAMMA_6309 = 17.462 / 72.5
@@ -100,14 +105,14 @@ class _Params:
 class ModelParams(_Params):
     """The dimensionless 2-DOF model (MODEL.md §3). Lengths in units of x0 = 20 µm, time in 1/ω0.
 
-    Defaults: the 6309 at the app's default operating point (see ``bearing_app.presets``).
+    Defaults: the 6309 at the app's default operating point (see ``bearing_app.study.presets``).
     """
 
     z: int = _f(8, 3, 64, "", "number of balls Z", integer=True)
     gamma: float = _f(GAMMA_6309, 0.0, 1.0, "", "D/d_p (ball / pitch diameter)",
                       lo_open=True, hi_open=True)
     # Defaults of the operating point: chosen in notebooks/04_operating_point.ipynb (numbers
-    # there and in bearing_app.presets). Each value's reason:
+    # there and in bearing_app.study.presets). Each value's reason:
     # ω̃ = 0.38 ≈ 8060 rpm, 95 % of the 6309's 8500 rpm limiting speed: in the speed band
     # ω̃ ≈ 0.32–0.40 where, at this light load, the paper's Fig. 3/4 contrast holds in two
     # independent windows (full contact and long diagonals at 15 µm, impacts and more isolated

@@ -4,7 +4,7 @@ This is what a sweep does at each (law, RIC) and what ``bearing-app rqa`` does f
 both go through the point cache. (The app computes its current point itself, because it also
 needs the recurrence matrix for the plot; it caches only the trajectory.)
 
-* :func:`cached_simulate` — a :class:`~bearing_app.simulate.Trajectory`, cached by (params, sim).
+* :func:`cached_simulate` — a :class:`~bearing_app.dynamics.integrator.Trajectory`, cached by (params, sim).
 * :func:`analyse_point` — a :class:`PointResult`: the 13 RQA measures of the steady-state
   vertical acceleration, the ε used, signal statistics (RMS and peak of X″, dimensionless and
   in m/s²; fraction of samples with no ball in contact) and the success flag. A failed
@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cache import ResultCache, default_cache
-from .params import Bearing, ModelParams, SimConfig
-from .rqa import MEASURES, RQASettings, rqa
-from .simulate import Trajectory, simulate
-from .units import scales
+from ..dynamics.params import Bearing, ModelParams, SimConfig
+from ..recurrence.measures import MEASURES, RQASettings, rqa
+from ..dynamics.integrator import Trajectory, simulate
+from ..dynamics.units import scales
 
 __all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache"]
 
@@ -49,7 +49,7 @@ def _sim_inputs(params: ModelParams, sim: SimConfig) -> dict:
 
 
 def cached_simulate(params: ModelParams, sim: SimConfig, cache="default") -> Trajectory:
-    """:func:`~bearing_app.simulate.simulate`, through the cache (kind ``"trajectory"``)."""
+    """:func:`~bearing_app.dynamics.integrator.simulate`, through the cache (kind ``"trajectory"``)."""
     store = resolve_cache(cache)
     if store is None:
         return simulate(params, sim)

@@ -45,7 +45,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from ._version import __version__
+from .._version import __version__
 
 __all__ = ["ResultCache", "Entry", "default_cache", "cache_dir", "canonical_json", "make_key",
            "ENV_VAR", "MAX_ENV_VAR"]

@@ -20,7 +20,7 @@ import os
 import sys
 import time
 
-from ._io import atomic_write_text
+from .._io import atomic_write_text
 
 __all__ = ["main", "build_parser", "read_signal"]
 
@@ -99,7 +99,7 @@ def _dump_json(doc) -> str:
 
 
 def _range(spec) -> str:
-    from ._validation import format_range
+    from .._validation import format_range
     return format_range(spec.lo, spec.hi, spec.lo_open, spec.hi_open)
 
 
@@ -126,8 +126,8 @@ def _spec_type(name: str, spec):
 
 def _bounded(name: str, integer: bool, lo: float, hi: float = math.inf, *,
              lo_open: bool = False, hi_open: bool = False, unit: str = "", percent: bool = False):
-    from ._validation import check_int, check_real
-    from .params import FieldSpec
+    from .._validation import check_int, check_real
+    from ..dynamics.params import FieldSpec
     spec = FieldSpec(lo, hi, unit, name, integer, lo_open, hi_open)
 
     def convert(text: str):
@@ -174,9 +174,9 @@ def _add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
 
     Defaults are stored as None and filled in by :func:`_model_from_args`, so a command can tell
     which options were given (``rqa --signal`` refuses them)."""
-    from ._choices import LAW_NAMES
-    from .params import SimConfig, field_specs
-    from .units import OperatingPoint
+    from ..dynamics.params import LAW_NAMES
+    from ..dynamics.params import SimConfig, field_specs
+    from ..dynamics.units import OperatingPoint
 
     g = p.add_argument_group("operating point (engineering units; defaults: the app's default point)")
     op = OperatingPoint()
@@ -206,8 +206,8 @@ def _add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
 
 
 def _model_option_names(exclude=()) -> list[str]:
-    from .params import SimConfig, field_specs
-    from .units import OperatingPoint
+    from ..dynamics.params import SimConfig, field_specs
+    from ..dynamics.units import OperatingPoint
     return ([n for n in field_specs(OperatingPoint) if n not in exclude] + ["damping_law"]
             + ["preset"] + list(field_specs(SimConfig)))
 
@@ -217,8 +217,8 @@ def _given(args, names) -> list[str]:
 
 
 def _operating_point(args, exclude=()):
-    from .params import field_specs
-    from .units import OperatingPoint
+    from ..dynamics.params import field_specs
+    from ..dynamics.units import OperatingPoint
 
     op = OperatingPoint()
     changes = {n: getattr(args, n) for n in field_specs(OperatingPoint)
@@ -227,11 +227,11 @@ def _operating_point(args, exclude=()):
 
 
 def _sim_config(args):
-    from .params import SimConfig, field_specs
+    from ..dynamics.params import SimConfig, field_specs
 
     cfg = SimConfig()
     if getattr(args, "preset", None) is not None:
-        from .presets import PRESETS
+        from ..study.presets import PRESETS
         preset = PRESETS[args.preset]
         m = getattr(args, "m", preset.rqa.m)
         tau = getattr(args, "tau", preset.rqa.tau)
@@ -241,7 +241,7 @@ def _sim_config(args):
 
 
 def _model_from_args(args):
-    from .units import to_model
+    from ..dynamics.units import to_model
 
     if args.damping_law is not None and args.damping_ns_m is not None:
         raise _CliError("--damping-law and --damping-ns-m both set the damping; give one of them")
@@ -251,8 +251,7 @@ def _model_from_args(args):
 
 
 def _add_rqa_args(p: argparse.ArgumentParser) -> None:
-    from ._choices import METRICS
-    from .conventions import CONVENTIONS
+    from ..recurrence.conventions import CONVENTIONS, METRICS
 
     g = p.add_argument_group("recurrence analysis (RQA.md; defaults: the paper's m = 5, τ = 5, "
                              "RR = 5 %)")
@@ -288,8 +287,8 @@ def _add_rqa_args(p: argparse.ArgumentParser) -> None:
 
 
 def _rqa_from_args(args):
-    from .recurrence import FixedRecurrenceRate, FixedThreshold
-    from .rqa import RQASettings
+    from ..recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
+    from ..recurrence.measures import RQASettings
 
     if args.eps is not None:
         threshold = FixedThreshold(args.eps)
@@ -305,7 +304,7 @@ def _open_cache(args):
     command, so $BEARING_APP_CACHE_DIR is read when the command runs)."""
     if getattr(args, "no_cache", False):
         return None
-    from .cache import ResultCache
+    from ..study.cache import ResultCache
     return ResultCache()
 
 
@@ -431,8 +430,8 @@ def _read_csv_signal(path: str, column: str | None):
 def _cmd_simulate(args) -> int:
     import numpy as np
 
-    from ._version import __version__
-    from .simulate import simulate
+    from .._version import __version__
+    from ..dynamics.integrator import simulate
 
     _check_output(args.output)
     op, params, config = _model_from_args(args)
@@ -454,8 +453,8 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_rqa(args) -> int:
-    from ._version import __version__
-    from .rqa import MEASURES
+    from .._version import __version__
+    from ..recurrence.measures import MEASURES
 
     _check_output(args.output)
     settings = _rqa_from_args(args)
@@ -466,7 +465,7 @@ def _cmd_rqa(args) -> int:
         if given:
             raise _CliError(f"--signal cannot be combined with {', '.join(given)} (those "
                             "options describe a simulated point)")
-        from .rqa import rqa
+        from ..recurrence.measures import rqa
 
         x, info = read_signal(args.signal, args.column)
         n_vec = settings.check_length(x.size)
@@ -476,7 +475,7 @@ def _cmd_rqa(args) -> int:
     else:
         if args.column is not None:
             raise _CliError("--column needs --signal (it picks the column of a CSV signal)")
-        from .analysis import analyse_point
+        from ..study.point import analyse_point
 
         op, params, config = _model_from_args(args)
         n_vec = settings.check_length(config.n_samples)
@@ -515,8 +514,8 @@ def _parse_ric_list(text: str) -> list[float]:
 def _grid_from_args(args):
     import numpy as np
 
-    from .params import Bearing, ModelParams, field_specs
-    from .sweep import check_grid
+    from ..dynamics.params import Bearing, ModelParams, field_specs
+    from ..study.sweep import check_grid
 
     spec = field_specs(ModelParams)["ric"]
     x0 = Bearing().x0_um
@@ -548,7 +547,7 @@ def _grid_from_args(args):
 
 
 def _parse_laws(text: str) -> tuple[str, ...]:
-    from .damping import LAW_NAMES, as_law
+    from ..dynamics.damping import LAW_NAMES, as_law
 
     names = tuple(t.strip() for t in text.split(",") if t.strip())
     if not names:
@@ -597,13 +596,13 @@ class _ProgressBar:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import sweep
+    from ..study.sweep import sweep
 
     ext = _check_output(args.output, (".csv", ".json"))
     grid = _grid_from_args(args)
     exclude = _SWEPT
     op = _operating_point(args, exclude)
-    from .units import to_model
+    from ..dynamics.units import to_model
     base = to_model(op)          # ric and c are replaced at each point
     config = _sim_config(args)
     settings = _rqa_from_args(args)
@@ -641,7 +640,7 @@ def _size(n: int) -> str:
 
 def _inventory(store) -> dict[str, tuple[int, int]]:
     """{kind: (entries, bytes)} of the disk cache."""
-    from .cache import _FORMAT
+    from ..study.cache import _FORMAT
 
     root = store.directory / _FORMAT
     out = {}
@@ -654,7 +653,7 @@ def _inventory(store) -> dict[str, tuple[int, int]]:
 
 
 def _cmd_clear_cache(args) -> int:
-    from .cache import ENV_VAR, MAX_ENV_VAR, ResultCache, cache_dir
+    from ..study.cache import ENV_VAR, MAX_ENV_VAR, ResultCache, cache_dir
 
     d = cache_dir()
     if d is None:
@@ -675,7 +674,7 @@ def _cmd_clear_cache(args) -> int:
 
 
 def _cmd_warmup(args) -> int:
-    from .warmup import compile_bytecode, warm_up
+    from ..warmup import compile_bytecode, warm_up
 
     compile_bytecode()
     if not args.quiet:
@@ -689,11 +688,11 @@ def _cmd_warmup(args) -> int:
 def _cmd_serve(args) -> int:
     from pathlib import Path
 
-    from .warmup import compile_bytecode
+    from ..warmup import compile_bytecode
 
     compile_bytecode()   # the server imports every module: from .pyc, ~0.15 s sooner
 
-    ui = Path(__file__).parent / "ui"
+    ui = Path(__file__).resolve().parent.parent / "ui"
     cmd = ["panel", "serve", str(ui / "serve_app.py"),
            "--port", str(args.port), "--address", args.address,
            "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
@@ -721,8 +720,8 @@ _EPILOG = ("Bad input (out-of-range values, empty or unsorted grids, unknown law
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .cache import ENV_VAR
-    from .params import Bearing, ModelParams, field_specs
+    from ..study.cache import ENV_VAR
+    from ..dynamics.params import Bearing, ModelParams, field_specs
 
     parser = _Parser(
         prog="bearing-app",

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .params import SimConfig
-from .recurrence import FixedRecurrenceRate
-from .rqa import RQASettings
-from .units import OperatingPoint
+from ..dynamics.params import SimConfig
+from ..recurrence.thresholds import FixedRecurrenceRate
+from ..recurrence.measures import RQASettings
+from ..dynamics.units import OperatingPoint
 
 __all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS"]
 

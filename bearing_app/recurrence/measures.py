@@ -1,12 +1,12 @@
 """Recurrence quantification analysis: the 13 measures of RQA.md §2 ("crp") and §3 ("pyunicorn").
 
-``rqa(x, …)`` embeds x, builds R^w (:mod:`bearing_app.recurrence`), computes the line histograms
-and recurrence-time sums (:mod:`bearing_app.lines`) and the network sums
-(:mod:`bearing_app.network`) in numba kernels, and evaluates each measure as a small function of
+``rqa(x, …)`` embeds x, builds R^w (:mod:`bearing_app.recurrence.matrix`), computes the line histograms
+and recurrence-time sums (:mod:`bearing_app.recurrence.lines`) and the network sums
+(:mod:`bearing_app.recurrence.network`) in numba kernels, and evaluates each measure as a small function of
 those; ``rqa_from_matrix(R, …)`` does the same for a precomputed 0/1 matrix.
 
 Notation: N vectors, Theiler window w, K = ΣR^w, P(l) diagonal lines, P(v) vertical lines.
-The measures ("crp"; the "pyunicorn" differences are listed in :mod:`bearing_app.conventions`):
+The measures ("crp"; the "pyunicorn" differences are listed in :mod:`bearing_app.recurrence.conventions`):
 
 ========  ====================================================================================
 RR        K / ((N − w)(N − w + 1)); K / N² for w = 0
@@ -43,23 +43,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import check_choice, check_finite_array, check_int
-from .conventions import CONVENTIONS, Convention, as_convention
+from .._validation import check_choice, check_finite_array, check_int
+from .conventions import CONVENTIONS, METRICS, Convention, as_convention
 from .embedding import check_embedding
 from .lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
 from .network import clustering, degrees_and_triangles, transitivity
-from .recurrence import (
-    METRICS,
-    FixedRecurrenceRate,
-    FixedThreshold,
-    RecurrenceMatrix,
-    as_threshold,
-    build_bits,
-    check_theiler,
-    matrix_from_dense,
-    prepare_series,
-    threshold_from_dict,
-)
+from .matrix import RecurrenceMatrix, build_bits, check_theiler, matrix_from_dense, prepare_series
+from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold, threshold_from_dict
 
 __all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES"]
 
@@ -341,7 +331,7 @@ def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
 
 def _warm() -> None:
     """Run every RQA kernel once on a tiny input (both conventions, all metrics, both rules)."""
-    from . import recurrence
+    from . import matrix as recurrence
 
     x = np.sin(np.arange(60) * 0.4) + 0.01 * np.cos(np.arange(60) * 1.7)
     for conv in CONVENTIONS:

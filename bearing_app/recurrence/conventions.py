@@ -63,9 +63,12 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ._validation import check_choice
+from .._validation import check_choice
 
-__all__ = ["Convention", "CRP", "PYUNICORN", "CONVENTIONS", "as_convention"]
+__all__ = ["Convention", "CRP", "PYUNICORN", "CONVENTIONS", "METRICS", "as_convention"]
+
+#: Distance names accepted by ``metric``, in the order of their codes inside the kernels.
+METRICS = ("euclidean", "max", "manhattan")
 
 
 @dataclass(frozen=True)

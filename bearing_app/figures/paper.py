@@ -15,7 +15,7 @@ asked, see :func:`save`):
 * :func:`fig_hertz_contact`, :func:`fig_embedding` — teaching figures for the notebooks (the
   contact law and the loaded zone; delay vectors and the fixed-rate threshold ε).
 
-Statistics (plain NumPy/pandas on :class:`~bearing_app.sweep.SweepResult` objects):
+Statistics (plain NumPy/pandas on :class:`~bearing_app.study.sweep.SweepResult` objects):
 
 * :func:`pure_zones` — the parts of each clearance class that belong to no other class;
 * :func:`replicate_agreement` — how much of a curve's variation over RIC survives a second,
@@ -35,10 +35,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .classes import CLEARANCE_CLASSES
-from .damping import as_law
-from .params import Bearing
-from .units import scales
+from ..study.classes import CLEARANCE_CLASSES
+from ..dynamics.damping import as_law
+from ..dynamics.params import Bearing
+from ..dynamics.units import scales
 
 __all__ = [
     "CLASS_COLORS", "LAW_COLORS", "PAPER_NINE", "PAPER_FIGURE_OF",
@@ -237,7 +237,7 @@ def fig_rqa_vs_clearance(result, measures: Sequence[str] = PAPER_NINE, *,
                          title: str | None = None, panel_size=(4.3, 1.75)):
     """Quantifiers against RIC: one row per measure, one column per damping law.
 
-    ``result`` (and ``replicate``) are :class:`~bearing_app.sweep.SweepResult` objects; the
+    ``result`` (and ``replicate``) are :class:`~bearing_app.study.sweep.SweepResult` objects; the
     replicate, if given, is drawn as a thin grey line — where the two disagree, the curve's
     detail is noise of the finite window, not an effect of the clearance. Rows share their
     y-axis, so constant and variable damping compare directly. Failed points are gaps.
@@ -381,7 +381,7 @@ def fig_hertz_contact(trajectory, *, sample: int = 0, bearing: Bearing | None = 
     Right: the balls of ``trajectory`` at one sample — angular position, deflection δ̃_i and
     force (MODEL.md §2), so the loaded zone and the balls out of contact are visible."""
     _, plt = _mpl()
-    from .model import contact_deflections
+    from ..dynamics.model import contact_deflections
     b = Bearing() if bearing is None else bearing
     s = scales(b)
     fig = plt.figure(figsize=figsize)
@@ -429,12 +429,12 @@ def fig_embedding(x, *, m: int = 5, tau: int = 5, rate: float = 0.05, dt: float 
                   start: int = 0, length: int = 120, seed: int = 0, figsize=(10.5, 3.6)):
     """Left: a stretch of the z-scored series with the m delayed samples of one vector v_i.
     Right: the distribution of distances ‖v_i − v_j‖ with the fixed-rate threshold ε (the
-    ``rate`` quantile; computed exactly by :func:`bearing_app.rqa`, here from a sample of pairs
+    ``rate`` quantile; computed exactly by :func:`bearing_app.recurrence.measures`, here from a sample of pairs
     for the picture)."""
     _, plt = _mpl()
-    from .embedding import embed
-    from .rqa import rqa
-    from .recurrence import FixedRecurrenceRate
+    from ..recurrence.embedding import embed
+    from ..recurrence.measures import rqa
+    from ..recurrence.thresholds import FixedRecurrenceRate
     x = np.asarray(x, float)
     z = (x - x.mean()) / x.std()
     v = embed(z, m, tau)
@@ -638,9 +638,9 @@ def decision_scores(a, b, *, r_small: float = 15.0, r_large: float = 42.0,
 
 
 def sweep_from_frame(frame):
-    """A :class:`~bearing_app.sweep.SweepResult` from a table of its rows (e.g. a CSV export
+    """A :class:`~bearing_app.study.sweep.SweepResult` from a table of its rows (e.g. a CSV export
     read back, or one slice of stacked sweeps), so the statistics above apply to it."""
-    from .sweep import SweepResult
+    from ..study.sweep import SweepResult
     cols = {k: np.asarray(frame[k].to_numpy()) for k in frame.columns}
     cols["law"] = np.asarray(frame["law"].astype(str).to_numpy())
     return SweepResult(cols, {})

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ._validation import check_real
+from .._validation import check_real
 
 __all__ = ["ClearanceClass", "CLEARANCE_CLASSES", "classes_containing", "class_by_name"]
 
