@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
-import json
 import math
 import os
 import sys
@@ -72,25 +70,6 @@ def _check_output(path: str, extensions: tuple[str, ...] = ()) -> str:
     if not os.access(d, os.W_OK):
         raise _CliError(f"-o/--output = {path!r}: directory {d!r} is not writable")
     return ext
-
-
-def _plain(obj):
-    """JSON-able copy: NumPy scalars → Python, NaN/inf → None (strict JSON has no NaN)."""
-    import numpy as np
-
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
-def _dump_json(doc) -> str:
-    return json.dumps(_plain(doc), indent=1, allow_nan=False) + "\n"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -428,10 +407,9 @@ def _read_csv_signal(path: str, column: str | None):
 
 
 def _cmd_simulate(args) -> int:
-    import numpy as np
-
     from .._version import __version__
     from ..dynamics.integrator import simulate
+    from ..study.exports import trace_csv
 
     _check_output(args.output)
     op, params, config = _model_from_args(args)
@@ -439,13 +417,8 @@ def _cmd_simulate(args) -> int:
     if not tr.success:
         print(f"bearing-app simulate: simulation failed: {tr.message}", file=sys.stderr)
         return 1
-    cols = tr.table()
-    header = ",".join(cols)
-    data = np.column_stack([np.asarray(v, dtype=float) for v in cols.values()])
-    buf = io.StringIO()
-    buf.write(f"# bearing_app {__version__} simulate: {params}\n# {config}\n# {op}\n")
-    np.savetxt(buf, data, delimiter=",", header=header, comments="", fmt="%.10g")
-    atomic_write_text(args.output, buf.getvalue())
+    text = trace_csv(tr, [f"bearing_app {__version__} simulate: {params}", config, op])
+    atomic_write_text(args.output, text)
     if args.output != "-":
         print(f"wrote {config.n_samples} samples to {args.output} "
               f"({tr.n_steps} steps, {tr.n_rhs} rhs calls)", file=sys.stderr)
@@ -453,13 +426,11 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_rqa(args) -> int:
-    from .._version import __version__
-    from ..recurrence.measures import MEASURES
+    from ..study.exports import rqa_document, rqa_json
 
     _check_output(args.output)
     settings = _rqa_from_args(args)
     zscore = settings.rules.zscore if settings.normalize is None else settings.normalize
-    doc = {"version": __version__, "command": "rqa"}
     if args.signal is not None:
         given = _given(args, _model_option_names())
         if given:
@@ -471,7 +442,7 @@ def _cmd_rqa(args) -> int:
         n_vec = settings.check_length(x.size)
         res = rqa(x, settings=settings)
         measures, eps = res.to_dict(), res.eps
-        doc["source"] = {"kind": "signal", **info}
+        source = {"kind": "signal", **info}
     else:
         if args.column is not None:
             raise _CliError("--column needs --signal (it picks the column of a CSV signal)")
@@ -484,14 +455,13 @@ def _cmd_rqa(args) -> int:
             print(f"bearing-app rqa: {point.message}", file=sys.stderr)
             return 1
         measures, eps = point.measures, point.eps
-        doc["source"] = {"kind": "simulation", "signal": "ax (vertical acceleration X″, "
+        source = {"kind": "simulation", "signal": "ax (vertical acceleration X″, "
                          "dimensionless)", "operating_point": op.to_dict(),
                          "damping_law": args.damping_law, "params": params.to_dict(),
                          "sim": config.to_dict(), "n_samples": config.n_samples,
                          "stats": point.stats}
-    doc.update({"settings": settings.to_dict(), "zscore": bool(zscore), "n_vectors": n_vec,
-                "eps": eps, "measures": {k: measures[k] for k in MEASURES}})
-    atomic_write_text(args.output, _dump_json(doc))
+    doc = rqa_document("rqa", source, settings, zscore, n_vec, eps, measures)
+    atomic_write_text(args.output, rqa_json(doc))
     if args.output != "-":
         print(f"wrote the 13 measures to {args.output}", file=sys.stderr)
     return 0

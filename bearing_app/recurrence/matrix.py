@@ -41,10 +41,10 @@ import numpy as np
 from numba import boolean, float64, int64, types, uint8, uint32, uint64, void
 
 from ._bitset import ctz, transpose64
-from .._validation import check_choice, check_finite_array, check_int, check_real
+from .._validation import check_choice, check_finite_array, check_int
 from .conventions import METRICS, Convention, as_convention
 from .embedding import check_embedding, zscore
-from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold
+from .thresholds import FixedThreshold, as_threshold
 
 __all__ = [
     "RecurrenceMatrix",

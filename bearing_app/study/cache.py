@@ -35,7 +35,6 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 import threading
 import zipfile
 from collections import OrderedDict
@@ -45,6 +44,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from .._io import atomic_writer
 from .._version import __version__
 
 __all__ = ["ResultCache", "Entry", "default_cache", "cache_dir", "canonical_json", "make_key",
@@ -265,14 +265,8 @@ class ResultCache:
             return
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{key[:12]}-", suffix=".tmp")
-            try:
-                with os.fdopen(fd, "wb") as f:
-                    np.savez(f, **{_META: np.array(canonical_json(record))}, **entry.arrays)
-                os.replace(tmp, path)
-            finally:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
+            with atomic_writer(path, "wb") as f:
+                np.savez(f, **{_META: np.array(canonical_json(record))}, **entry.arrays)
             size = path.stat().st_size
         except OSError:
             return  # a read-only or full disk degrades the cache to memory only

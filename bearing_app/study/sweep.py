@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import io
-import json
-import math
 import os
 import sys
 import threading
@@ -24,7 +22,7 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, json_text, plain
 from .._validation import check_finite_array, check_int
 from .._version import __version__
 from .point import STAT_COLUMNS, analyse_point, resolve_cache
@@ -112,7 +110,7 @@ class SweepResult:
 
     def rows(self) -> list[dict]:
         keys = list(self.columns)
-        return [{k: _py(self.columns[k][i]) for k in keys} for i in range(len(self))]
+        return [{k: plain(self.columns[k][i]) for k in keys} for i in range(len(self))]
 
     def to_pandas(self):
         import pandas as pd
@@ -120,8 +118,7 @@ class SweepResult:
 
     def to_json(self, path=None) -> str:
         """JSON with ``meta`` (all inputs, the package version) and ``rows``; NaN as null."""
-        text = json.dumps({"meta": dict(self.meta), "rows": self.rows()}, indent=1,
-                          default=_py, allow_nan=False)
+        text = json_text({"meta": dict(self.meta), "rows": self.rows()})
         if path is not None:
             atomic_write_text(path, text)
         return text
@@ -130,21 +127,12 @@ class SweepResult:
         """CSV with the inputs as ``# {json}`` comment lines first (pandas: ``comment='#'``)."""
         buf = io.StringIO()
         buf.write(f"# bearing_app {__version__} clearance sweep\n")
-        buf.write(f"# {json.dumps(dict(self.meta), default=_py, allow_nan=False)}\n")
+        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
         self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
         text = buf.getvalue()
         if path is not None:
             atomic_write_text(path, text)
         return text
-
-
-def _py(v):
-    """NumPy scalar → plain Python (NaN → None, for strict JSON)."""
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
 
 
 def _be_nicer(nice: int) -> None:
