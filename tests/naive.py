@@ -1,6 +1,6 @@
 """Slow, obviously-correct references (in the style of stumpy's tests/naive.py).
 
-Each function transcribes a formula of ../shared/MODEL.md or ../shared/RQA.md as directly as
+Each function transcribes a formula of docs/model.md or docs/rqa.md as directly as
 possible, in plain Python/NumPy, with no attempt at speed. The kernels must equal these.
 """
 
@@ -12,12 +12,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 # ----------------------------------------------------------------------------------------------
-# The bearing model (MODEL.md §3), written straight from the equations.
+# The bearing model (docs/model.md §3), written straight from the equations.
 # ----------------------------------------------------------------------------------------------
 
 
 def model_rhs(t, s, p):
-    """d/dτ (X, Y, X′, Y′) with per-ball trig exactly as printed in MODEL.md §3."""
+    """d/dτ (X, Y, X′, Y′) with per-ball trig exactly as printed in docs/model.md §3."""
     X, Y, VX, VY = s
     wc = 0.5 * p.omega * (1.0 - p.gamma)
     fx_c = fy_c = 0.0
@@ -58,10 +58,10 @@ def contact_count(p, t, X, Y):
 
 
 # ----------------------------------------------------------------------------------------------
-# Recurrence analysis (RQA.md). Owned by the RQA work; appended below this line.
+# Recurrence analysis (docs/rqa.md). Owned by the RQA work; appended below this line.
 # ----------------------------------------------------------------------------------------------
 #
-# Each function below is a literal transcription of one rule of RQA.md (section numbers in the
+# Each function below is a literal transcription of one rule of docs/rqa.md (section numbers in the
 # docstrings), written with plain loops over a dense 0/1 matrix so that it is easy to check by
 # eye. The two conventions are spelled out as explicit branches on the name ("crp" or
 # "pyunicorn"), independently of bearing_app.recurrence.conventions.
@@ -77,7 +77,7 @@ def rqa_zscore(x, ddof):
 
 
 def rqa_embed(x, m, tau):
-    """v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n − (m−1)τ (RQA.md §1)."""
+    """v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n − (m−1)τ (docs/rqa.md §1)."""
     n_vec = len(x) - (m - 1) * tau
     return np.array([[float(x[i + k * tau]) for k in range(m)] for i in range(n_vec)])
 
@@ -109,7 +109,7 @@ def rqa_distance_matrix(emb, metric):
 
 def rqa_recurrence_matrix(x, m, tau, *, eps=None, rate=None, metric="euclidean", theiler=1,
                           convention="crp", normalize=None):
-    """R^w and the ε used, by a full sort of the distances (RQA.md §1, §3).
+    """R^w and the ε used, by a full sort of the distances (docs/rqa.md §1, §3).
 
     crp: z-score with the sample std (MATLAB's std, as crqa does); fixed ε: d < ε; fixed rate q:
     ε = the ⌈q·M⌉-th smallest of the distances of the M pairs i < j with j − i ≥ w (i ≤ j when
@@ -220,7 +220,7 @@ def rqa_T2_crp(rec):
 
 
 def rqa_RTE_crp(rec):
-    """RQA.md §2 RTE: diagonal set to 1, inner white runs, d = length + 1, / ln T_max."""
+    """docs/rqa.md §2 RTE: diagonal set to 1, inner white runs, d = length + 1, / ln T_max."""
     n = len(rec)
     r1 = rec.copy()
     for i in range(n):
@@ -255,7 +255,7 @@ def rqa_network(rec):
 
 
 def rqa_measures(rec, *, theiler=1, lmin=2, vmin=2, convention="crp"):
-    """The 13 measures of RQA.md §2 ("crp") or §3 ("pyunicorn") from R^w."""
+    """The 13 measures of docs/rqa.md §2 ("crp") or §3 ("pyunicorn") from R^w."""
     rec = np.asarray(rec, dtype=np.int64)
     n = len(rec)
     K = int(rec.sum())

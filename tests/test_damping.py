@@ -1,4 +1,4 @@
-"""Damping laws c̃(RIC) (MODEL.md §4), checked against the table's formulas written out here."""
+"""Damping laws c̃(RIC) (docs/model.md §4), checked against the table's formulas written out here."""
 
 import math
 

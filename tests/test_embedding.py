@@ -1,4 +1,4 @@
-"""Delay embedding and z-score (RQA.md §1) against tests/naive.py."""
+"""Delay embedding and z-score (docs/rqa.md §1) against tests/naive.py."""
 
 import math
 

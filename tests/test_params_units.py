@@ -1,4 +1,4 @@
-"""Parameters, validation and unit conversion (MODEL.md §1, §3; paper Table I)."""
+"""Parameters, validation and unit conversion (docs/model.md §1, §3; paper Table I)."""
 
 import math
 
@@ -12,7 +12,7 @@ from bearing_app.dynamics.units import accel_si, omega_to_rpm, rpm_to_omega, sam
 def test_scales_of_the_6309():
     s = scales()
     assert s.x0 == 20e-6
-    # ω0 = sqrt(K_b x0^(1/2) / m), F0 = K_b x0^(3/2), c0 = m ω0 (MODEL.md §3)
+    # ω0 = sqrt(K_b x0^(1/2) / m), F0 = K_b x0^(3/2), c0 = m ω0 (docs/model.md §3)
     assert s.omega0 == pytest.approx(math.sqrt(1.32e10 * math.sqrt(20e-6) / 11.96), rel=1e-15)
     assert s.omega0 == pytest.approx(2222, rel=1e-3)
     assert s.f0 == pytest.approx(1181, rel=1e-3)

@@ -1,4 +1,4 @@
-"""Recurrence matrices (RQA.md §1, §3): the kernels against full-sort references.
+"""Recurrence matrices (docs/rqa.md §1, §3): the kernels against full-sort references.
 
 * small N: R and ε equal tests/naive.py (dense distances, full sort) exactly, for both
   conventions, the three metrics, fixed ε and fixed rate, several m, τ and Theiler windows;
@@ -97,7 +97,7 @@ BIG = _big_signals()
 
 
 def _expected_upper(x, m, tau, metric_name, w, q, conv):
-    """ε by a full sort (RQA.md §1 / §3) and the upper-triangle pairs that recur."""
+    """ε by a full sort (docs/rqa.md §1 / §3) and the upper-triangle pairs that recur."""
     nv = len(x) - (m - 1) * tau
     ksel = max(w, 1) if conv is CRP else 1
     i, j, s = naive.rqa_pair_values(x, m, tau, metric_name, ksel)

@@ -1,4 +1,4 @@
-"""The line histograms, recurrence times and 13 measures against tests/naive.py (RQA.md §2, §3).
+"""The line histograms, recurrence times and 13 measures against tests/naive.py (docs/rqa.md §2, §3).
 
 Integers (histograms, Lmax, Vmax) must be equal; floats agree to 1e-12 (summation order of the
 entropies and means differs). Many seeded signals — random, periodic, noisy, chaotic (logistic,

@@ -1,4 +1,4 @@
-"""RQA.md §4: Marwan's stand-alone rp/rqa test case, reproduced to 1e-7 (all nine values)."""
+"""docs/rqa.md §4: Marwan's stand-alone rp/rqa test case, reproduced to 1e-7 (all nine values)."""
 
 import numpy as np
 import pytest

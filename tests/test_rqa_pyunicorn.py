@@ -1,4 +1,4 @@
-"""The "pyunicorn" convention against pyunicorn 1.0 itself (RQA.md §3, rule by rule).
+"""The "pyunicorn" convention against pyunicorn 1.0 itself (docs/rqa.md §3, rule by rule).
 
 pyunicorn's RecurrencePlot converts its input to float32 before embedding, so the signals here
 are float32-representable (``float32_exact``); then R must be identical. pyunicorn adds 1e-8 to

@@ -1,6 +1,6 @@
-"""The simulator against independent references (MODEL.md §3, §5).
+"""The simulator against independent references (docs/model.md §3, §5).
 
-* scipy's DOP853 at rtol 1e-12 on the equations written straight from MODEL.md (tests/naive.py),
+* scipy's DOP853 at rtol 1e-12 on the equations written straight from docs/model.md (tests/naive.py),
 * a linear case with a closed-form solution (no ball ever touches),
 * tolerance proportionality and step counts of a 5th-order method,
 * determinism, failure statuses, bad input, numba's on-disk cache.

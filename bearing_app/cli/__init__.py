@@ -232,7 +232,7 @@ def _model_from_args(args):
 def _add_rqa_args(p: argparse.ArgumentParser) -> None:
     from ..recurrence.conventions import CONVENTIONS, METRICS
 
-    g = p.add_argument_group("recurrence analysis (RQA.md; defaults: the paper's m = 5, τ = 5, "
+    g = p.add_argument_group("recurrence analysis (docs/rqa.md; defaults: the paper's m = 5, τ = 5, "
                              "RR = 5 %)")
     g.add_argument("--m", type=_bounded("m", True, 1), default=5, metavar="N",
                    help="embedding dimension m, range [1, inf), default %(default)s")

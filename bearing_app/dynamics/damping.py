@@ -1,4 +1,4 @@
-"""Damping laws c̃(RIC) of MODEL.md §4 (RIC in µm, c̃ dimensionless).
+"""Damping laws c̃(RIC) of docs/model.md §4 (RIC in µm, c̃ dimensionless).
 
 A law is a small frozen value, chosen by name in the API::
 

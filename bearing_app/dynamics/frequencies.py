@@ -1,4 +1,4 @@
-"""Characteristic bearing frequencies (MODEL.md §1), zero contact angle.
+"""Characteristic bearing frequencies (docs/model.md §1), zero contact angle.
 
 With f_s = Ω/2π the shaft frequency and γ = D/d_p:
 

@@ -1,4 +1,4 @@
-"""The simulator: adaptive Dormand–Prince 5(4) with dense output on the sample grid (MODEL.md §5).
+"""The simulator: adaptive Dormand–Prince 5(4) with dense output on the sample grid (docs/model.md §5).
 
 :func:`simulate` validates, packs the parameters and calls the numba kernel :func:`_dopri5`, which
 

@@ -1,4 +1,4 @@
-"""The right-hand side of the dimensionless 2-DOF model (MODEL.md §3), and nothing else.
+"""The right-hand side of the dimensionless 2-DOF model (docs/model.md §3), and nothing else.
 
     δ̃_i = X cos ψ_i + Y sin ψ_i − ric − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
     ψ_i  = 2π(i − 1)/Z + ω̃_c τ,         ω̃_c = (ω̃/2)(1 − γ)

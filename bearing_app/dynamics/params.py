@@ -1,8 +1,8 @@
 """Parameter sets as frozen dataclasses; bounds, units and labels live in the field metadata.
 
-* :class:`ModelParams` — the dimensionless model of MODEL.md §3 (what the integrator solves).
-* :class:`SimConfig` — the simulation protocol of MODEL.md §5 (sampling, transient, tolerances).
-* :class:`Bearing` — geometry, contact constant, mass and length scale (SI side, MODEL.md §1).
+* :class:`ModelParams` — the dimensionless model of docs/model.md §3 (what the integrator solves).
+* :class:`SimConfig` — the simulation protocol of docs/model.md §5 (sampling, transient, tolerances).
+* :class:`Bearing` — geometry, contact constant, mass and length scale (SI side, docs/model.md §1).
 
 :class:`bearing_app.dynamics.units.OperatingPoint` is the same set as ModelParams in engineering units
 (µm, rpm, N, N·s/m); :mod:`bearing_app.dynamics.units` converts between the two.
@@ -36,7 +36,7 @@ __all__ = [
 #: (``ModelParams`` carries the resolved c̃; :mod:`.damping` implements the laws).
 LAW_NAMES = ("constant", "stepped", "linear", "table")
 
-#: D/d_p of the 6309 (MODEL.md §1): 17.462 mm / 72.5 mm.
+#: D/d_p of the 6309 (docs/model.md §1): 17.462 mm / 72.5 mm.
 GAMMA_6309 = 17.462 / 72.5
 
 
@@ -103,7 +103,7 @@ class _Params:
 
 @dataclass(frozen=True)
 class ModelParams(_Params):
-    """The dimensionless 2-DOF model (MODEL.md §3). Lengths in units of x0 = 20 µm, time in 1/ω0.
+    """The dimensionless 2-DOF model (docs/model.md §3). Lengths in units of x0 = 20 µm, time in 1/ω0.
 
     Defaults: the 6309 at the app's default operating point (see ``bearing_app.study.presets``).
     """
@@ -147,7 +147,7 @@ class ModelParams(_Params):
 
 @dataclass(frozen=True)
 class SimConfig(_Params):
-    """Simulation protocol (MODEL.md §5), all in dimensionless time.
+    """Simulation protocol (docs/model.md §5), all in dimensionless time.
 
     ``t_transient`` defaults to 1000: the free response decays like exp(−c̃τ/2), so with the
     smallest damping of the paper (c̃ = 0.01) 1000 time units are five e-folding times 2/c̃
@@ -176,7 +176,7 @@ class SimConfig(_Params):
 
 @dataclass(frozen=True)
 class Bearing(_Params):
-    """The bearing and the scales of the dimensionless form (defaults: 6309, MODEL.md §1)."""
+    """The bearing and the scales of the dimensionless form (defaults: 6309, docs/model.md §1)."""
 
     z: int = _f(8, 3, 64, "", "number of balls Z", integer=True)
     ball_diameter_mm: float = _f(17.462, 0.0, 1000.0, "mm", "ball diameter D", lo_open=True)

@@ -1,4 +1,4 @@
-"""Dimensionless ↔ engineering units (MODEL.md §3). Every conversion of the project lives here.
+"""Dimensionless ↔ engineering units (docs/model.md §3). Every conversion of the project lives here.
 
 Scales of the dimensionless form, from a :class:`~bearing_app.dynamics.params.Bearing`:
 

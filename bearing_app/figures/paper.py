@@ -379,7 +379,7 @@ def fig_hertz_contact(trajectory, *, sample: int = 0, bearing: Bearing | None = 
                       delta_max_um: float = 12.0, figsize=(10.0, 4.0)):
     """Left: the Hertz law Q = K_b·δ^(3/2) in engineering units, with the rotor weight marked.
     Right: the balls of ``trajectory`` at one sample — angular position, deflection δ̃_i and
-    force (MODEL.md §2), so the loaded zone and the balls out of contact are visible."""
+    force (docs/model.md §2), so the loaded zone and the balls out of contact are visible."""
     _, plt = _mpl()
     from ..dynamics.model import contact_deflections
     b = Bearing() if bearing is None else bearing

@@ -1,16 +1,16 @@
-"""RQA conventions as data: which rules a tool applies (RQA.md §1–§3).
+"""RQA conventions as data: which rules a tool applies (docs/rqa.md §1–§3).
 
 A :class:`Convention` is a small frozen record of rules, read by the kernels' front ends; it is
 not a bag of independent switches (only the two presets are tested as wholes, and
 :func:`as_convention` accepts a preset name or a Convention).
 
-``CRP`` — the CRP Toolbox's ``crqa`` (RQA.md §1–§2), the default:
+``CRP`` — the CRP Toolbox's ``crqa`` (docs/rqa.md §1–§2), the default:
 
 * z-score the series first, with MATLAB's ``std`` (sample standard deviation, n − 1), as crqa
   does (``(x - mean(x)) ./ std(x)``);
 * fixed ε: ``d < ε``; fixed recurrence rate q: ε = the ⌈q·M⌉-th smallest distance among the
   M = (N − w)(N − w + 1)/2 pairs i < j with j − i ≥ w, then ``d ≤ ε``, so RR = q up to ties
-  (within one pair). For w = 0 RQA.md's "pairs i < j" and its count M disagree; we follow M:
+  (within one pair). For w = 0 the count M includes i = j (docs/rqa.md §1, choices):
   the sample is the pairs i ≤ j, the N zero self-distances included. Then the N LOI points
   count once in K but the sample treats them like pairs, and RR = (2⌈q·M⌉ − N)/N² falls short of
   q by about (1 − q)/N (0.06 % absolute at N = 1500); w ≥ 1 hits the target;
@@ -21,7 +21,7 @@ not a bag of independent switches (only the two presets are tested as wholes, an
 * T2 from the restart times of runs, RTE = normalised recurrence-period-density entropy,
   Clust = mean of C_v over nodes of degree ≥ 2, Trans = tr A³ / Σ_v k_v².
 
-``PYUNICORN`` — pyunicorn 1.0 ``RecurrencePlot`` / ``RecurrenceNetwork`` (RQA.md §3), checked rule
+``PYUNICORN`` — pyunicorn 1.0 ``RecurrencePlot`` / ``RecurrenceNetwork`` (docs/rqa.md §3), checked rule
 by rule against pyunicorn itself in tests/test_rqa_pyunicorn.py:
 
 * no z-score by default (if asked: the population std, as ``normalize_time_series`` does);
@@ -36,26 +36,25 @@ by rule against pyunicorn itself in tests/test_rqa_pyunicorn.py:
 * Clust = mean over all N nodes of C_v, with C_v = 0 where k_v < 2 (A = R − I);
   Trans = tr A³ / Σ_v k_v(k_v − 1), the standard transitivity (igraph's).
 
-Where pyunicorn 1.0 differs from RQA.md §3 as written, the preset follows pyunicorn (its purpose
-is agreement with it):
+Where pyunicorn 1.0 differs from the "crp" rules, the preset follows pyunicorn (its purpose is
+agreement with it; docs/rqa.md §3 lists each rule):
 
 * ``max_diaglength`` / ``max_vertlength`` return the longest line of *any* length; lmin and vmin
-  do not apply to Lmax and Vmax (RQA.md §3 does not list this, and "crp" returns 0 when no line
-  reaches lmin).
+  do not apply to Lmax and Vmax ("crp" returns 0 when no line reaches lmin).
 * pyunicorn converts the series to float32 before embedding (``to_cy(time_series, FIELD)``,
   FIELD = float32), then computes distances in float64. We do not round the input: agreement is
   exact for series that are representable in float32; for others ε differs in the 7th digit and
   a few borderline pairs can flip.
 * pyunicorn adds 1e-8 to every denominator (``self._epsilon``), so where a ratio is undefined it
   returns 0 (e.g. TT with no vertical line ≥ vmin) and elsewhere it is off by ~1e-8/denominator.
-  We return NaN for undefined ratios (RQA.md §2) and the exact ratio otherwise.
+  We return NaN for undefined ratios (docs/rqa.md §2) and the exact ratio otherwise.
 * pyunicorn has no Theiler window. With w ≥ 2 this preset clears the band 0 < |i − j| < w and
   keeps the LOI and the threshold rule unchanged (the N² distances are still the sample for the
   fixed rate); w = 0 and w = 1 are the same and equal pyunicorn.
 * pyunicorn has no T1; this preset uses the crp definition of T1 on R with its LOI.
 
 An empty line histogram gives ENTR = 0 in both presets (an empty sum; crqa and pyunicorn do the
-same), L = 0 (RQA.md §2), and for "pyunicorn" RTE = 0 when there is no white line.
+same), L = 0 (docs/rqa.md §2), and for "pyunicorn" RTE = 0 when there is no white line.
 """
 
 from __future__ import annotations

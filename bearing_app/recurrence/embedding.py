@@ -1,4 +1,4 @@
-"""Delay embedding and the z-score (RQA.md §1).
+"""Delay embedding and the z-score (docs/rqa.md §1).
 
 Forward delays: v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n − (m−1)τ.
 A recurrence plot needs N ≥ 2 vectors, so every entry point requires (m − 1)·τ < n − 1.

@@ -1,4 +1,4 @@
-"""Line histograms and recurrence-time statistics of a bit-set recurrence matrix (RQA.md §2, §3).
+"""Line histograms and recurrence-time statistics of a bit-set recurrence matrix (docs/rqa.md §2, §3).
 
 All kernels read R (N rows × ⌈N/64⌉ uint64 words, see :mod:`bearing_app.recurrence._bitset`); R is
 symmetric, so the runs of a column are the runs of the row with the same index.
@@ -14,8 +14,8 @@ symmetric, so the runs of a column are the runs of the row with the same index.
   Σ (r_{k+1} − r_k) = r_last − r_first over n − 1 gaps); T2 sums (restart rows of the runs that
   begin after a 0, i.e. not in row 0: Σ of their differences); and one white-line histogram:
   "rpde" — in R with the main diagonal set to 1, the white runs not touching the top or bottom
-  border, histogram of d = run length + 1 (RQA.md §2 RTE); "white" — every white run (maximal
-  run of 0) in R, those touching the borders included, histogram of the length (RQA.md §3).
+  border, histogram of d = run length + 1 (docs/rqa.md §2 RTE); "white" — every white run (maximal
+  run of 0) in R, those touching the borders included, histogram of the length (docs/rqa.md §3).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
-"""Recurrence matrices: thresholds, distances, the exact fixed-rate ε and a bit-set R (RQA.md §1).
+"""Recurrence matrices: thresholds, distances, the exact fixed-rate ε and a bit-set R (docs/rqa.md §1).
 
-Definitions (RQA.md §1; the convention's rules in :mod:`bearing_app.recurrence.conventions`):
+Definitions (docs/rqa.md §1; the convention's rules in :mod:`bearing_app.recurrence.conventions`):
 
 * distance between delay vectors v_i, v_j (i, j = 0..N−1): a sequential loop over the m
   coordinates c = 0..m−1 of d_c = x_{i+cτ} − x_{j+cτ}: Euclidean √(Σ d_c²), maximum norm
@@ -461,7 +461,7 @@ def _unpack(bits, out):
 
 @dataclass(frozen=True, eq=False)
 class RecurrenceMatrix:
-    """A recurrence matrix R^w (RQA.md §1) as a bit-set, with the ε and the settings that made it.
+    """A recurrence matrix R^w (docs/rqa.md §1) as a bit-set, with the ε and the settings that made it.
 
     ``matrix`` is the N×N read-only bool array (unpacked on first access); ``bits`` the packed
     rows (bit j of ``bits[i, j // 64]`` is R_ij). For "crp" the LOI is 0 when w ≥ 1; for
@@ -683,7 +683,7 @@ def build_bits(x, m, tau, threshold, metric_name, w, conv: Convention):
 def recurrence_matrix(x, m: int, tau: int, threshold, metric: str = "euclidean",
                       theiler: int = 1, convention="crp", normalize: bool | None = None
                       ) -> RecurrenceMatrix:
-    """The recurrence matrix R^w of ``x`` (RQA.md §1) and the ε used.
+    """The recurrence matrix R^w of ``x`` (docs/rqa.md §1) and the ε used.
 
     ``threshold`` is :class:`FixedThreshold` or :class:`FixedRecurrenceRate`; ``metric`` one of
     "euclidean", "max", "manhattan"; ``theiler`` the window w (1 removes the LOI);

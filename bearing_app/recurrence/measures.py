@@ -1,4 +1,4 @@
-"""Recurrence quantification analysis: the 13 measures of RQA.md §2 ("crp") and §3 ("pyunicorn").
+"""Recurrence quantification analysis: the 13 measures of docs/rqa.md §2 ("crp") and §3 ("pyunicorn").
 
 ``rqa(x, …)`` embeds x, builds R^w (:mod:`bearing_app.recurrence.matrix`), computes the line histograms
 and recurrence-time sums (:mod:`bearing_app.recurrence.lines`) and the network sums
@@ -29,9 +29,9 @@ Every value is a float (Lmax, Vmax are integral). Undefined ratios are NaN, neve
 Differences from crqa itself (CRP Toolbox): crqa computes T1 and T2 on the flattened matrix
 (gaps across column boundaries leak in) when there are more than 1000 columns; here they are
 always computed per column, as crqa's own path for small plots does. crqa's Clust (rev. 5.45)
-averages over all nodes and becomes NaN as soon as one node has k_v < 2; RQA.md (rev. 5.63)
+averages over all nodes and becomes NaN as soon as one node has k_v < 2; docs/rqa.md (rev. 5.63)
 averages over the nodes with k_v ≥ 2, which is what "crp" does. For w = 0 crqa keeps the LOI
-as self-loops in the network; RQA.md (and "crp") uses A = R^w with a zero diagonal.
+as self-loops in the network; docs/rqa.md (and "crp") uses A = R^w with a zero diagonal.
 """
 
 from __future__ import annotations
@@ -226,7 +226,7 @@ def entropy(hist: np.ndarray, lmin: int = 1) -> float:
 
 
 def rpde(dhist: np.ndarray) -> float:
-    """RTE of RQA.md §2: entropy of the d histogram over ln T_max; NaN if T_max < 3."""
+    """RTE of docs/rqa.md §2: entropy of the d histogram over ln T_max; NaN if T_max < 3."""
     nz = np.flatnonzero(dhist)
     if nz.size == 0 or nz[-1] < 3:
         return math.nan
@@ -279,7 +279,7 @@ def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
         metric: str = "euclidean", theiler: int = 1, lmin: int = 2, vmin: int = 2,
         convention="crp", normalize: bool | None = None, *,
         settings: RQASettings | None = None) -> RQAResult:
-    """The 13 RQA measures of the series ``x`` (RQA.md §2/§3).
+    """The 13 RQA measures of the series ``x`` (docs/rqa.md §2/§3).
 
     Either give the keywords or ``settings=RQASettings(...)`` (then the keywords must be left at
     their defaults). ``threshold`` is :class:`FixedRecurrenceRate` (default 5 %) or

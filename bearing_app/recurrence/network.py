@@ -1,4 +1,4 @@
-"""Recurrence-network quantities: degrees and closed 3-walks (RQA.md §2 Clust/Trans, §3).
+"""Recurrence-network quantities: degrees and closed 3-walks (docs/rqa.md §2 Clust/Trans, §3).
 
 The recurrence network has adjacency A = R with a zero diagonal (R^w for "crp", R − I for
 "pyunicorn"). Everything the two clustering measures need is

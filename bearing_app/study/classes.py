@@ -1,4 +1,4 @@
-"""Radial clearance classes of the 6309 (bore 45 mm), the paper's Table II / MODEL.md §6.
+"""Radial clearance classes of the 6309 (bore 45 mm), the paper's Table II / docs/model.md §6.
 
 The classes overlap (a bearing of RIC 20 µm is both CN and C3), so :func:`classes_containing`
 returns every class whose closed interval holds the clearance.
