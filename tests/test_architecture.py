@@ -158,3 +158,36 @@ def test_functions_stay_functions_after_every_submodule_import():
     assert out.stdout.strip() == "[True, True, True]"
     top = {m.name for m in pkgutil.iter_modules(bearing_app.__path__)}
     assert not top & set(bearing_app.__all__)
+
+
+def _declared():
+    import tomllib
+    project = tomllib.loads((PKG.parent / "pyproject.toml").read_text())["project"]
+    def names(reqs):
+        import re
+        return {re.split(r"[<>=!~\[ ;]", r, maxsplit=1)[0].lower() for r in reqs}
+    return names(project["dependencies"]), {k: names(v) for k, v in
+                                            project["optional-dependencies"].items()}
+
+
+def test_dependencies_are_what_the_package_imports():
+    """Every third-party module the package imports is declared (matplotlib, for figures/, as the
+    ``notebooks`` extra), and every declared run-time dependency is imported somewhere."""
+    std = set(sys.stdlib_module_names)
+    used, used_by_figures = set(), set()
+    for path, dotted in _modules():
+        for name in _imports(path, dotted):
+            top = name.split(".")[0]
+            if top not in std and top != "bearing_app":
+                (used_by_figures if dotted[1] == "figures" else used).add(top)
+    core, extras = _declared()
+    assert used == core, f"imported but not declared: {used - core}; declared, never imported: {core - used}"
+    assert used_by_figures - core <= extras["notebooks"]
+    assert used_by_figures - core, "figures/ imports its plotting library"
+
+
+def test_version_is_written_once():
+    text = (PKG.parent / "pyproject.toml").read_text()
+    assert 'dynamic = ["version"]' in text and "bearing_app._version.__version__" in text
+    from importlib.metadata import version
+    assert version("bearing-app") == bearing_app.__version__
