@@ -1,7 +1,9 @@
 # The two commands of the README:
 #   make serve   set up .venv and serve the app on http://localhost:5006
 #   make test    set up .venv (with test extras and chromium) and run the whole test suite
-.PHONY: serve test bench warmup clean
+# and for quick feedback while working:
+#   make test-fast   the unit tests only: no browser, no notebooks (about a minute)
+.PHONY: serve test test-fast bench warmup clean
 
 PORT ?= 5006
 
@@ -13,6 +15,11 @@ test:
 	scripts/bootstrap.sh test
 	.venv/bin/bearing-app warmup --quiet
 	.venv/bin/python -m pytest
+
+test-fast:
+	scripts/bootstrap.sh test
+	.venv/bin/bearing-app warmup --quiet
+	.venv/bin/python -m pytest -p no:nbmake -o addopts="-ra --strict-markers" tests --ignore=tests/browser -m "not browser"
 
 bench:
 	scripts/bootstrap.sh test
