@@ -200,14 +200,26 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
             return SweepResult(entry.arrays, meta)
 
     jobs = [(law, float(r)) for law in law_objs for r in grid]
-    total = len(jobs)
-    results: list = [None] * total
 
     def run(i):
         law, r = jobs[i]
         return analyse_point(point_params(base, r, law, bearing), sim, rqa, bearing=bearing,
-                             cache=store if store is not None else None)
+                             cache=store)
 
+    results = _run_all(run, len(jobs), workers, nice, progress, cancel)
+    cols = _columns(jobs, results, law_objs, bearing)
+    if store is not None:
+        cols = dict(store.put("sweep", meta, cols).arrays)
+    else:
+        for a in cols.values():
+            a.setflags(write=False)
+    return SweepResult(cols, meta)
+
+
+def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list:
+    """``[run(0), …, run(total − 1)]``, serially or on a thread pool; ``progress`` and
+    ``cancel`` are served in the calling thread as points finish."""
+    results: list = [None] * total
     done = 0
     if workers == 1 and nice == 0:
         for i in range(total):
@@ -217,31 +229,33 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
             done += 1
             if progress is not None:
                 progress(done, total)
-    else:
-        with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
-                                   initializer=_be_nicer, initargs=(nice,)) as pool:
-            futures = {pool.submit(run, i): i for i in range(total)}
-            try:
-                for fut in cf.as_completed(futures):
-                    results[futures[fut]] = fut.result()
-                    done += 1
-                    if progress is not None:
-                        progress(done, total)
-                    if cancel is not None and cancel.is_set():
-                        raise cf.CancelledError("sweep cancelled")
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                raise
+        return results
+    with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
+                               initializer=_be_nicer, initargs=(nice,)) as pool:
+        futures = {pool.submit(run, i): i for i in range(total)}
+        try:
+            for fut in cf.as_completed(futures):
+                results[futures[fut]] = fut.result()
+                done += 1
+                if progress is not None:
+                    progress(done, total)
+                if cancel is not None and cancel.is_set():
+                    raise cf.CancelledError("sweep cancelled")
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    return results
 
-    labels = [_law_label(law, law_objs) for law, _ in jobs]
-    c0 = scales(bearing).c0
+
+def _columns(jobs, results, law_objs, bearing) -> dict[str, np.ndarray]:
+    """The sweep's table (:data:`COLUMNS`), one row per (law, RIC) job."""
     cols: dict[str, np.ndarray] = {
-        "law": np.array(labels),
+        "law": np.array([_law_label(law, law_objs) for law, _ in jobs]),
         "ric_um": np.array([r for _, r in jobs]),
         "c": np.array([res.params.c for res in results]),
     }
-    cols["c_ns_m"] = cols["c"] * c0
+    cols["c_ns_m"] = cols["c"] * scales(bearing).c0
     for k in MEASURES:
         cols[k] = np.array([res.measures[k] for res in results], dtype=float)
     cols["eps"] = np.array([res.eps for res in results], dtype=float)
@@ -249,10 +263,4 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
         cols[k] = np.array([res.stats[k] for res in results], dtype=float)
     cols["success"] = np.array([res.success for res in results], dtype=bool)
     cols["message"] = np.array([res.message for res in results])
-    if store is not None:
-        entry = store.put("sweep", meta, cols)
-        cols = dict(entry.arrays)
-    else:
-        for a in cols.values():
-            a.setflags(write=False)
-    return SweepResult(cols, meta)
+    return cols
