@@ -19,7 +19,7 @@ tens of percent; the ratios to the peer vary less.
 
     .venv/bin/python benchmarks/app_latency.py [--moves 10] [--no-peer]
 
-Targets (issue 5): ≤ 300 ms per move, ≤ 5 s to the first full page.
+Targets: ≤ 300 ms per move, ≤ 5 s to the first full page.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
-"""Benchmark: bearing_app.recurrence.measures (13 measures) vs pyunicorn 1.0 RecurrencePlot + RecurrenceNetwork.
+"""Benchmark: bearing_app.rqa (13 measures) vs pyunicorn 1.0 RecurrencePlot + RecurrenceNetwork.
 
-The paper's settings (issue 3): the bearing acceleration X″ of the default operating point,
+The paper's settings: the bearing acceleration X″ of the default operating point,
 n = 1520 samples → N = 1500 vectors, m = 5, τ = 5, Euclidean, fixed RR = 5 %, lmin = vmin = 2.
 
 * ours — ``rqa(x)`` ("crp", all 13 measures) and ``rqa(x, convention="pyunicorn")`` (the same

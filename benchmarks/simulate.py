@@ -1,4 +1,4 @@
-"""Benchmark: bearing_app.dynamics.integrator vs scipy's solve_ivp(RK45) with a numba right-hand side.
+"""Benchmark: bearing_app.simulate vs scipy's solve_ivp(RK45) with a numba right-hand side.
 
 Same problem in one run (the paper's settings): τ_transient = 1000, 1500 samples at Δτ = 0.01,
 rtol 1e-7, atol 1e-10, default 6309 operating point; both sides return X″ at the samples.

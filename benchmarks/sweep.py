@@ -11,7 +11,7 @@ excluded (``warm_up()`` first). Timed:
 (e) for reference, all cores with no cache at all (the cost of writing the cache is (a) − (e)).
 
 Cold runs are repeated ``--repeat`` times, each on its own fresh directory; best and median are
-printed. Targets (issue 4, this 2-core machine): ≤ 1.5 s cold, ≤ 50 ms from the cache.
+printed. Targets on a 2-core machine: ≤ 1.5 s cold, ≤ 50 ms from the cache.
 
     .venv/bin/python benchmarks/sweep.py [--repeat 3]
 """

@@ -48,7 +48,7 @@ def test_round_trip_model_physical_model():
 
 def test_speed_and_sampling_conversions():
     assert omega_to_rpm(rpm_to_omega(3000.0)) == pytest.approx(3000.0, rel=1e-14)
-    # Δτ = 0.1 ↔ ω0/0.1 ≈ 22 kHz (issue 6); Δτ = 0.01 ↔ 222 kHz
+    # Δτ = 0.1 ↔ ω0/0.1 ≈ 22 kHz; Δτ = 0.01 ↔ 222 kHz
     assert sampling_rate_hz(0.1) == pytest.approx(22_217, rel=1e-3)
     assert sampling_rate_hz(0.01) == pytest.approx(222_167, rel=1e-3)
     assert accel_si(1.0) == pytest.approx(98.716, rel=1e-4)

@@ -1,4 +1,4 @@
-"""Clearance sweep, point analysis and clearance classes (issue 4)."""
+"""Clearance sweep, point analysis and clearance classes."""
 
 import json
 import math
