@@ -29,6 +29,7 @@ from bokeh.models import (ColumnDataSource, DataRange1d, GlyphRenderer, HoverToo
 from bokeh.plotting import figure
 
 from ..study.classes import CLEARANCE_CLASSES
+from ..study.palette import CLASS_COLORS, LAW_COLORS
 from ..dynamics.frequencies import characteristic_frequencies_dimless
 from ..recurrence.matrix import RecurrenceMatrix
 from ..dynamics.units import scales
@@ -37,8 +38,6 @@ __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "Recurrenc
            "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source",
            "lean"]
 
-CLASS_COLORS = {"C2": "#4daf4a", "CN": "#377eb8", "C3": "#ff7f00", "C4": "#e41a1c"}
-LAW_COLORS = {"constant": "#1f77b4", "stepped": "#2ca02c", "linear": "#9467bd", "table": "#8c564b"}
 RP_COLOR = (31, 78, 156)
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 _RP_PALETTE = ["#%02x%02x%02x" % tuple(int(255 + (c - 255) * k / 255) for c in RP_COLOR)
