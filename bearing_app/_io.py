@@ -29,6 +29,8 @@ def atomic_writer(path, mode: str = "w"):
     # ".name.XXXX.tmp": hidden, and never taken for a finished file by its extension
     fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{os.path.basename(path)}.", suffix=".tmp")
     try:
+        # mkstemp creates the file 0600; a finished file gets the mode open() would give it
+        os.chmod(tmp, 0o666 & ~_umask())
         text = {} if "b" in mode else {"encoding": "utf-8", "newline": ""}
         with os.fdopen(fd, mode, **text) as f:
             yield f
@@ -36,6 +38,21 @@ def atomic_writer(path, mode: str = "w"):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _umask() -> int:
+    """The process's umask, read without changing it where the system allows (Linux): setting
+    and restoring it would open a moment in which another thread's new file is world-writable."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o077)   # elsewhere: set a strict mask for that moment, and put it back
+    os.umask(mask)
+    return mask
 
 
 def atomic_write_text(path, text: str) -> None:
