@@ -15,14 +15,9 @@ asked, see :func:`save`):
 * :func:`fig_hertz_contact`, :func:`fig_embedding` — teaching figures for the notebooks (the
   contact law and the loaded zone; delay vectors and the fixed-rate threshold ε).
 
-Statistics (plain NumPy/pandas on :class:`~bearing_app.study.sweep.SweepResult` objects):
-
-* :func:`pure_zones` — the parts of each clearance class that belong to no other class;
-* :func:`replicate_agreement` — how much of a curve's variation over RIC survives a second,
-  equivalent run (another window of the same steady state): the noise floor;
-* :func:`level_changes` — class-to-class level changes that exceed the noise in both runs;
-* :func:`roughness` — point-to-point jitter of a curve (does variable damping smooth it?);
-* :func:`contrast` — two clearances side by side (the Fig. 3/4 comparison).
+The statistics (pure_zones, replicate_agreement, level_changes, roughness, contrast,
+decision_scores, sweep_from_frame) are computed in the core, :mod:`bearing_app.study.claims`, and
+re-exported here; colours and labels come from :mod:`bearing_app.study.palette`.
 
 matplotlib is imported when a figure is drawn, not by ``import bearing_app`` (it is an optional
 dependency: the ``test`` and ``notebooks`` extras).
@@ -36,6 +31,10 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..study.classes import CLEARANCE_CLASSES
+from ..study.claims import (contrast, decision_scores, level_changes, pure_zones,  # noqa: F401
+                            replicate_agreement, roughness, sweep_from_frame)
+from ..study.palette import (CLASS_COLORS, LAW_COLORS, LAW_TITLES, MEASURE_LABELS,  # noqa: F401
+                             PAPER_FIGURE_OF, PAPER_NINE)
 from ..dynamics.damping import as_law
 from ..dynamics.params import Bearing
 from ..dynamics.units import scales
@@ -47,25 +46,6 @@ __all__ = [
     "pure_zones", "replicate_agreement", "level_changes", "roughness", "contrast",
     "decision_scores", "sweep_from_frame",
 ]
-
-#: Colours of the clearance classes and damping laws (the same as the app's).
-CLASS_COLORS = {"C2": "#4daf4a", "CN": "#377eb8", "C3": "#ff7f00", "C4": "#e41a1c"}
-LAW_COLORS = {"constant": "#1f77b4", "stepped": "#2ca02c", "linear": "#9467bd",
-              "table": "#8c564b"}
-LAW_TITLES = {"constant": "constant damping", "stepped": "variable (stepped) damping",
-              "linear": "variable (linear) damping", "table": "table damping"}
-
-#: The nine quantifiers the paper plots, in its order, and the figure each appears in.
-PAPER_NINE = ("DET", "L", "LAM", "TT", "Vmax", "T2", "RTE", "Clust", "Trans")
-PAPER_FIGURE_OF = {"DET": 5, "L": 5, "LAM": 6, "TT": 6, "Vmax": 6, "T2": 7, "RTE": 8,
-                   "Clust": 8, "Trans": 8}
-MEASURE_LABELS = {
-    "RR": "RR", "DET": "DET", "L": "L", "Lmax": "Lmax", "ENTR": "ENTR", "LAM": "LAM",
-    "TT": "TT", "Vmax": "Vmax", "T1": "T1", "T2": "T2 (samples)", "RTE": "RTE (T_rec)",
-    "Clust": "Clust", "Trans": "Trans", "rms": "RMS X″", "peak": "peak |X″|",
-    "rms_m_s2": "RMS acceleration [m/s²]", "peak_m_s2": "peak acceleration [m/s²]",
-    "contact_loss": "fraction of samples\nwith no ball in contact",
-}
 
 
 def _mpl():
@@ -467,180 +447,3 @@ def fig_embedding(x, *, m: int = 5, tau: int = 5, rate: float = 0.05, dt: float 
     a2.set_title("fixed recurrence rate: ε is a quantile", fontsize=9)
     fig.tight_layout()
     return fig
-
-
-# ----------------------------------------------------------------------------------------------
-# Statistics for the claims
-# ----------------------------------------------------------------------------------------------
-
-
-def pure_zones(step_um: float = 1.0) -> dict[str, tuple[float, float]]:
-    """For each class, the (lo, hi) RIC range in µm covered by that class alone (Table II):
-    C2 1–5, CN 12–17, C3 24–29, C4 37–51 — the clearances that name exactly one class."""
-    out = {}
-    for c in CLEARANCE_CLASSES:
-        grid = np.arange(c.lo_um, c.hi_um + 0.5 * step_um, step_um)
-        own = [r for r in grid if sum(o.contains(r) for o in CLEARANCE_CLASSES) == 1]
-        out[c.name] = (float(min(own)), float(max(own)))
-    return out
-
-
-def _aligned(a, b, law: str, measure: str):
-    xa, ya = a.curve(law, measure)
-    xb, yb = b.curve(law, measure)
-    if xa.shape != xb.shape or not np.allclose(xa, xb):
-        raise ValueError("the two sweeps must have the same clearance grid")
-    return np.asarray(xa, float), np.asarray(ya, float), np.asarray(yb, float)
-
-
-def replicate_agreement(a, b, measures: Sequence[str] = PAPER_NINE, laws=None):
-    """How reproducible each curve is between two equivalent runs ``a`` and ``b``.
-
-    For each law and measure: ``reproducibility`` = 1 − σ²_noise / σ²_curve, where σ²_noise =
-    mean((a − b)²)/2 is the variance a single run adds at a point and σ²_curve the variance of
-    a run's values over RIC (mean of the two). 1 means the curve's shape is all signal, 0 means
-    it is all noise (negative: the runs disagree more than the curve varies).
-    ``noise`` = sqrt(σ²_noise), ``spread`` = sqrt(σ²_curve), in the measure's units.
-    """
-    import pandas as pd
-    laws = a.laws if laws is None else laws
-    rows = []
-    for law in laws:
-        for m in measures:
-            _, ya, yb = _aligned(a, b, law, m)
-            ok = np.isfinite(ya) & np.isfinite(yb)
-            ya, yb = ya[ok], yb[ok]
-            s2 = float(np.mean((ya - yb) ** 2) / 2) if ya.size else math.nan
-            v = float((ya.var() + yb.var()) / 2) if ya.size else math.nan
-            rows.append({"law": law, "measure": m, "noise": math.sqrt(s2),
-                         "spread": math.sqrt(v) if v == v else math.nan,
-                         "reproducibility": 1 - s2 / v if v > 0 else math.nan})
-    return pd.DataFrame(rows)
-
-
-def _welch_t(u: np.ndarray, v: np.ndarray) -> float:
-    u, v = u[np.isfinite(u)], v[np.isfinite(v)]
-    if u.size < 2 or v.size < 2:
-        return math.nan
-    se = math.sqrt(u.var(ddof=1) / u.size + v.var(ddof=1) / v.size)
-    d = float(v.mean() - u.mean())
-    if se == 0:
-        return 0.0 if d == 0 else math.copysign(math.inf, d)
-    return d / se
-
-
-def level_changes(a, b=None, measures: Sequence[str] = PAPER_NINE, laws=None, t_crit: float = 3.0):
-    """Level changes between neighbouring pure class zones (C2→CN, CN→C3, C3→C4).
-
-    A change counts as *robust* when Welch's t of the two zones' values exceeds ``t_crit`` in
-    run ``a`` and, if given, in the replicate ``b`` too, with the same sign. Returns a DataFrame
-    with one row per (law, measure, step): the zone means of ``a`` (and ``b``), t values and the
-    ``robust`` flag.
-    """
-    import pandas as pd
-    zones = pure_zones()
-    names = list(zones)
-    laws = a.laws if laws is None else laws
-    rows = []
-    for law in laws:
-        for m in measures:
-            runs = [a.curve(law, m)] + ([b.curve(law, m)] if b is not None else [])
-            for z1, z2 in zip(names[:-1], names[1:]):
-                row = {"law": law, "measure": m, "step": f"{z1}→{z2}"}
-                ts = []
-                for k, (x, y) in enumerate(runs):
-                    x, y = np.asarray(x, float), np.asarray(y, float)
-                    u = y[(x >= zones[z1][0]) & (x <= zones[z1][1])]
-                    v = y[(x >= zones[z2][0]) & (x <= zones[z2][1])]
-                    tag = "ab"[k]
-                    row[f"{z1}_{tag}"] = float(np.nanmean(u)) if u.size else math.nan
-                    row[f"{z2}_{tag}"] = float(np.nanmean(v)) if v.size else math.nan
-                    t = _welch_t(u, v)
-                    row[f"t_{tag}"] = t
-                    ts.append(t)
-                row["robust"] = bool(all(np.isfinite(t) and abs(t) > t_crit for t in ts)
-                                     and len({np.sign(t) for t in ts}) == 1)
-                rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def roughness(result, measure: str, law: str, *, ric_max_um: float = 44.0) -> float:
-    """Median absolute change of ``measure`` between neighbouring clearances, RIC ≤ ric_max_um.
-
-    (Above 45 µm the paper's stepped law equals the constant one, so comparisons of smoothness
-    stop at 44 µm by default.)
-    """
-    x, y = result.curve(law, measure)
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    sel = x <= ric_max_um
-    d = np.abs(np.diff(y[sel]))
-    d = d[np.isfinite(d)]
-    return float(np.median(d)) if d.size else math.nan
-
-
-def contrast(result, law: str, ric_um: Sequence[float] = (15.0, 42.0),
-             columns: Sequence[str] = ("DET", "L", "LAM", "TT", "rms_m_s2", "peak_m_s2",
-                                       "contact_loss")):
-    """The rows of ``result`` at the given clearances for one law, as a small DataFrame."""
-    df = result.to_pandas()
-    df = df[df["law"] == law]
-    out = df[df["ric_um"].isin(list(ric_um))][["ric_um", "c", *columns]]
-    return out.set_index("ric_um")
-
-
-def decision_scores(a, b, *, r_small: float = 15.0, r_large: float = 42.0,
-                    measures: Sequence[str] = PAPER_NINE) -> dict:
-    """The operating-point criteria of notebook 04, from two equivalent sweeps ``a`` and ``b``
-    (constant and stepped laws, the same grid; ``b`` another window of the same steady state).
-
-    * ``fig34``: the paper's Fig. 3/4 contrast with stepped damping, in both runs — at
-      ``r_small`` every sample has a ball in contact, at ``r_large`` more than 5 % have none,
-      the RMS grows by more than 1.5×, the mean diagonal length L falls and the fraction of
-      recurrences off diagonal lines (1 − DET) grows by more than 1.5×;
-    * ``steps_stepped`` / ``steps_constant``: robust class-to-class level changes summed over
-      the measures (:func:`level_changes`, at most 3 per measure);
-    * ``repro_stepped`` / ``repro_constant``: median :func:`replicate_agreement` over measures;
-    * ``smooth_ratio``: median over measures of roughness(stepped)/roughness(constant), RIC ≤ 44.
-    Also the run-``a`` values at the two clearances (contact loss, RMS ratio, DET, L).
-    """
-    def at(res, law, col, r):
-        x, y = res.curve(law, col)
-        k = np.flatnonzero(np.isclose(x, r))
-        if k.size == 0:
-            raise ValueError(f"RIC {r:g} µm is not on the sweep's grid")
-        return float(y[k[0]])
-
-    def fig34(res):
-        cl_s, cl_l = at(res, "stepped", "contact_loss", r_small), at(res, "stepped", "contact_loss", r_large)
-        rms = at(res, "stepped", "rms", r_large) / at(res, "stepped", "rms", r_small)
-        l_s, l_l = at(res, "stepped", "L", r_small), at(res, "stepped", "L", r_large)
-        iso = (1 - at(res, "stepped", "DET", r_large)) / max(1 - at(res, "stepped", "DET", r_small), 1e-12)
-        ok = cl_s == 0 and cl_l > 0.05 and rms > 1.5 and l_s > l_l and iso > 1.5
-        return ok, cl_s, cl_l, rms, l_s, l_l, iso
-
-    ok_a, cl_s, cl_l, rms, l_s, l_l, iso = fig34(a)
-    ok_b = fig34(b)[0]
-    lc = level_changes(a, b, measures)
-    rep = replicate_agreement(a, b, measures)
-    ratios = [roughness(a, m, "stepped") / roughness(a, m, "constant") for m in measures]
-    ratios = [r for r in ratios if np.isfinite(r)]
-    return {
-        "contact_loss_small": cl_s, "contact_loss_large": cl_l, "rms_ratio": rms,
-        "DET_small": at(a, "stepped", "DET", r_small), "DET_large": at(a, "stepped", "DET", r_large),
-        "L_small": l_s, "L_large": l_l, "isolated_ratio": iso,
-        "fig34": bool(ok_a and ok_b),
-        "steps_stepped": int(lc[(lc.law == "stepped") & lc.robust].shape[0]),
-        "steps_constant": int(lc[(lc.law == "constant") & lc.robust].shape[0]),
-        "repro_stepped": float(rep[rep.law == "stepped"].reproducibility.median()),
-        "repro_constant": float(rep[rep.law == "constant"].reproducibility.median()),
-        "smooth_ratio": float(np.median(ratios)) if ratios else math.nan,
-    }
-
-
-def sweep_from_frame(frame):
-    """A :class:`~bearing_app.study.sweep.SweepResult` from a table of its rows (e.g. a CSV export
-    read back, or one slice of stacked sweeps), so the statistics above apply to it."""
-    from ..study.sweep import SweepResult
-    cols = {k: np.asarray(frame[k].to_numpy()) for k in frame.columns}
-    cols["law"] = np.asarray(frame["law"].astype(str).to_numpy())
-    return SweepResult(cols, {})
