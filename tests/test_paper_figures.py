@@ -101,9 +101,17 @@ def test_figures_draw_from_package_results(mpl, small_sweep, tmp_path):
     import pandas as pd
     f6 = sweep_figs.fig_map(pd.concat([df, df2]), ("DET", "contact_loss"), y="speed_rpm",
                             hlines={"limit": 1800.0}, mark=1000.0)
+    import matplotlib.image as mpimg
     for k, f in enumerate((f2, f3, f4, f5, f6)):
+        w_in, h_in = f.get_size_inches()
+        n_axes = sum(ax.has_data() for ax in f.axes)
         p = sweep_figs.save(f, tmp_path / f"f{k}.png", dpi=40)
-        assert (tmp_path / f"f{k}.png").stat().st_size > 1000, p
+        img = mpimg.imread(p)[..., :3]
+        # the PNG is this figure at 40 dpi (the tight box trims margins or takes in titles)
+        assert 0.6 < img.shape[0] / (h_in * 40) < 1.3, (p, img.shape, h_in)
+        assert 0.6 < img.shape[1] / (w_in * 40) < 1.3, (p, img.shape, w_in)
+        # something was drawn: every figure has data in its axes and the PNG is not blank
+        assert n_axes >= 1 and (img < 0.9).any(axis=-1).mean() > 0.02, p
         plt.close(f)
     assert len(f5.axes) == 4
 
