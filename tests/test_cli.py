@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 import bearing_app as ba
-from bearing_app import cli
+from bearing_app.cli import sweep as cli_sweep
 from bearing_app.cli import main
 from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
 from bearing_app.recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
@@ -326,7 +326,7 @@ def test_interrupted_sweep_writes_nothing(out, monkeypatch, capsys):
     def interrupt(self, done, total):
         if done == 2:
             raise KeyboardInterrupt
-    monkeypatch.setattr(cli._ProgressBar, "__call__", interrupt)
+    monkeypatch.setattr(cli_sweep._ProgressBar, "__call__", interrupt)
     assert main(["sweep", "--ric", "5,10,15", *SMALL, "--m", "3", "--tau", "4", "--workers",
                  "1", "-o", str(out / "s.csv")]) == 130
     assert "interrupted" in capsys.readouterr().err

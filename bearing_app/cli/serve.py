@@ -1,0 +1,43 @@
+"""``bearing-app serve``: the Panel app under ``panel serve``, in this process."""
+
+from __future__ import annotations
+
+import sys
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("serve", help="serve the app with panel serve (kernels warmed at start)")
+    p.add_argument("--port", type=int, default=5006, help="port, default %(default)s")
+    p.add_argument("--address", default="localhost", help="address to bind, default %(default)s")
+    p.add_argument("--num-threads", type=int, default=4,
+                   help="threads for session callbacks (kernels release the GIL), default %(default)s")
+    p.add_argument("--allow-websocket-origin", action="append",
+                   help="extra host[:port] allowed to connect (repeatable)")
+    p.add_argument("--show", action="store_true", help="open a browser")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..warmup import compile_bytecode
+
+    compile_bytecode()   # the server imports every module: from .pyc, ~0.15 s sooner
+
+    ui = Path(__file__).resolve().parent.parent / "ui"
+    cmd = ["panel", "serve", str(ui / "serve_app.py"),
+           "--port", str(args.port), "--address", args.address,
+           "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
+           "--index", "serve_app", "--liveness"]
+    for origin in args.allow_websocket_origin or []:
+        cmd += ["--allow-websocket-origin", origin]
+    if args.show:
+        cmd.append("--show")
+    print(f"bearing-app serve: http://{args.address}:{args.port}/serve_app", file=sys.stderr)
+    # `panel serve` in this process, not exec'ed: a second interpreter would start from
+    # scratch and import NumPy again (~0.2 s of the server's start)
+    from panel.command import main as panel_main
+
+    sys.argv = cmd
+    panel_main()
+    return 0

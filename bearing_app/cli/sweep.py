@@ -1,0 +1,212 @@
+"""``bearing-app sweep``: the RQA measures against clearance for damping laws → CSV/JSON."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+from ._options import (EPILOG, SWEPT, CliError, Refuse, add_cache, add_model_args, add_output,
+                       add_rqa_args, check_output, core, late, number_type, operating_point,
+                       open_cache, rqa_from_args, sim_config, spec_range)
+
+#: Most clearances a --ric-min/--ric-max/--ric-step grid may have (a typo guard: 0.0001 µm steps).
+MAX_GRID_POINTS = 10_000
+
+
+def _grid_specs():
+    """FieldSpecs of a clearance and of the grid step in µm: ModelParams.ric's bounds times x0
+    (the range check_grid applies)."""
+    from ..dynamics.params import Bearing, FieldSpec, ModelParams, field_specs
+
+    spec = field_specs(ModelParams)["ric"]
+    x0 = Bearing().x0_um
+    ric = FieldSpec(spec.lo * x0, spec.hi * x0, "µm", "RIC")
+    return ric, FieldSpec(0.0, ric.hi, "µm", "RIC step", lo_open=True)
+
+
+def _default_grid() -> tuple[float, float, float]:
+    """First and last clearance and the step (µm) of the sweep's DEFAULT_GRID_UM."""
+    grid = core().grid_um
+    return grid[0], grid[-1], (grid[-1] - grid[0]) / (len(grid) - 1)
+
+
+def _laws_help() -> str:
+    from ..dynamics.params import LAW_NAMES
+
+    names = ", ".join(f"{n} (= variable)" if n == "stepped" else n for n in LAW_NAMES)
+    return f"comma-separated damping laws: {names}; default {','.join(core().laws)}"
+
+
+def add_parser(sub) -> None:
+    from ..dynamics.params import FieldSpec
+
+    p = sub.add_parser("sweep", help="RQA measures against clearance for damping laws, "
+                                     "write CSV/JSON",
+                       description="For each damping law and clearance RIC of the grid, simulate "
+                                   "(damping from the law at that RIC), take the vertical "
+                                   "acceleration and run the RQA; one row per point. Points run "
+                                   "in parallel and are cached.",
+                       epilog=EPILOG)
+    ric, step = _grid_specs()
+    rng = spec_range(ric)
+    g = p.add_argument_group("clearance grid (µm) and damping laws")
+    late(g.add_argument("--ric-min", type=number_type("RIC", ric), default=None, metavar="UM"),
+         "help", lambda: f"first clearance [µm], range {rng}, default {_default_grid()[0]:g}")
+    late(g.add_argument("--ric-max", type=number_type("RIC", ric), default=None, metavar="UM"),
+         "help", lambda: f"last clearance [µm] (included if on the grid), range {rng}, "
+                         f"default {_default_grid()[1]:g}")
+    late(g.add_argument("--ric-step", type=number_type("RIC step", step), default=None,
+                        metavar="UM"),
+         "help", lambda: f"grid step [µm], range {spec_range(step)}, "
+                         f"default {_default_grid()[2]:g}")
+    g.add_argument("--ric", default=None, metavar="LIST",
+                   help=f"explicit clearances [µm], comma-separated, strictly increasing, each in "
+                        f"{rng} (instead of --ric-min/--ric-max/--ric-step)")
+    late(g.add_argument("--laws", type=_parse_laws, default=None, metavar="LIST"), "help",
+         _laws_help)
+    add_model_args(p, exclude=SWEPT, damping_law=False)
+    for opt in ("--ric-um", "--damping-ns-m", "--damping-law"):
+        p.add_argument(opt, action=Refuse, dest="_refused",
+                       reason="the sweep takes RIC from the grid (--ric-min/--ric-max/--ric-step "
+                              "or --ric) and the damping from --laws")
+    add_rqa_args(p)
+    r = p.add_argument_group("run and output")
+    add_output(r, "output file, .csv or .json by extension ('-' = CSV on stdout, the default)")
+    workers = FieldSpec(1, math.inf, integer=True)
+    r.add_argument("--workers", type=number_type("workers", workers), default=None, metavar="N",
+                   help=f"threads, range {spec_range(workers)}, default all cores "
+                        f"({os.cpu_count() or 1})")
+    add_cache(r)
+    r.add_argument("--quiet", action="store_true", help="no progress bar or summary on stderr")
+    p.set_defaults(func=run)
+
+
+def _parse_laws(text: str) -> tuple[str, ...]:
+    from ..dynamics.damping import LAW_NAMES, as_law
+
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(
+            f"give at least one damping law: {', '.join(LAW_NAMES + ('variable',))}")
+    for name in names:
+        try:
+            as_law(name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    return names
+
+
+def _parse_ric_list(text: str) -> list[float]:
+    out = []
+    for tok in text.replace(";", ",").split(","):
+        tok = tok.strip()
+        if not tok:
+            continue
+        try:
+            out.append(float(tok))
+        except ValueError:
+            raise CliError(f"--ric: {tok!r} is not a number (give clearances in µm, e.g. "
+                           "--ric 1,2,5,10)") from None
+    return out
+
+
+def _grid_from_args(args):
+    import numpy as np
+
+    from ..study.sweep import check_grid
+
+    allowed = f"allowed range {spec_range(_grid_specs()[0])} µm"
+    ranged = [n for n in ("ric_min", "ric_max", "ric_step") if getattr(args, n) is not None]
+    if args.ric is not None:
+        if ranged:
+            raise CliError(f"--ric cannot be combined with "
+                           f"{', '.join('--' + n.replace('_', '-') for n in ranged)}")
+        grid = _parse_ric_list(args.ric)
+        if not grid:
+            raise CliError(f"--ric is empty: give at least one clearance in µm ({allowed})")
+        try:
+            return check_grid(grid)
+        except ValueError as exc:
+            raise CliError(f"--ric: {exc}") from None
+    lo, hi, step = (d if v is None else v for v, d in
+                    zip((args.ric_min, args.ric_max, args.ric_step), _default_grid()))
+    if hi < lo:
+        raise CliError(f"--ric-max = {hi:g} is below --ric-min = {lo:g}: the clearance grid is "
+                       f"empty ({allowed})")
+    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+    if n > MAX_GRID_POINTS:
+        raise CliError(f"--ric-step = {step:g} gives {n} clearances from {lo:g} to {hi:g} µm; "
+                       f"at most {MAX_GRID_POINTS} are allowed")
+    grid = np.round(lo + step * np.arange(n), 9)      # 0.1 µm steps give 1.2, not 1.2000000002
+    return check_grid(grid)
+
+
+class _ProgressBar:
+    """``label [#####-----] done/total  elapsed``, redrawn in place with ``\\r`` on a stream.
+
+    Plain text (no TTY needed); redrawn at most every ``interval`` seconds, and at the end."""
+
+    def __init__(self, stream, label: str = "sweep", width: int = 30, interval: float = 0.1):
+        self.stream, self.label, self.width, self.interval = stream, label, width, interval
+        self.t0 = time.perf_counter()
+        self._last = -math.inf
+        self._open = False
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done < total and now - self._last < self.interval:
+            return
+        self._last = now
+        k = int(self.width * done / total) if total else self.width
+        elapsed = now - self.t0
+        eta = f", {elapsed / done * (total - done):.1f} s left" if 0 < done < total else ""
+        self.stream.write(f"\r{self.label} [{'#' * k}{'-' * (self.width - k)}] "
+                          f"{done}/{total}  {elapsed:.1f} s{eta}   ")
+        self._open = True
+        if done >= total:
+            self.close()
+        else:
+            self.stream.flush()
+
+    def close(self) -> None:
+        if self._open:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._open = False
+
+
+def run(args) -> int:
+    from ..dynamics.units import to_model
+    from ..study.sweep import sweep
+
+    ext = check_output(args.output, (".csv", ".json"))
+    grid = _grid_from_args(args)
+    base = to_model(operating_point(args, SWEPT))     # ric and c are replaced at each point
+    settings = rqa_from_args(args)
+    config = sim_config(args, settings)
+    laws = core().laws if args.laws is None else args.laws
+    bar = None if args.quiet else _ProgressBar(sys.stderr)
+    t0 = time.perf_counter()
+    try:
+        res = sweep(grid, laws, base, config, settings, workers=args.workers,
+                    cache=open_cache(args), progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    seconds = time.perf_counter() - t0
+    if ext == ".json":
+        res.to_json(args.output)
+    elif ext == ".csv":
+        res.to_csv(args.output)
+    else:
+        sys.stdout.write(res.to_csv())
+        sys.stdout.flush()
+    if not args.quiet:
+        failed = int((~res.columns["success"]).sum())
+        where = "" if args.output == "-" else f"; wrote {args.output}"
+        print(f"sweep: {len(res)} points ({len(res.laws)} law(s) × {len(grid)} clearances), "
+              f"{failed} failed, {seconds:.2f} s{where}", file=sys.stderr)
+    return 0
