@@ -1,0 +1,180 @@
+"""The app's texts as pure functions of plain values: no panel, no bokeh, no state.
+
+Captions of the trace and the recurrence plot, the RQA table, the notes under the controls,
+the speed warning and the sweep's status line. Each returns the HTML string a view shows, so
+the wording and the number formats are tested without a browser (tests/test_captions.py).
+The views compute the values (unit conversions, class look-ups) and call these.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ..dynamics.units import sampling_rate_hz, scales
+from ..recurrence.measures import MEASURES
+from ..study.classes import classes_containing
+
+__all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", "rp_caption",
+           "rp_text", "rqa_rows", "rqa_table_html", "law_note", "error_text", "sweep_status",
+           "speed_warning", "ric_note", "constant_note", "delay_note", "speed_note",
+           "load_note", "ecc_note", "sampling_note", "transient_note"]
+
+#: A one-line meaning of each RQA measure (the table's and the sweep figures' hover).
+MEASURE_INFO = {
+    "RR": "recurrence rate", "DET": "determinism", "L": "mean diagonal line length",
+    "Lmax": "longest diagonal line", "ENTR": "entropy of diagonal lengths",
+    "LAM": "laminarity", "TT": "trapping time", "Vmax": "longest vertical line",
+    "T1": "recurrence time, 1st type", "T2": "recurrence time, 2nd type",
+    "RTE": "recurrence time entropy", "Clust": "clustering coefficient", "Trans": "transitivity",
+}
+
+NO_TRACE = "no trajectory"
+NO_RP = "no recurrence plot"
+
+
+def fmt(v) -> str:
+    """A measure's value: "—" for None or NaN/inf, whole numbers ≥ 10 without decimals,
+    anything else with four significant digits."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    if float(v).is_integer() and abs(v) >= 10:
+        return f"{int(v)}"
+    return f"{v:.4g}"
+
+
+# --- the trace ----------------------------------------------------------------------------------
+
+def trace_caption(*, ric_um: float, classes: Sequence[str], c: float, c_si: float, rms: float,
+                  peak: float, no_contact: float, n_samples: int, rate_hz: float,
+                  window_ms: float) -> str:
+    """The caption above the acceleration trace (RMS and peak in m/s², c_si in N·s/m,
+    no_contact a fraction of the samples)."""
+    cls = ", ".join(classes) or "outside C2–C4"
+    return (f"RIC <b>{ric_um:g} µm</b> ({cls}) · c̃ = {c:.3g} ({c_si:.0f} N·s/m) · "
+            f"RMS <b>{rms:.3g} m/s²</b> · peak {peak:.3g} m/s² · no ball in contact "
+            f"{no_contact:.0%} of the time · {n_samples} samples at {rate_hz / 1e3:.1f} kHz "
+            f"({window_ms:.1f} ms)")
+
+
+def trace_facts(trajectory, bearing) -> dict | None:
+    """The values of :func:`trace_caption` for a trajectory of ``bearing`` (None: no
+    trajectory, or no valid sample)."""
+    if trajectory is None or trajectory.n_valid == 0:
+        return None
+    sc = scales(bearing)
+    n, p, dt = trajectory.n_valid, trajectory.params, trajectory.config.dt
+    ric = p.ric * bearing.x0_um
+    ax = np.asarray(trajectory.ax)[:n]
+    return {"ric_um": ric, "classes": classes_containing(ric), "c": p.c, "c_si": p.c * sc.c0,
+            "rms": np.sqrt(np.mean(ax ** 2)) * sc.a0, "peak": np.max(np.abs(ax)) * sc.a0,
+            "no_contact": trajectory.contact_loss_fraction, "n_samples": n,
+            "rate_hz": sampling_rate_hz(dt, bearing), "window_ms": n * dt / sc.omega0 * 1e3}
+
+
+def trace_text(facts: Mapping | None) -> str:
+    return NO_TRACE if facts is None else trace_caption(**facts)
+
+
+# --- the recurrence plot and its RQA ------------------------------------------------------------
+
+def rp_caption(n: int, eps: float, rr: float, det: float, lam: float, max_px: int = 600) -> str:
+    """The caption above the recurrence plot; beyond ``max_px`` vectors the plot shows blocks
+    of f×f pairs, f = ⌈N / max_px⌉."""
+    f = math.ceil(n / max_px)
+    return (f"N = {n}, ε = {eps:.4g} (z-scored units), RR = {rr:.3%}, DET = {det:.4f}, "
+            f"LAM = {lam:.4f}"
+            + ("" if n <= max_px else f" · shown as {f}×{f}-pair blocks "
+                                      "(shade = recurrent fraction)"))
+
+
+def rp_text(rp, point, max_px: int = 600) -> str:
+    """:func:`rp_caption` of a recurrence matrix and its RQA result (either None: none)."""
+    if rp is None or point is None:
+        return NO_RP
+    return rp_caption(rp.n, float(rp.eps), float(point["RR"]), float(point["DET"]),
+                      float(point["LAM"]), max_px)
+
+
+def rqa_rows(values: Mapping | None) -> list[tuple[str, str, str]]:
+    """(name, formatted value, meaning) of the 13 measures, in MEASURES order."""
+    return [(k, "—" if values is None else fmt(float(values[k])), MEASURE_INFO[k])
+            for k in MEASURES]
+
+
+def rqa_table_html(values: Mapping | None) -> str:
+    """The 13 measures in one row (hover a name for its meaning)."""
+    rows = rqa_rows(values)
+    head = "".join(f"<th title='{d}' style='padding:0 8px'>{k}</th>" for k, _, d in rows)
+    vals = "".join(f"<td style='padding:0 8px;text-align:center'>{v}</td>" for _, v, _ in rows)
+    return ("<table style='font-size:13px;border-collapse:collapse'>"
+            f"<tr>{head}</tr><tr>{vals}</tr></table>")
+
+
+# --- the controls' notes ------------------------------------------------------------------------
+
+def error_text(message: str) -> str:
+    return f"<span style='color:#b00'>{message}</span>"
+
+
+def law_note(description: str, c: float, c_si: float) -> str:
+    """The damping of this point: its law, its c̃ and c in N·s/m."""
+    return f"this point: {description} → c̃ = {c:.4g} ({c_si:.0f} N·s/m)"
+
+
+def ric_note(ric_um: float, x0_um: float, classes: Sequence[str]) -> str:
+    return f"ric = RIC/x0 = {ric_um / x0_um:.3f} · class {', '.join(classes) or '—'}"
+
+
+def constant_note(c: float, c0: float) -> str:
+    return f"constant law: c = c̃·m·ω0 = {c * c0:.1f} N·s/m"
+
+
+def delay_note(tau: int, dt: float, omega0: float) -> str:
+    return (f"delay = τ·Δτ = {tau * dt:.3g} time units = {tau * dt / omega0 * 1e3:.3g} ms")
+
+
+def speed_warning(rpm: float, limit_rpm: float) -> str:
+    """The warning above a speed beyond the 6309's limit ("" at or below it)."""
+    if rpm <= limit_rpm:
+        return ""
+    return (f"{rpm:.0f} rpm exceeds the 6309's limiting speed of {limit_rpm:.0f} rpm "
+            "(SKF catalogue).")
+
+
+def speed_note(rpm: float, omega: float) -> str:
+    return f"ω̃ = Ω/ω0 = {omega:.4f} · shaft {rpm / 60:.1f} Hz"
+
+
+def load_note(load_n: float, f0: float, weight_n: float) -> str:
+    return f"fx = W_x/F0 = {load_n / f0:.4f} (rotor weight ≈ {weight_n:.0f} N)"
+
+
+def ecc_note(ecc_um: float, x0_um: float) -> str:
+    return f"ecc = e/x0 = {ecc_um / x0_um:.3f}"
+
+
+def sampling_note(rate_hz: float, n: int, dt: float, omega0: float) -> str:
+    return f"sampling {rate_hz / 1e3:.1f} kHz · RQA window {n * dt / omega0 * 1e3:.1f} ms"
+
+
+def transient_note(t_transient: float, omega0: float) -> str:
+    return f"= {t_transient / omega0 * 1e3:.0f} ms integrated and discarded"
+
+
+# --- the sweep ----------------------------------------------------------------------------------
+
+def sweep_status(running: bool, progress: float, error: str = "", n_points: int | None = None,
+                 n_ok: int = 0, laws: Sequence[str] = ()) -> str:
+    """The line under the sweep's controls: its failure, its progress or what it holds
+    (``n_points`` None: no result yet)."""
+    if error:
+        return error_text(f"Sweep failed: {error}")
+    if running:
+        return f"computing the sweep… {progress:.0%}"
+    if n_points is None:
+        return "no sweep yet"
+    return (f"{n_points} points ({n_ok} succeeded), laws: {', '.join(laws)}; "
+            "the dashed line marks the current RIC")
