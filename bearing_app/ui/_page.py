@@ -1,0 +1,185 @@
+"""How the app talks to its page: message batching and the workarounds it needs. Private.
+
+* :class:`Page` — one session's document (served) or none (Jupyter, tests): run callbacks of
+  other threads on its event loop (:meth:`~Page.dispatch`), gather the changes of one update
+  into one message (:meth:`~Page.hold`, :meth:`~Page.update`), push in-place Bokeh changes in
+  Jupyter (:meth:`~Page.push`), and defer the second half of an update by
+  :attr:`~Page.DETAIL_DELAY_MS` (:meth:`~Page.later`).
+* Texts are Bokeh ``Div`` models in Bokeh panes (:func:`text`, :func:`heading`, :func:`alert`):
+  a Div re-lays out only itself, while a Panel HTML or Markdown pane re-sends its stylesheets
+  and re-lays out the whole main-area item it sits in; and no Panel HTML model in the page
+  means no MathJax bundle (:func:`without_mathjax`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+
+import panel as pn
+from bokeh.models import Div
+
+__all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax"]
+
+NOTE = {"color": "#555", "font-size": "12px"}
+_ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border-color": "#ffecb5"},
+          "danger": {"color": "#842029", "background-color": "#f8d7da", "border-color": "#f5c2c7"}}
+
+
+class Page:
+    """The document a set of views updates (``doc`` None or without a session: no page)."""
+
+    #: Delay of the second message of an update (details after the trace and the RP), in ms.
+    #: Measured (benchmarks/app_latency.py, medians of 10 moves): 150 → trace + RP repainted
+    #: at 220–250 ms and the details at 390–400 ms; 100 → 220–235 and 325–340; 50 → 240–250
+    #: (maxima over 300) and 285–305.
+    DETAIL_DELAY_MS = 100
+
+    def __init__(self, doc=None):
+        self.doc = doc
+        self._bokeh_panes: list = []
+        self._deferred: list = []
+        self._deferred_lock = threading.Lock()
+
+    @property
+    def served(self) -> bool:
+        return self.doc is not None and self.doc.session_context is not None
+
+    def dispatch(self, fn):
+        """Run ``fn`` on the session's event loop (results of the sweep thread come here)."""
+        if self.served:
+            self.doc.add_next_tick_callback(fn)
+        else:
+            fn()
+
+    def hold(self):
+        """Collect the changes of one update into one message to the browser."""
+        if self.doc is None:
+            return contextlib.nullcontext()
+        return pn.io.hold(self.doc)
+
+    @contextlib.contextmanager
+    def update(self):
+        """One update of the page: its changes go out in one message (:meth:`hold`) and, in
+        Jupyter, are pushed when it ends (:meth:`push`)."""
+        with self.hold():
+            yield
+        self.push()
+
+    def pane(self, obj, **kw):
+        """A Bokeh pane of ``obj`` whose in-place changes :meth:`push` sends in Jupyter."""
+        pane = pn.pane.Bokeh(obj, **kw)
+        self._bokeh_panes.append(pane)
+        return pane
+
+    def track(self, panes) -> None:
+        self._bokeh_panes.extend(panes)
+
+    def forget(self, panes) -> None:
+        self._bokeh_panes = [p for p in self._bokeh_panes if p not in panes]
+
+    def push(self):
+        """In Jupyter, in-place changes to Bokeh models must be pushed explicitly."""
+        if not self.served:
+            for pane in self._bokeh_panes:
+                if pane._models:
+                    pn.io.push_notebook(pane)
+
+    def later(self, fn):
+        """Run ``fn`` in the next deferred update: served, all such calls are collected for
+        :attr:`DETAIL_DELAY_MS` and sent in one message; in Jupyter or without a page, at once."""
+        doc = self.doc
+        if not self.served:
+            self.apply([fn])
+            return
+        with self._deferred_lock:
+            first = not self._deferred
+            if fn not in self._deferred:
+                self._deferred.append(fn)
+        if first:
+            # watchers may run in Panel's thread pool (--num-threads): only add_next_tick_callback
+            # is safe from any thread, so the timer is set from the event loop
+            doc.add_next_tick_callback(
+                lambda: doc.add_timeout_callback(self._flush_deferred, self.DETAIL_DELAY_MS))
+
+    def _flush_deferred(self):
+        with self._deferred_lock:
+            fns, self._deferred = self._deferred, []
+        self.apply(fns)
+
+    def apply(self, fns):
+        """Run ``fns`` as one update of the page (one message; pushed in Jupyter)."""
+        with self.update():
+            for fn in fns:
+                fn()
+
+    # --- texts that follow parameters ----------------------------------------------------------
+    def note(self, fn, *deps):
+        """A small text under a control, ``fn(*values of deps)``, recomputed in the next deferred
+        update when one of them changes (a Bokeh Div, so an update does not re-lay out the
+        page)."""
+        def value():
+            return fn(*(getattr(d.owner, d.name) for d in deps))
+
+        div = Div(text=value(), styles=NOTE, width=330, height=32)
+
+        def update(*events):
+            div.text = value()
+
+        for d in deps:
+            d.owner.param.watch(lambda *e: self.later(update), d.name)
+        return self.pane(div, margin=(-8, 10, 4, 10))
+
+    def watch_text(self, pane, fn, *deps):
+        """Keep a text pane (a Div; hidden while the text is empty) equal to ``fn(*values)``."""
+        def update(*events):
+            value = fn(*(getattr(d.owner, d.name) for d in deps))
+            with self.update():
+                pane.object.text = value or ""
+                # the Div itself: a Bokeh pane's ``visible`` does not reach the browser, and
+                # setting it copies the served model's stylesheet objects into the pane's
+                # string list (Panel 1.9: a TypeError in the server log, later watchers skipped)
+                pane.object.visible = bool(value)
+
+        for d in deps:
+            d.owner.param.watch(update, d.name)
+        update()
+        return pane
+
+
+def text(html: str, height: int | None = None, styles: dict | None = None, **pane_kw):
+    """Static or changing text as a Bokeh Div in a Bokeh pane (fixed heights spare the browser
+    a measurement of the content on every change)."""
+    div = Div(text=html, sizing_mode="stretch_width", height=height, styles=styles or {})
+    pane_kw.setdefault("margin", (0, 10))
+    return pn.pane.Bokeh(div, **pane_kw)
+
+
+def heading(html: str, level: int = 3, **pane_kw):
+    size = {3: "1.3rem", 4: "1.1rem"}[level]
+    return text(f"<div style='font-size:{size};font-weight:500;margin:4px 0'>{html}</div>",
+                **pane_kw)
+
+
+def alert(kind: str):
+    """A Bootstrap-coloured message box whose text is set later (``pane.object.text``)."""
+    style = {**_ALERT[kind], "border": "1px solid", "border-radius": "6px", "padding": "8px 12px",
+             "font-size": "14px"}
+    return pn.pane.Bokeh(Div(text="", styles=style, sizing_mode="stretch_width", visible=False),
+                         margin=(5, 10))
+
+
+def without_mathjax(template):
+    """The template with its ``js_area`` root (an empty Panel HTML pane that Panel never
+    writes to) replaced by a Spacer.
+
+    Panel ships BokehJS's MathJax bundle (1.8 MB, ~0.15 s of the browser's main thread on the
+    first page) whenever the page holds a Panel HTML model, whatever its text; with this and
+    Div texts everywhere else, the page holds none. ``js_area`` is a private detail of Panel's
+    templates: if a Panel release renames it, this does nothing, and the browser test that
+    checks the page loads no MathJax bundle fails."""
+    items = getattr(template, "_render_items", {})
+    if "js_area" in items:
+        template._js_area = pn.Spacer(width=0, height=0, margin=0)
+        items["js_area"] = (template._js_area, [])
+    return template
