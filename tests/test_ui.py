@@ -9,8 +9,12 @@ import pandas as pd
 import panel as pn
 import pytest
 
+from bokeh.models import GlyphRenderer, Span
+
+from bearing_app._version import __version__
 from bearing_app.study.cache import ResultCache
 from bearing_app.recurrence.measures import MEASURES
+from bearing_app.ui import captions
 from bearing_app.ui import state as state_mod
 from bearing_app.ui.app import BearingApp
 from bearing_app.ui.state import PAPER_NINE, PRESETS, AppState, parse_table
@@ -128,36 +132,33 @@ def test_parse_table():
         parse_table("  ")
 
 
-def _png_header(data_url):
-    import base64
-    import struct
-    raw = base64.b64decode(data_url.split(",", 1)[1])
-    assert raw[:8] == b"\x89PNG\r\n\x1a\n" and raw[12:16] == b"IHDR"
-    w, h, depth, color = struct.unpack(">IIBB", raw[16:26])
-    return w, h, depth, color
-
-
-def test_rp_png_is_the_density_image_bottom_up():
-    """Decode the PNG with zlib and check pixels against the density and the palette."""
+def _decode_png(png: bytes):
+    """(pixels, palette, IHDR fields) of an 8-bit palette PNG, decoded with zlib."""
     import struct
     import zlib
 
-    from bearing_app.ui.figures import _RP_PALETTE, rp_density, rp_png
-    m = np.zeros((7, 7), dtype=bool)
-    m[0, :3] = True                         # row i = 0: three recurrences at the bottom
-    img, f = rp_density(m)
-    png = rp_png(img)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
     chunks, k = {}, 8
     while k < len(png):
         n = struct.unpack(">I", png[k:k + 4])[0]
         chunks[png[k + 4:k + 8]] = png[k + 8:k + 8 + n]
         k += 12 + n
-    rows = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(7, 8)
+    w, h, depth, color = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
+    rows = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(h, w + 1)
     assert np.all(rows[:, 0] == 0)          # filter bytes
-    pix = rows[:, 1:]
+    return rows[:, 1:], chunks[b"PLTE"], (w, h, depth, color)
+
+
+def test_rp_png_is_the_density_image_bottom_up():
+    """Decode the PNG with zlib and check pixels against the density and the palette."""
+    from bearing_app.ui.figures import _RP_PALETTE, rp_density, rp_png
+    m = np.zeros((7, 7), dtype=bool)
+    m[0, :3] = True                         # row i = 0: three recurrences at the bottom
+    img, f = rp_density(m)
+    pix, pal, header = _decode_png(rp_png(img))
+    assert header == (7, 7, 8, 3)           # 8-bit palette image
     assert np.array_equal(pix[::-1], img)   # PNG row 0 is the top: j = N − 1
     assert list(pix[-1, :3]) == [255, 255, 255] and pix[-1, 3] == 0
-    pal = chunks[b"PLTE"]
     assert pal[:3] == b"\xff\xff\xff" and len(pal) == 3 * 256
     assert "#%02x%02x%02x" % tuple(pal[-3:]) == _RP_PALETTE[-1]
 
@@ -172,74 +173,113 @@ def app():
     return a
 
 
+def _png_of(data_url: str) -> bytes:
+    import base64
+    assert data_url.startswith("data:image/png;base64,")
+    return base64.b64decode(data_url.split(",", 1)[1])
+
+
+def _line_source(fig, key="ric"):
+    """The data source of a figure's line (the one whose columns include ``key``)."""
+    return next(r.data_source for r in fig.renderers
+                if isinstance(r, GlyphRenderer) and key in r.data_source.data)
+
+
+def _downloads(app) -> dict:
+    """The page's download buttons by file name."""
+    return {w.filename: w for w in app.__panel__().main[5].select(pn.widgets.FileDownload)}
+
+
+def _download(app, filename) -> str:
+    return _downloads(app)[filename].callback().getvalue()
+
+
+def _cards(app):
+    """The advanced cards of the sidebar."""
+    return app.__panel__().sidebar[0].select(pn.Card)
+
+
 def test_app_builds_a_template_with_all_views(app):
     t = app.__panel__()
     assert isinstance(t, pn.template.BaseTemplate)
-    assert len(app.trace.source.data["ax"]) == len(app.state.trajectory.ax)
-    w, h, depth, color = _png_header(app.rp.source.data["url"][0])    # never a float N×N array
-    assert (w, h, depth, color) == (300, 300, 8, 3)                    # 8-bit palette image
-    assert app.rp.png_bytes < 300 * 300
-    assert len(app.phase.source.data["x_um"]) > 0 and len(app.spectrum.source.data["f"]) > 0
-    assert app._grid is not None and len(app._grid.figures) == len(PAPER_NINE)
+    tr = app.state.trajectory
+    assert len(app.trace.figure.source.data["ax"]) == len(tr.ax)
+    # the RP: an 8-bit palette PNG, never a float N×N array; at N = 300 one pixel per pair
+    pix, _, header = _decode_png(_png_of(app.recurrence.figure.source.data["url"][0]))
+    assert header == (300, 300, 8, 3)
+    np.testing.assert_array_equal(pix[::-1], np.asarray(app.state.rp.matrix, np.uint8) * 255)
+    assert len(app.recurrence.tabs.phase.source.data["x_um"]) == len(tr.x)
+    spectrum = app.recurrence.tabs.figure("spectrum").source.data
+    assert len(spectrum["f"]) == len(tr.ax) // 2 + 1
+    figs = app.sweep.grid.figures
+    assert [f.yaxis[0].axis_label for f in figs] == list(PAPER_NINE)
+    shown = [p.object for p in t.main[4].select(pn.pane.Bokeh)]
+    assert all(any(f is o for o in shown) for f in figs)          # and they are in the page
 
 
 def test_slider_move_updates_the_figures_in_place(app):
-    src = app.trace.source
+    src = app.trace.figure.source
     old_ax = np.array(src.data["ax"])
-    old_img = app.rp.source.data["url"][0]
-    fig_before = app.trace.fig
+    old_img = app.recurrence.figure.source.data["url"][0]
+    fig_before = app.trace.figure.fig
     app.state.ric_um = 42.0
-    assert app.trace.fig is fig_before and app.trace.source is src   # same models, new data
+    assert app.trace.figure.fig is fig_before and app.trace.figure.source is src   # same models
     assert not np.array_equal(old_ax, src.data["ax"])
-    assert old_img != app.rp.source.data["url"][0]
-    assert "42 µm" in app.trace_caption.text and "C4" in app.trace_caption.text
-    assert all(sp.location == 42.0 for sp in app._grid._spans)
-    rows = app._rqa_rows(app.state.point)
-    assert [r[0] for r in rows] == list(MEASURES)
-    assert rows[1][1] == f"{float(app.state.point['DET']):.4g}"
-    assert all(f">{k}</th>" in app.rqa_table.text for k in MEASURES)
-    assert f">{rows[1][1]}</td>" in app.rqa_table.text
+    assert old_img != app.recurrence.figure.source.data["url"][0]
+    assert "42 µm" in app.trace.caption.text and "C4" in app.trace.caption.text
+    spans = [sp for f in app.sweep.grid.figures for sp in f.select(type=Span)]
+    assert len(spans) == len(PAPER_NINE) and all(sp.location == 42.0 for sp in spans)
+    table = app.rqa.table.text
+    assert table == captions.rqa_table_html(app.state.point)
+    assert all(f">{k}</th>" in table for k in MEASURES)
+    assert f">{float(app.state.point['DET']):.4g}</td>" in table
 
 
 def test_sweep_grid_follows_measures_and_layout(app):
     app.state.measures = ["DET", "T2"]
-    assert len(app._grid.figures) == 2
+    assert len(app.sweep.grid.figures) == 2
     app.state.overlay = "side by side"
-    assert len(app._grid.figures) == 4
-    det = app._grid._sources[0][1].data
+    figs = app.sweep.grid.figures
+    assert [f.title.text.split(":")[0] for f in figs] == [
+        "DET — constant", "DET — stepped", "T2 — constant", "T2 — stepped"]
+    det = _line_source(figs[0]).data
     r, v = app.state.sweep_result.curve("constant", "DET")
     np.testing.assert_array_equal(det["ric"], r)
     np.testing.assert_array_equal(det["constant"], v)
 
 
 def test_units_switch_changes_axes(app):
-    si = np.array(app.trace.source.data["ax"], dtype=float)
+    trace = app.trace.figure
+    si = np.array(trace.source.data["ax"], dtype=float)
     app.state.units = "dimensionless"
-    assert "dimensionless" in app.trace.fig.yaxis[0].axis_label
-    np.testing.assert_allclose(app.trace.source.data["ax"], app.state.trajectory.ax, rtol=1e-6)
+    assert "dimensionless" in trace.fig.yaxis[0].axis_label
+    np.testing.assert_allclose(trace.source.data["ax"], app.state.trajectory.ax, rtol=1e-6)
     np.testing.assert_allclose(si, np.asarray(app.state.trajectory.ax) * 98.71604449, rtol=1e-6)
-    np.testing.assert_allclose(app.trace.source.data["t"], app.state.trajectory.t, rtol=1e-6)
+    np.testing.assert_allclose(trace.source.data["t"], app.state.trajectory.t, rtol=1e-6)
 
 
 def test_error_message_reaches_the_page_and_clears(app):
     app.state.param.update(variable_law="table", table="x")
-    assert "damping table" in app.state.error and app.trace_caption.text == "no trajectory"
-    assert len(app.trace.source.data["ax"]) == 0
+    assert "damping table" in app.state.error and app.trace.caption.text == "no trajectory"
+    assert len(app.trace.figure.source.data["ax"]) == 0
     app.state.table = "1:0.1, 50:0.01"
-    assert app.state.error == "" and len(app.trace.source.data["ax"]) > 0
+    assert app.state.error == "" and len(app.trace.figure.source.data["ax"]) > 0
 
 
 def test_downloads_carry_data_and_settings(app):
-    trace = pd.read_csv(app._trace_csv(), comment="#")
+    assert set(_downloads(app)) == {"bearing_trace.csv", "bearing_rqa.json",
+                                    "bearing_sweep.csv", "bearing_sweep.json"}
+    text = _download(app, "bearing_trace.csv")
+    trace = pd.read_csv(io.StringIO(text), comment="#")
     np.testing.assert_allclose(trace.ax, app.state.trajectory.ax, rtol=1e-9)
-    header = app._trace_csv().readline()
+    header = text.splitlines()[0]
     assert json.loads(header.split("settings: ", 1)[1])["ric_um"] == app.state.ric_um
-    rqa = json.loads(app._rqa_json().getvalue())
+    rqa = json.loads(_download(app, "bearing_rqa.json"))
     assert rqa["rqa"]["DET"] == pytest.approx(float(app.state.point["DET"]), rel=1e-15)
     assert rqa["eps"] == pytest.approx(app.state.rp.eps)
-    sweep_csv = pd.read_csv(io.StringIO(app._sweep_csv().getvalue()), comment="#")
+    sweep_csv = pd.read_csv(io.StringIO(_download(app, "bearing_sweep.csv")), comment="#")
     assert len(sweep_csv) == 2 * len(GRID) and set(MEASURES) <= set(sweep_csv.columns)
-    assert json.loads(app._sweep_json().getvalue())["meta"]["version"]
+    assert json.loads(_download(app, "bearing_sweep.json"))["meta"]["version"] == __version__
 
 
 def test_settings_dict_has_every_control_and_no_result():
@@ -278,9 +318,9 @@ def test_rp_density_of_a_bitset_equals_that_of_its_dense_matrix(n):
 
 def test_advanced_sections_are_built_when_first_opened():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    holders = a._advanced_sections
+    cards = _cards(a)
+    holders = [c.objects[0] for c in cards]
     assert [len(h.objects) for h in holders] == [0, 0, 0]        # nothing built while closed
-    cards = a._advanced_cards
     assert all(c.collapsed for c in cards)
     assert cards[0].header.object.text == "▸ Operating conditions"
     cards[0].collapsed = False
@@ -288,11 +328,13 @@ def test_advanced_sections_are_built_when_first_opened():
     speed = holders[0].objects[0]
     assert isinstance(speed, pn.widgets.FloatSlider) and speed.value == a.state.speed_rpm
     assert [len(h.objects) > 0 for h in holders] == [True, False, False]
+    warning = a.controls.speed_warning.object
     speed.value = 9000.0                                          # the widget drives the state
     assert a.state.speed_rpm == 9000.0
-    assert a.speed_warning.object.visible and "8500 rpm" in a.speed_warning.object.text
+    assert warning.visible and warning.text == (
+        "9000 rpm exceeds the 6309's limiting speed of 8500 rpm (SKF catalogue).")
     a.state.speed_rpm = 8000.0
-    assert not a.speed_warning.object.visible
+    assert not warning.visible and warning.text == ""
     cards[1].collapsed = cards[2].collapsed = False
     assert all(len(h.objects) > 0 for h in holders)
     cards[0].collapsed = True
@@ -302,25 +344,29 @@ def test_advanced_sections_are_built_when_first_opened():
 
 def test_error_box_shows_and_hides():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    assert not a.error_box.object.visible
+    box = a.__panel__().main[0].object                            # the first item of the page
+    assert not box.visible
     a.state.param.update(variable_law="table", table="x")
-    assert a.error_box.object.visible and "damping table" in a.error_box.object.text
+    assert box.visible and "damping table" in box.text and box.text == a.state.error
     a.state.table = "1:0.1, 50:0.01"
-    assert not a.error_box.object.visible
+    assert not box.visible
 
 
 def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    assert a._tab_figs == {} and all(not h.objects for h in a._tab_holders)
-    tabs = next(o for o in a._template.main[2].objects if isinstance(o, pn.Tabs))
+    tabs = a.__panel__().main[2].select(pn.Tabs)[0]
+    holders = tabs.objects[1:]                                   # orbit, spectrum, damping
+    assert a.recurrence.tabs.built == {} and all(not h.objects for h in holders)
     tabs.active = 2                                              # "Spectrum"
-    assert list(a._tab_figs) == ["spectrum"] and len(a._tab_holders[1].objects) == 1
-    assert len(a.spectrum.source.data["f"]) > 0
+    assert list(a.recurrence.tabs.built) == ["spectrum"] and len(holders[1].objects) == 1
+    src = _line_source(holders[1].objects[0].object, "amp")      # the figure the tab shows
+    assert len(src.data["f"]) == len(a.state.trajectory.ax) // 2 + 1
     a.state.ric_um = 40.0                                        # a built tab follows updates
-    amp_40 = np.array(a.spectrum.source.data["amp"])
+    amp_40 = np.array(src.data["amp"])
     a.state.ric_um = 10.0
-    assert not np.array_equal(amp_40, a.spectrum.source.data["amp"])
-    assert "orbit" not in a._tab_figs and "damping" not in a._tab_figs
+    assert not np.array_equal(amp_40, src.data["amp"])
+    assert not holders[0].objects and not holders[2].objects
+    assert list(a.recurrence.tabs.built) == ["spectrum"]
 
 
 def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():
@@ -330,13 +376,14 @@ def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():
     s.wait_for_sweep(120)
     res = s.sweep_result
     grid = SweepGrid(["DET"], ("linear", "stepped"), mode="overlaid", ric=15.0, result=res)
-    data = grid._sources[0][1].data
+    src = _line_source(grid.figures[0])
+    data = src.data
     r, v = res.curve("stepped", "DET")
     np.testing.assert_array_equal(data["ric"], r)
     np.testing.assert_array_equal(data["stepped"], v)
     assert np.isnan(data["linear"]).all() and len(data["linear"]) == len(r)
     grid.update(None)
-    assert len(grid._sources[0][1].data["ric"]) == 0
+    assert len(src.data["ric"]) == 0
 
 
 def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
@@ -362,11 +409,12 @@ def test_phase_portrait_is_in_micrometres_and_millimetres_per_second():
     from bearing_app.dynamics.units import scales
 
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    tr, sc, data = a.state.trajectory, scales(), a.phase.source.data
+    phase = a.recurrence.tabs.phase
+    tr, sc, data = a.state.trajectory, scales(), phase.source.data
     np.testing.assert_allclose(data["x_um"], np.asarray(tr.x) * sc.x0 * 1e6, rtol=1e-6)
     np.testing.assert_allclose(data["v"], np.asarray(tr.vx) * sc.x0 * sc.omega0 * 1e3,
                                rtol=1e-6)
-    assert a.phase.fig.yaxis[0].axis_label == "ẋ (mm/s)"
+    assert phase.fig.yaxis[0].axis_label == "ẋ (mm/s)"
     assert 0.1 < float(np.max(np.abs(data["v"]))) < 100     # ticks of order 1, not 1e-3
 
 
@@ -395,8 +443,10 @@ def test_spectrum_labels_of_close_marks_sit_in_different_rows():
 def test_figures_carry_no_unused_glyph_copies():
     a = BearingApp(small_state(), sync_url=False)
     a.state.wait_for_sweep(120)
-    figs = [a.trace.fig, a.rp.fig, a.phase.fig, a.orbit.fig, a.spectrum.fig, a.damping.fig,
-            *a._grid.figures]
+    tabs = a.recurrence.tabs
+    figs = [a.trace.figure.fig, a.recurrence.figure.fig, tabs.phase.fig,
+            *(tabs.figure(name).fig for name in ("orbit", "spectrum", "damping")),
+            *a.sweep.grid.figures]
     renderers = [r for f in figs for r in f.renderers if hasattr(r, "glyph")]
     assert len(renderers) > 20
     assert all(r.nonselection_glyph is None and r.muted_glyph is None for r in renderers)
@@ -411,7 +461,7 @@ def test_the_page_holds_no_panel_html_model_so_no_mathjax_bundle():
     with set_curdoc(doc):
         a = BearingApp(small_state(auto_sweep=False), sync_url=False)
         a.__panel__().server_doc(doc)
-        for card in a._advanced_cards:                  # every section built as well
+        for card in _cards(a):                          # every section built as well
             card.collapsed = False
     js = [str(f) for f in bundle_resources(doc.roots, Resources(mode="server")).js_files]
     assert any("bokeh.min.js" in f for f in js)

@@ -1,7 +1,16 @@
-"""The Panel/HoloViews user interface — the only part of bearing_app that imports them.
+"""The Panel user interface — with :mod:`bearing_app.figures`, the only part of bearing_app
+that imports a plotting library.
 
 ``BearingApp`` is a ``pn.viewable.Viewer``: serve it with ``bearing-app serve`` (``panel serve``
 underneath) or display it in Jupyter. ``AppState`` is its state (param only), usable alone.
+
+* :mod:`.state` — the controls and results (param, no panel);
+* :mod:`.captions` — every text of the page as a pure function of plain values (no panel);
+* :mod:`.figures`, :mod:`.sweep_view` — Bokeh figures built once and updated in place;
+* one ``Viewer`` per concern: :mod:`.controls` (the sidebar), :mod:`.point_views` (trace,
+  recurrence plot and tabs, RQA table), :mod:`.sweep_view` (the sweep section),
+  :mod:`.downloads`; :mod:`.app` composes them into the template;
+* :mod:`._page` — message batching and the page workarounds (private).
 """
 
 

@@ -1,4 +1,7 @@
-"""The quantifier-vs-clearance small multiples, drawn with plain Bokeh figures.
+"""The sweep section: quantifier-vs-clearance small multiples, drawn with plain Bokeh figures.
+
+:class:`SweepView` is the section of the page (heading with the bands' colour key, the choice
+of quantifiers and layout, progress bar, status line); :class:`SweepGrid` its figures.
 
 Why not HoloViews here, as everywhere else in the app: the grid holds nine (or eighteen)
 figures, and with HoloViews each of them costs ~0.3 s to create and re-runs its whole plotting
@@ -18,12 +21,18 @@ import math
 
 import numpy as np
 import panel as pn
+import param
 from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
 from bokeh.plotting import figure
 
-from .figures import LAW_COLORS, bands_source, lean
+from ..study.classes import CLEARANCE_CLASSES
+from ..study.palette import CLASS_COLORS, LAW_COLORS
+from . import captions as cap
+from ._page import NOTE, Page, heading, text
+from .figures import bands_source, lean
+from .state import AppState
 
-__all__ = ["SweepGrid"]
+__all__ = ["SweepGrid", "SweepView"]
 
 _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 
@@ -111,3 +120,103 @@ class SweepGrid:
         ncols = ncols or (3 if self.mode == "overlaid" else 2)
         return pn.GridBox(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                           ncols=ncols, sizing_mode="stretch_width")
+
+
+def band_key() -> str:
+    """The colour key of the clearance bands drawn in the sweep figures (same colours, the
+    swatch a little stronger than the bands' 12 % so it reads on white)."""
+    # joined by spaces: the line may break between two swatches, never inside one
+    items = " ".join(
+        f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
+        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:2px;white-space:nowrap'>"
+        f"{c.label}</span>" for c in CLEARANCE_CLASSES)
+    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'><span "
+            f"style='white-space:nowrap'>Clearance classes (the bands; they overlap):</span> "
+            f"{items}</div>")
+
+
+class SweepView(pn.viewable.Viewer):
+    """The sweep section of the page; its grid is rebuilt on a new choice of measures, layout
+    or variable law, and when the first sweep result arrives (until then a note stands in its
+    place)."""
+
+    state = param.ClassSelector(class_=AppState, doc="The state whose sweep is shown")
+
+    def __init__(self, state: AppState, page: Page, **params):
+        super().__init__(state=state, **params)
+        self._page = page
+        self.grid: SweepGrid | None = None
+        self._grid_panes: list = []
+        state.param.watch(self._on_result, ["sweep_result"])
+        self._holder = pn.Column(sizing_mode="stretch_width")
+        state.param.watch(self._rebuild, ["measures", "overlay", "variable_law"])
+        self._rebuild()
+        self._layout = self._build()
+
+    def __panel__(self):
+        return self._layout
+
+    def _build(self):
+        s = self.state
+        progress = pn.indicators.Progress(
+            value=pn.bind(lambda p: int(round(100 * p)), s.param.sweep_progress),
+            active=s.param.sweep_running, max=100, height=14, bar_color="primary",
+            visible=s.param.sweep_running)
+        status = self._page.watch_text(
+            text("", height=20, styles=NOTE), self._status, s.param.sweep_running,
+            s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error)
+        return pn.Column(
+            heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
+                    f"damping{band_key()}", 4),
+            # toggle buttons: every measure visible at once, and ~0.07 s less to draw
+            # than a MultiChoice (Choices.js) on the first page
+            # on a narrow window the 13 buttons wrap to more lines (each keeps its width)
+            pn.Row(pn.widgets.CheckButtonGroup.from_param(
+                       s.param.measures, color="primary", variant="outline",
+                       stylesheets=[".bk-btn-group { flex-wrap: wrap; } "
+                                    ".bk-btn-group > .bk-btn { flex-grow: 0; }"]),
+                   pn.widgets.RadioButtonGroup.from_param(s.param.overlay,
+                                                          variant="outline", width=260,
+                                                          height=36, sizing_mode="fixed"),
+                   styles={"flex-wrap": "wrap"}),
+            progress, status, self._holder)
+
+    @staticmethod
+    def _status(running, progress, result, error):
+        if result is None:
+            return cap.sweep_status(running, progress, error)
+        return cap.sweep_status(running, progress, error, len(result),
+                                int(np.sum(result.columns["success"])), result.laws)
+
+    def set_marker(self, ric: float | None) -> None:
+        if self.grid is not None:
+            self.grid.set_marker(ric)
+
+    def _on_result(self, event):
+        if self.grid is None or event.new is None:
+            self._rebuild()
+            return
+        with self._page.update():
+            self.grid.update(event.new)
+
+    def _rebuild(self, *events):
+        s = self.state
+        self._page.forget(self._grid_panes)
+        self._grid_panes = []
+        if s.sweep_result is None:
+            self.grid = None
+            self._holder.objects = [text("The curves appear when the sweep has finished.",
+                                         height=20, styles=NOTE)]
+            return
+        try:
+            const, var = s.laws()
+            laws = (const.name, var.name)
+        except ValueError:
+            laws = tuple(s.sweep_result.laws)
+        self.grid = SweepGrid(s.measures, laws, mode=s.overlay, ric=s.marker_ric,
+                              result=s.sweep_result, descriptions=cap.MEASURE_INFO)
+        grid = self.grid.panel()
+        self._grid_panes = [o for o in getattr(grid, "objects", [])
+                            if isinstance(o, pn.pane.Bokeh)]
+        self._page.track(self._grid_panes)
+        self._holder.objects = [grid]

@@ -1,0 +1,144 @@
+"""The sidebar: every control of :class:`~bearing_app.ui.state.AppState`, with its notes.
+
+Widgets are built ``from_param``, so their ranges and choices are the state's, which reads
+them from the core. The advanced controls sit in three collapsed cards, each built when it is
+first opened.
+"""
+
+from __future__ import annotations
+
+import panel as pn
+import param
+from bokeh.models import Div
+
+from ..dynamics.units import rpm_to_omega, sampling_rate_hz, scales
+from ..study.classes import classes_containing
+from . import captions as cap
+from ._page import Page, alert, heading, text
+from .state import AppState
+
+__all__ = ["Controls"]
+
+W = pn.widgets
+
+
+class Controls(pn.viewable.Viewer):
+    """Clearance and damping, recurrence analysis, presets and the advanced cards."""
+
+    state = param.ClassSelector(class_=AppState, doc="The state the widgets drive")
+
+    def __init__(self, state: AppState, page: Page, **params):
+        super().__init__(state=state, **params)
+        self._page = page
+        self.advanced_sections: list[pn.Column] = []   # the cards' contents, empty until opened
+        self.advanced_cards: list[pn.Card] = []
+        self._layout = self._build()
+
+    def __panel__(self):
+        return self._layout
+
+    def _build(self):
+        s, page = self.state, self._page
+        x0, sc = s.bearing.x0_um, scales(s.bearing)
+        ric_note = page.note(lambda r: cap.ric_note(r, x0, classes_containing(r)), s.param.ric_um)
+        damping = W.RadioButtonGroup.from_param(s.param.damping, color="primary",
+                                                variant="outline")
+        table = W.TextInput.from_param(s.param.table,
+                                       visible=pn.bind(lambda v: v == "table", s.param.variable_law))
+        c_note = page.note(lambda c: cap.constant_note(c, sc.c0), s.param.c_constant)
+        law_note = page.note(self._law_note, s.param.damping, s.param.variable_law,
+                             s.param.ric_um, s.param.c_constant, s.param.table)
+        tau_note = page.note(lambda t, dt: cap.delay_note(t, dt, sc.omega0), s.param.tau,
+                             s.param.dt)
+        presets = pn.Row(
+            W.Button(label="Default point", on_click=lambda e: s.apply_preset("default")),
+            W.Button(label="Paper settings", on_click=lambda e: s.apply_preset("paper"),
+                     description="Δτ = 0.01, τ = 5, m = 5, RR = 5 %, N = 1500"))
+        # A warning that must show even while its section is closed: outside the cards.
+        self.speed_warning = page.watch_text(
+            alert("warning"), lambda v: cap.speed_warning(v, s.bearing.limiting_speed_rpm),
+            s.param.speed_rpm)
+        return pn.Column(
+            heading("Clearance and damping"),
+            W.FloatSlider.from_param(s.param.ric_um), ric_note, damping,
+            W.Select.from_param(s.param.variable_law), table,
+            W.FloatInput.from_param(s.param.c_constant, step=0.001), c_note, law_note,
+            heading("Recurrence analysis", margin=(10, 10, 0, 10)),
+            W.IntSlider.from_param(s.param.tau), tau_note, W.IntSlider.from_param(s.param.m),
+            W.FloatSlider.from_param(s.param.rr, format="0.000"), presets,
+            heading("Advanced", margin=(10, 10, 0, 10)), self.speed_warning, self._advanced(),
+            sizing_mode="stretch_width")
+
+    def _law_note(self, *_):
+        s = self.state
+        try:
+            law = s.point_law()
+            c = law.c(s.ric_um)
+            return cap.law_note(law.describe(), c, c * scales(s.bearing).c0)
+        except ValueError as exc:
+            return cap.error_text(str(exc))
+
+    def _advanced(self):
+        """The advanced controls in three collapsed cards, each section built when it is first
+        opened: closed, they would still be ~30 of the page's ~200 Bokeh models, built on the
+        server and laid out in the browser for every new session. Cards with Div headers
+        rather than an Accordion: its titles are Panel HTML models, and any of those makes
+        Panel ship the 1.8 MB MathJax bundle (see :func:`._page.without_mathjax`)."""
+        sections = [("Operating conditions", self._operating_controls),
+                    ("Sampling and RQA details", self._sampling_controls),
+                    ("Display", self._display_controls)]
+        for title, build in sections:
+            holder = pn.Column(sizing_mode="stretch_width")
+            label = Div(text=f"▸ {title}", styles={"font-size": "1rem"})
+            card = pn.Card(holder, header=pn.pane.Bokeh(label, margin=(2, 5)), collapsed=True,
+                           sizing_mode="stretch_width", margin=(3, 10))
+
+            def fill(event, holder=holder, build=build, label=label, title=title):
+                with self._page.update():   # may run on Panel's thread pool: held, it is safe
+                    label.text = f"{'▸' if event.new else '▾'} {title}"
+                if not event.new and not holder.objects:
+                    holder.objects = build()
+
+            card.param.watch(fill, "collapsed")
+            self.advanced_sections.append(holder)
+            self.advanced_cards.append(card)
+        return pn.Column(*self.advanced_cards, sizing_mode="stretch_width")
+
+    def _operating_controls(self) -> list:
+        s, note = self.state, self._page.note
+        b = s.bearing
+        sc = scales(b)
+        return [
+            W.FloatSlider.from_param(s.param.speed_rpm, format="0"),
+            note(lambda v: cap.speed_note(v, rpm_to_omega(v, b)), s.param.speed_rpm),
+            W.FloatSlider.from_param(s.param.load_n, format="0.0"),
+            note(lambda v: cap.load_note(v, sc.f0, b.mass_kg * 9.81), s.param.load_n),
+            W.FloatInput.from_param(s.param.load_y_n),
+            W.FloatSlider.from_param(s.param.ecc_um),
+            note(lambda v: cap.ecc_note(v, b.x0_um), s.param.ecc_um),
+            text("<b>Waviness</b> (amplitude µm, order)", height=20),
+            pn.Row(W.FloatInput.from_param(s.param.a_in_um, step=0.05),
+                   W.IntInput.from_param(s.param.n_in)),
+            pn.Row(W.FloatInput.from_param(s.param.a_out_um, step=0.05),
+                   W.IntInput.from_param(s.param.n_out)),
+        ]
+
+    def _sampling_controls(self) -> list:
+        s, note = self.state, self._page.note
+        sc = scales(s.bearing)
+        return [
+            W.FloatInput.from_param(s.param.dt, step=0.005),
+            note(lambda d, n: cap.sampling_note(sampling_rate_hz(d, s.bearing), n, d, sc.omega0),
+                 s.param.dt, s.param.n_rp),
+            W.IntInput.from_param(s.param.n_rp, step=100),
+            W.FloatInput.from_param(s.param.t_transient, step=100),
+            note(lambda t: cap.transient_note(t, sc.omega0), s.param.t_transient),
+            W.Select.from_param(s.param.metric),
+            W.IntInput.from_param(s.param.theiler),
+            W.Select.from_param(s.param.convention),
+        ]
+
+    def _display_controls(self) -> list:
+        s = self.state
+        return [W.RadioButtonGroup.from_param(s.param.units, variant="outline"),
+                W.Checkbox.from_param(s.param.show_y)]
