@@ -267,19 +267,43 @@ def test_error_message_reaches_the_page_and_clears(app):
 
 
 def test_downloads_carry_data_and_settings(app):
+    """The files of the command line (study.exports), with the app's settings added."""
+    s = app.state
     assert set(_downloads(app)) == {"bearing_trace.csv", "bearing_rqa.json",
                                     "bearing_sweep.csv", "bearing_sweep.json"}
     text = _download(app, "bearing_trace.csv")
     trace = pd.read_csv(io.StringIO(text), comment="#")
-    np.testing.assert_allclose(trace.ax, app.state.trajectory.ax, rtol=1e-9)
-    header = text.splitlines()[0]
-    assert json.loads(header.split("settings: ", 1)[1])["ric_um"] == app.state.ric_um
+    assert list(trace.columns) == list(s.trajectory.table())
+    np.testing.assert_allclose(trace.ax, s.trajectory.ax, rtol=1e-9)
+    lines = text.splitlines()
+    assert lines[0].startswith(f"# bearing_app {__version__} app trace; settings: ")
+    settings = json.loads(lines[0].split("settings: ", 1)[1])
+    assert settings == json.loads(json.dumps(s.settings_dict())) and settings["ric_um"] == 15.0
+    assert lines[1:3] == [f"# {s.trajectory.params}", f"# {s.trajectory.config}"]
     rqa = json.loads(_download(app, "bearing_rqa.json"))
-    assert rqa["rqa"]["DET"] == pytest.approx(float(app.state.point["DET"]), rel=1e-15)
-    assert rqa["eps"] == pytest.approx(app.state.rp.eps)
+    assert rqa["version"] == __version__ and rqa["command"] == "app"
+    assert list(rqa["measures"]) == list(MEASURES)
+    assert rqa["measures"]["DET"] == pytest.approx(float(s.point["DET"]), rel=1e-15)
+    assert rqa["eps"] == pytest.approx(s.rp.eps) and rqa["n_vectors"] == s.rp.n == 300
+    assert rqa["settings"]["tau"] == s.tau and rqa["settings"]["convention"] == "crp"
+    assert rqa["zscore"] is True
+    assert rqa["source"]["app_settings"]["ric_um"] == s.ric_um and rqa["source"]["error"] is None
+    assert rqa["source"]["params"]["ric"] == pytest.approx(s.ric_um / 20.0)
     sweep_csv = pd.read_csv(io.StringIO(_download(app, "bearing_sweep.csv")), comment="#")
     assert len(sweep_csv) == 2 * len(GRID) and set(MEASURES) <= set(sweep_csv.columns)
     assert json.loads(_download(app, "bearing_sweep.json"))["meta"]["version"] == __version__
+
+
+def test_downloads_without_a_point_carry_the_error():
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    a.state.param.update(variable_law="table", table="x")
+    rqa = json.loads(_download(a, "bearing_rqa.json"))
+    assert "damping table" in rqa["source"]["error"] and rqa["eps"] is None
+    assert rqa["measures"] == {k: None for k in MEASURES}
+    trace = _download(a, "bearing_trace.csv").splitlines()
+    assert len(trace) == 1 and '"table": "x"' in trace[0]
+    assert _download(a, "bearing_sweep.csv") == "# no sweep yet\n"
+    assert _download(a, "bearing_sweep.json") == "{}"
 
 
 def test_settings_dict_has_every_control_and_no_result():

@@ -1,25 +1,29 @@
-"""The download buttons: the point's trace and RQA, the sweep's table and document."""
+"""The download buttons: the point's trace and RQA, the sweep's table and document.
+
+The files are those of the command line (:mod:`bearing_app.study.exports`, ``bearing-app
+simulate`` / ``rqa`` / ``sweep``); the app adds its settings (every control, as the URL holds
+them) to the trace's comments and to the RQA document's ``source``.
+"""
 
 from __future__ import annotations
 
 import io
-import json
 import math
 
 import panel as pn
 import param
 
+from .._io import json_text
 from .._version import __version__
 from ..recurrence.measures import MEASURES
+from ..study.exports import rqa_document, rqa_json, trace_csv
 from ._page import NOTE, text
 from .state import AppState
 
 __all__ = ["Downloads"]
 
-
-
-def _json_float(v: float):
-    return v if math.isfinite(v) else None
+#: What the app's RQA is computed from (as ``bearing-app rqa`` of a simulated point says).
+SIGNAL = "ax (vertical acceleration X″, dimensionless)"
 
 
 class Downloads(pn.viewable.Viewer):
@@ -46,24 +50,33 @@ class Downloads(pn.viewable.Viewer):
         return self._layout
 
     def trace_csv(self) -> io.StringIO:
-        import pandas as pd  # only here: importing it costs the server's start 0.2 s
-
-        tr = self.state.trajectory
-        buf = io.StringIO()
-        buf.write(f"# bearing_app {__version__} trace; settings: "
-                  f"{json.dumps(self.state.settings_dict())}\n")
-        if tr is not None:
-            pd.DataFrame(tr.table()).to_csv(buf, index=False, float_format="%.10g")
-        buf.seek(0)
-        return buf
+        """The trace (:func:`~bearing_app.study.exports.trace_csv`); comments: the app's
+        settings as JSON, then the model parameters and the simulation settings."""
+        s = self.state
+        tr = s.trajectory
+        comments = [f"bearing_app {__version__} app trace; settings: "
+                    f"{json_text(s.settings_dict(), indent=None)}"]
+        if tr is None:
+            return io.StringIO("".join(f"# {c}\n" for c in comments))
+        return io.StringIO(trace_csv(tr, [*comments, tr.params, tr.config], s.bearing))
 
     def rqa_json(self) -> io.StringIO:
-        p, rp = self.state.point, self.state.rp
-        data = {"version": __version__, "settings": self.state.settings_dict(),
-                "rqa": None if p is None else {k: _json_float(float(p[k])) for k in MEASURES},
-                "eps": None if rp is None else _json_float(float(rp.eps)),
-                "error": self.state.error or None}
-        return io.StringIO(json.dumps(data, indent=1))
+        """The point's RQA (:func:`~bearing_app.study.exports.rqa_document`, command "app");
+        ``source`` holds the app's settings and its error message (null when none); without a
+        result the measures and ε are null."""
+        s = self.state
+        point, rp, tr = s.point, s.rp, s.trajectory
+        settings = point.settings if point is not None else s.rqa_settings()
+        zscore = settings.rules.zscore if settings.normalize is None else settings.normalize
+        source = {"kind": "simulation", "signal": SIGNAL, "app_settings": s.settings_dict(),
+                  "error": s.error or None}
+        if tr is not None:
+            source.update(params=tr.params.to_dict(), sim=tr.config.to_dict(),
+                          n_samples=tr.config.n_samples)
+        measures = point if point is not None else {k: math.nan for k in MEASURES}
+        doc = rqa_document("app", source, settings, zscore, s.n_rp if rp is None else rp.n,
+                           math.nan if rp is None else float(rp.eps), measures)
+        return io.StringIO(rqa_json(doc))
 
     def sweep_csv(self) -> io.StringIO:
         res = self.state.sweep_result

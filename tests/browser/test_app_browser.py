@@ -118,16 +118,20 @@ def test_downloads_work(page, server, tmp_path):
         page.locator(".bk-btn", has_text="RQA (JSON)").click()
     path = tmp_path / "rqa.json"
     dl.value.save_as(path)
-    data = json.loads(path.read_text())
-    assert data["settings"]["ric_um"] == 15.0 and 0.0 < data["rqa"]["DET"] <= 1.0
-    assert abs(data["rqa"]["RR"] - 0.05) < 1e-3 and data["eps"] > 0
+    data = json.loads(path.read_text())     # the format of ``bearing-app rqa``
+    assert data["command"] == "app" and data["source"]["app_settings"]["ric_um"] == 15.0
+    assert 0.0 < data["measures"]["DET"] <= 1.0
+    assert abs(data["measures"]["RR"] - 0.05) < 1e-3 and data["eps"] > 0
+    assert data["n_vectors"] == 1500 and data["settings"]["tau"] == 5
     with page.expect_download() as dl:
         page.locator(".bk-btn", has_text="Trace (CSV)").click()
     csv = tmp_path / "trace.csv"
     dl.value.save_as(csv)
-    lines = csv.read_text().splitlines()
-    assert lines[0].startswith("# bearing_app") and lines[1].startswith("t,t_s,x,x_um")
-    assert len(lines) == 2 + 1520
+    lines = csv.read_text().splitlines()     # the format of ``bearing-app simulate``
+    assert lines[0].startswith("# bearing_app") and '"ric_um": 15.0' in lines[0]
+    assert lines[1].startswith("# ModelParams(") and lines[2].startswith("# SimConfig(")
+    assert lines[3].startswith("t,t_s,x,x_um")
+    assert len(lines) == 4 + 1520
 
 
 def test_two_sessions_stay_responsive(browser, server):
