@@ -125,6 +125,26 @@ def test_presets():
         s.apply_preset("nope")
 
 
+def test_bounds_and_choices_are_the_cores():
+    """The controls that have a FieldSpec in the core take its range (in the app's units),
+    and the choices are the core's lists, so a control never offers what the core refuses."""
+    from bearing_app.dynamics.params import LAW_NAMES, ModelParams, SimConfig, field_specs
+    from bearing_app.dynamics.units import OperatingPoint
+    from bearing_app.recurrence.conventions import CONVENTIONS, METRICS
+
+    op, model, sim = field_specs(OperatingPoint), field_specs(ModelParams), field_specs(SimConfig)
+    specs = {"ric_um": op["ric_um"], "speed_rpm": op["speed_rpm"], "load_n": op["load_x_n"],
+             "load_y_n": op["load_y_n"], "ecc_um": op["ecc_um"], "a_in_um": op["a_in_um"],
+             "n_in": op["n_in"], "a_out_um": op["a_out_um"], "n_out": op["n_out"],
+             "c_constant": model["c"], "dt": sim["dt"], "t_transient": sim["t_transient"]}
+    for name, spec in specs.items():
+        assert AppState.param[name].bounds == (spec.lo, spec.hi), name
+    assert AppState.param.metric.objects == list(METRICS)
+    assert AppState.param.convention.objects == list(CONVENTIONS)
+    assert AppState.param.variable_law.objects == list(LAW_NAMES[1:])
+    assert AppState.param.measures.objects == list(MEASURES)
+
+
 def test_parse_table():
     law = parse_table("1:0.1; 20:0.05, 50:0.02")
     assert law.ric_um == (1.0, 20.0, 50.0) and law.c_values == (0.1, 0.05, 0.02)

@@ -6,7 +6,8 @@ browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, th
 
 * Bounds are the core's bounds (from the ``FieldSpec`` metadata of ModelParams / SimConfig,
   mapped to engineering units by :mod:`bearing_app.dynamics.units`); ``softbounds`` only narrow the slider
-  to the useful range.
+  to the useful range. The RQA controls (τ, m, RR, Theiler window) have no FieldSpec in the
+  core and N is narrower than ``SimConfig.n_samples``: those bounds are the app's own.
 * The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
   of τ, m and N can be too short for the embedding.
 * Changing the RIC recomputes only the current point; changing anything else also restarts the
@@ -30,19 +31,20 @@ import param
 
 from ..study.point import cached_simulate
 from ..dynamics.damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
-from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
+from ..dynamics.params import LAW_NAMES, Bearing, ModelParams, SimConfig, field_specs
+from ..recurrence.conventions import CONVENTIONS, METRICS
 from ..recurrence.thresholds import FixedRecurrenceRate
 from ..recurrence.measures import MEASURES, RQASettings, rqa
+from ..study.palette import PAPER_NINE  # the nine measures the paper plots (Figs. 5–8)
 from ..study.presets import DEFAULT, PAPER
 from ..study.sweep import DEFAULT_GRID_UM, sweep
 from ..dynamics.units import OperatingPoint, to_model
 
 __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
 
-#: The nine measures the paper plots (Figs. 5–8).
-PAPER_NINE = ("DET", "L", "LAM", "TT", "Vmax", "T2", "RTE", "Clust", "Trans")
 
 _OP = field_specs(OperatingPoint)
+_MODEL = field_specs(ModelParams)
 _SIM = field_specs(SimConfig)
 _DEFAULT_OP = DEFAULT.operating
 
@@ -75,10 +77,10 @@ class AppState(param.Parameterized):
     ric_um = _num(_OP["ric_um"], 15.0, (1.0, 50.0), 0.5, "RIC [µm]")
     damping = param.Selector(default="variable", objects=["variable", "constant"],
                              label="Damping of this point")
-    variable_law = param.Selector(default="stepped", objects=["stepped", "linear", "table"],
+    variable_law = param.Selector(default="stepped",
+                                  objects=[n for n in LAW_NAMES if n != "constant"],
                                   label="Variable law")
-    c_constant = param.Number(default=0.01, bounds=(0.0, 5.0), softbounds=(0.0, 0.1),
-                              step=0.001, label="Constant c̃")
+    c_constant = _num(_MODEL["c"], 0.01, (0.0, 0.1), 0.001, "Constant c̃")
     table = param.String(default="1:0.10, 25:0.05, 50:0.01", label="Table law (RIC µm : c̃, …)")
 
     # --- recurrence analysis ----------------------------------------------------------------
@@ -90,10 +92,9 @@ class AppState(param.Parameterized):
                       softbounds=(0.01, 0.2), step=0.005, label="Target recurrence rate")
     n_rp = param.Integer(default=DEFAULT.n_rp, bounds=(100, 5000), softbounds=(200, 3000),
                          label="RQA length N [vectors]")
-    metric = param.Selector(default="euclidean", objects=["euclidean", "max", "manhattan"],
-                            label="Norm")
+    metric = param.Selector(default="euclidean", objects=list(METRICS), label="Norm")
     theiler = param.Integer(default=1, bounds=(0, 1000), softbounds=(0, 50), label="Theiler window")
-    convention = param.Selector(default="crp", objects=["crp", "pyunicorn"],
+    convention = param.Selector(default="crp", objects=list(CONVENTIONS),
                                 label="RQA convention")
 
     # --- advanced: operating conditions and sampling ------------------------------------
@@ -106,12 +107,12 @@ class AppState(param.Parameterized):
     ecc_um = _num(_OP["ecc_um"], _DEFAULT_OP.ecc_um, (0.0, 20.0), 0.1, "Eccentricity [µm]")
     a_in_um = _num(_OP["a_in_um"], _DEFAULT_OP.a_in_um, (0.0, 5.0), 0.05,
                    "Inner waviness amplitude [µm]")
-    n_in = param.Integer(default=_DEFAULT_OP.n_in, bounds=(0, 200), softbounds=(0, 30),
-                         label="Inner waviness order")
+    n_in = param.Integer(default=_DEFAULT_OP.n_in, bounds=(_OP["n_in"].lo, _OP["n_in"].hi),
+                         softbounds=(0, 30), label="Inner waviness order")
     a_out_um = _num(_OP["a_out_um"], _DEFAULT_OP.a_out_um, (0.0, 5.0), 0.05,
                     "Outer waviness amplitude [µm]")
-    n_out = param.Integer(default=_DEFAULT_OP.n_out, bounds=(0, 200), softbounds=(0, 30),
-                          label="Outer waviness order")
+    n_out = param.Integer(default=_DEFAULT_OP.n_out, bounds=(_OP["n_out"].lo, _OP["n_out"].hi),
+                          softbounds=(0, 30), label="Outer waviness order")
     dt = _num(_SIM["dt"], DEFAULT.sim.dt, (0.005, 0.5), 0.005, "Sampling step Δτ")
     t_transient = _num(_SIM["t_transient"], DEFAULT.sim.t_transient, (0.0, 5000.0), 50.0,
                        "Discarded transient τ")
