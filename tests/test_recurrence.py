@@ -14,6 +14,8 @@ import pytest
 
 import bearing_app as ba
 import naive
+from bearing_app.recurrence import _distances as dist
+from bearing_app.recurrence import _rate_select as rs
 from bearing_app.recurrence import matrix as rc
 from bearing_app.recurrence._bitset import ctz, popcount, transpose64
 from bearing_app.recurrence.conventions import CRP, PYUNICORN
@@ -123,8 +125,8 @@ def test_exact_selection_equals_full_sort(name, metric, fallback):
     x = BIG[name]
     m, tau, w, q = 5, 5, 1, 0.05
     want_eps, want_pairs = _expected_upper(x, m, tau, metric, w, q, CRP)
-    ws = rc._Workspace(len(x), len(x) - (m - 1) * tau)
-    bits, eps, _ = rc._rate_bits(x, m, tau, rc._METRIC_CODE[metric], w, q, CRP, ws,
+    ws = dist._Workspace(len(x), len(x) - (m - 1) * tau)
+    bits, eps, _ = rs._rate_bits(x, m, tau, dist.METRIC_CODE[metric], w, q, CRP, ws,
                                  force_fallback=fallback)
     assert eps == want_eps
     dense = np.unpackbits(bits.view(np.uint8), bitorder="little").reshape(len(bits), -1)
@@ -165,7 +167,7 @@ def test_squared_threshold_is_equivalent_to_sqrt_test(strict):
     eps_values = list(np.exp(rng.uniform(-300, 300, 300))) + [1e-320, 5e-324, 1.0, 2.0, 0.1,
                                                               1.5e154, 1e300]
     for eps in eps_values:
-        t = rc.squared_threshold(float(eps), strict)
+        t = dist.squared_threshold(float(eps), strict)
         # doubles around the boundary and around eps²
         probes = {t}
         for base in (t, eps * eps if eps < 1e154 else 1.7e308):
@@ -185,8 +187,8 @@ def test_squared_threshold_is_equivalent_to_sqrt_test(strict):
 
 
 def test_squared_threshold_edge_values():
-    assert rc.squared_threshold(0.0, strict=True) == -1.0
-    assert rc.squared_threshold(0.0, strict=False) == 0.0
+    assert dist.squared_threshold(0.0, strict=True) == -1.0
+    assert dist.squared_threshold(0.0, strict=False) == 0.0
 
 
 def test_bit_primitives():

@@ -10,7 +10,8 @@ import pytest
 
 import bearing_app as ba
 from bearing_app.recurrence.conventions import as_convention
-from bearing_app.recurrence.measures import MEASURES, RQAResult, RQASettings, rqa
+from bearing_app.recurrence.measures import (DESCRIPTIONS, MEASURES, NAMES, RQAResult,
+                                             RQASettings, rqa)
 from rqa_signals import SIGNALS
 
 X = SIGNALS["noisy_sine"](400)
@@ -25,6 +26,34 @@ def test_public_names():
     for name in ("embed", "FixedThreshold", "FixedRecurrenceRate", "recurrence_matrix",
                  "RecurrenceMatrix", "rqa_from_matrix"):
         assert getattr(ba, name) is not None
+
+
+def test_every_measure_has_a_name_and_a_one_line_description():
+    for table in (NAMES, DESCRIPTIONS):
+        assert tuple(table) == MEASURES
+        assert all(isinstance(v, str) and v.strip() and "\n" not in v for v in table.values())
+
+
+def test_rqa_validates_x_once_and_builds_r_once(monkeypatch):
+    """The public front end validates; the builder below it neither validates nor is called
+    twice."""
+    from bearing_app.recurrence import matrix, measures
+
+    calls = {"check_finite_array": 0, "build_bits": 0}
+
+    def counted(name, fn):
+        def wrapper(*args, **kwargs):
+            calls[name] += 1
+            return fn(*args, **kwargs)
+        return wrapper
+
+    check = counted("check_finite_array", measures.check_finite_array)
+    monkeypatch.setattr(measures, "check_finite_array", check)
+    monkeypatch.setattr(matrix, "check_finite_array", check)
+    monkeypatch.setattr(matrix, "build_bits", counted("build_bits", matrix.build_bits))
+    res = rqa(X)
+    assert calls == {"check_finite_array": 1, "build_bits": 1}
+    assert res.to_dict() == pytest.approx(rqa(X).to_dict(), nan_ok=True)
 
 
 def test_result_is_an_ordered_read_only_mapping():

@@ -22,16 +22,12 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import boolean, int64, types, uint64, void
+from numba import boolean, int64, uint64, void
 
-from ._bitset import ctz
+from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz
 
 __all__ = ["diagonal_histogram", "vertical_statistics", "WHITE_RPDE", "WHITE_ALL"]
 
-_BITS_RO = types.Array(uint64, 2, "C", readonly=True)
-_ONE = np.uint64(1)
-_ZERO = np.uint64(0)
-_ALL = ~np.uint64(0)
 _S63 = np.uint64(63)
 
 #: white-line histogram modes of :func:`vertical_statistics`

@@ -25,6 +25,8 @@ Trans     tr A³ / Σ_v k_v²; NaN if 0
 ========  ====================================================================================
 
 Every value is a float (Lmax, Vmax are integral). Undefined ratios are NaN, never a fudge term.
+:data:`NAMES` and :data:`DESCRIPTIONS` give each measure's name and a one-line plain-language
+description (for the app's tables and the notebooks).
 
 Differences from crqa itself (CRP Toolbox): crqa computes T1 and T2 on the flattened matrix
 (gaps across column boundaries leak in) when there are more than 1000 columns; here they are
@@ -48,14 +50,48 @@ from .conventions import CONVENTIONS, METRICS, Convention, as_convention
 from .embedding import check_embedding
 from .lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
 from .network import clustering, degrees_and_triangles, transitivity
-from .matrix import RecurrenceMatrix, build_bits, check_theiler, matrix_from_dense, prepare_series
+from .matrix import (RecurrenceMatrix, build_matrix, check_span, check_theiler, matrix_from_dense,
+                     normalize_series)
 from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold, threshold_from_dict
 
-__all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES"]
+__all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES", "NAMES",
+           "DESCRIPTIONS"]
 
 #: The 13 measures, in crqa's output order.
 MEASURES = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
             "Trans")
+
+#: The name of each measure, in :data:`MEASURES` order.
+NAMES = {
+    "RR": "recurrence rate", "DET": "determinism", "L": "mean diagonal line length",
+    "Lmax": "longest diagonal line", "ENTR": "entropy of diagonal lengths",
+    "LAM": "laminarity", "TT": "trapping time", "Vmax": "longest vertical line",
+    "T1": "recurrence time, 1st type", "T2": "recurrence time, 2nd type",
+    "RTE": "recurrence time entropy", "Clust": "clustering coefficient", "Trans": "transitivity",
+}
+
+#: One plain-language line per measure, in :data:`MEASURES` order (the formulas: docs/rqa.md).
+DESCRIPTIONS = {
+    "RR": "How often the signal comes back near a state it was in: the share of pairs of "
+          "states closer than ε.",
+    "DET": "Share of the recurrences on diagonal lines, i.e. stretches where the signal repeats "
+           "an earlier stretch: how deterministic it is.",
+    "L": "Mean length of the diagonal lines: how long the signal keeps repeating a stretch.",
+    "Lmax": "Longest diagonal line: the longest stretch the signal repeats.",
+    "ENTR": "Entropy of the diagonal line lengths: how varied the repeated stretches are.",
+    "LAM": "Share of the recurrences on vertical lines, i.e. times when the state hardly "
+           "changes (laminar phases).",
+    "TT": "Mean length of the vertical lines: how long the signal stays near one state.",
+    "Vmax": "Longest vertical line: the longest time the signal stays near one state.",
+    "T1": "Mean time between successive recurrences to the same state.",
+    "T2": "Mean time until the signal returns to a state after it has left it.",
+    "RTE": "Entropy of the return times: low when the signal returns at one regular period, "
+           "high when the return times are spread out.",
+    "Clust": "Clustering of the recurrence network: how often two states near a third one are "
+             "also near each other.",
+    "Trans": "Transitivity of the recurrence network: the share of closed triangles overall, "
+             "high for regular, low-dimensional motion.",
+}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -175,7 +211,7 @@ class RQAResult(Mapping):
 
 
 # ----------------------------------------------------------------------------------------------
-# Measures as functions of the histograms
+# Measures as functions of the histograms (one per measure or per family sharing a histogram)
 # ----------------------------------------------------------------------------------------------
 
 
@@ -188,6 +224,7 @@ def _lengths(hist: np.ndarray) -> np.ndarray:
 
 
 def recurrence_rate(K: int, n: int, w: int, rule: str) -> float:
+    """RR: K over the entries outside the Theiler window (or over N²)."""
     if rule == "n_squared" or w == 0:
         return K / (n * n)
     return K / ((n - w) * (n - w + 1))
@@ -216,7 +253,8 @@ def longest_line(hist: np.ndarray, lmin: int, rule: str) -> float:
 
 
 def entropy(hist: np.ndarray, lmin: int = 1) -> float:
-    """−Σ p ln p of the counts at lengths ≥ lmin (natural log); 0 for an empty histogram."""
+    """ENTR (and pyunicorn's RTE): −Σ p ln p of the counts at lengths ≥ lmin (natural log); 0
+    for an empty histogram."""
     h = hist[lmin:]
     h = h[h > 0]
     if h.size == 0:
@@ -238,21 +276,31 @@ def mean_white_line(whist: np.ndarray) -> float:
     return _ratio(int((_lengths(whist) * whist).sum()), int(whist.sum()))
 
 
+def recurrence_time_1(sums: np.ndarray) -> float:
+    """T1: pooled mean gap between successive recurrent rows of a column; NaN if none."""
+    return _ratio(int(sums[0]), int(sums[1]))
+
+
+def recurrence_time_2(sums: np.ndarray, whist: np.ndarray, rule: str) -> float:
+    """T2: crqa's mean restart gap ("restart_times") or pyunicorn's mean white line length."""
+    if rule == "restart_times":
+        return _ratio(int(sums[2]), int(sums[3]))
+    return mean_white_line(whist)
+
+
+def recurrence_time_entropy(whist: np.ndarray, rule: str) -> float:
+    """RTE: crqa's normalised RPDE ("rpde") or pyunicorn's white-line entropy."""
+    return rpde(whist) if rule == "rpde" else entropy(whist)
+
+
 def measures_from_bits(bits: np.ndarray, n: int, w: int, lmin: int, vmin: int,
                        conv: Convention) -> dict:
     """The 13 measures of a symmetric bit-set R^w under a convention."""
     K = int(np.bitwise_count(bits).sum())
-    include_loi = not conv.diagonal_skips_loi
-    dhist = diagonal_histogram(bits, n, include_loi)
-    white_mode = WHITE_RPDE if conv.rte == "rpde" else WHITE_ALL
-    vhist, whist, sums = vertical_statistics(bits, n, white_mode)
+    dhist = diagonal_histogram(bits, n, not conv.diagonal_skips_loi)
+    vhist, whist, sums = vertical_statistics(bits, n,
+                                             WHITE_RPDE if conv.rte == "rpde" else WHITE_ALL)
     deg, tri = degrees_and_triangles(bits, n)
-    t1 = _ratio(int(sums[0]), int(sums[1]))
-    if conv.t2 == "restart_times":
-        t2 = _ratio(int(sums[2]), int(sums[3]))
-    else:
-        t2 = mean_white_line(whist)
-    rte = rpde(whist) if conv.rte == "rpde" else entropy(whist)
     return {
         "RR": recurrence_rate(K, n, w, conv.rr_denominator),
         "DET": line_fraction(dhist, lmin),
@@ -262,9 +310,9 @@ def measures_from_bits(bits: np.ndarray, n: int, w: int, lmin: int, vmin: int,
         "LAM": line_fraction(vhist, vmin),
         "TT": mean_line(vhist, vmin, empty=math.nan),
         "Vmax": longest_line(vhist, vmin, conv.max_line),
-        "T1": t1,
-        "T2": t2,
-        "RTE": rte,
+        "T1": recurrence_time_1(sums),
+        "T2": recurrence_time_2(sums, whist, conv.t2),
+        "RTE": recurrence_time_entropy(whist, conv.rte),
         "Clust": clustering(deg, tri, conv.clust),
         "Trans": transitivity(deg, tri, conv.trans),
     }
@@ -273,6 +321,20 @@ def measures_from_bits(bits: np.ndarray, n: int, w: int, lmin: int, vmin: int,
 # ----------------------------------------------------------------------------------------------
 # Entry points
 # ----------------------------------------------------------------------------------------------
+
+
+def _settings_of(given: RQASettings, settings) -> RQASettings:
+    """``settings`` if given (the keywords ``given`` must be the defaults), else ``given``."""
+    if settings is None:
+        return given
+    if not isinstance(settings, RQASettings):
+        raise ValueError(f"settings = {settings!r} must be an RQASettings")
+    if given != _DEFAULTS:
+        changed = [f.name for f in dataclasses.fields(RQASettings)
+                   if getattr(given, f.name) != getattr(_DEFAULTS, f.name)]
+        raise ValueError("pass either settings=RQASettings(...) or keyword parameters, not both "
+                         f"(also given: {', '.join(changed)})")
+    return settings
 
 
 def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
@@ -286,30 +348,18 @@ def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
     :class:`FixedThreshold`; ``convention`` "crp" (default), "pyunicorn" or a Convention;
     ``normalize`` None for the convention's default.
     """
-    given = RQASettings(m=m, tau=tau, threshold=threshold, metric=metric, theiler=theiler,
-                        lmin=lmin, vmin=vmin, convention=convention, normalize=normalize)
-    if settings is None:
-        settings = given
-    elif not isinstance(settings, RQASettings):
-        raise ValueError(f"settings = {settings!r} must be an RQASettings")
-    elif given != _DEFAULTS:
-        changed = [f.name for f in dataclasses.fields(RQASettings)
-                   if getattr(given, f.name) != getattr(_DEFAULTS, f.name)]
-        raise ValueError("pass either settings=RQASettings(...) or keyword parameters, not both "
-                         f"(also given: {', '.join(changed)})")
+    settings = _settings_of(RQASettings(m=m, tau=tau, threshold=threshold, metric=metric,
+                                        theiler=theiler, lmin=lmin, vmin=vmin,
+                                        convention=convention, normalize=normalize), settings)
     conv = settings.rules
-    x = check_finite_array("x", x)
+    x = check_finite_array("x", x)                 # validated once, here; the builder trusts it
     n_vec = settings.check_length(x.shape[0])
-    x, m, tau, n_vec, normalize = prepare_series(x, settings.m, settings.tau,
-                                                 settings.normalize, conv)
-    w = settings.theiler
-    bits, eps = build_bits(x, m, tau, settings.threshold, settings.metric, w, conv)
-    bits.flags.writeable = False
-    values = measures_from_bits(bits, n_vec, w, settings.lmin, settings.vmin, conv)
-    rec = RecurrenceMatrix(bits=bits, n=n_vec, eps=eps, m=m, tau=tau,
-                           threshold=settings.threshold, metric=settings.metric, theiler=w,
-                           convention=conv, normalize=normalize)
-    return RQAResult(values, eps, settings, rec)
+    x, normalize = normalize_series(x, settings.normalize, conv)
+    check_span(x, settings.m, settings.metric)
+    rec = build_matrix(x, settings.m, settings.tau, settings.threshold, settings.metric,
+                       settings.theiler, conv, normalize)
+    values = measures_from_bits(rec.bits, n_vec, rec.theiler, settings.lmin, settings.vmin, conv)
+    return RQAResult(values, rec.eps, settings, rec)
 
 
 def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
@@ -331,7 +381,9 @@ def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
 
 def _warm() -> None:
     """Run every RQA kernel once on a tiny input (both conventions, all metrics, both rules)."""
-    from . import matrix as recurrence
+    from ._distances import _Workspace
+    from ._rate_select import _rate_bits
+    from .matrix import recurrence_matrix
 
     x = np.sin(np.arange(60) * 0.4) + 0.01 * np.cos(np.arange(60) * 1.7)
     for conv in CONVENTIONS:
@@ -340,11 +392,10 @@ def _warm() -> None:
                 rqa(x, m=3, tau=2, threshold=threshold, metric=metric, convention=conv)
     rqa_from_matrix(_dense_example(), theiler=1)
     big = np.sin(np.arange(420) * 0.3) * np.cos(np.arange(420) * 0.011)
-    ws = recurrence._Workspace(big.shape[0], big.shape[0])
-    recurrence._rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws)        # bracket path
-    recurrence._rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws,
-                          force_fallback=True)                                   # histogram path
-    _ = recurrence.recurrence_matrix(x, 3, 2, FixedThreshold(0.5)).matrix       # unpacking
+    ws = _Workspace(big.shape[0], big.shape[0])
+    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws)                   # bracket path
+    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws, force_fallback=True)  # histogram
+    _ = recurrence_matrix(x, 3, 2, FixedThreshold(0.5)).matrix                  # unpacking
 
 
 def _dense_example() -> np.ndarray:

@@ -27,16 +27,11 @@ import math
 
 import numba
 import numpy as np
-from numba import int64, types, uint64, void
+from numba import int64, void
 
-from ._bitset import ctz, popcount
+from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz, popcount
 
 __all__ = ["degrees_and_triangles", "clustering", "transitivity"]
-
-_BITS_RO = types.Array(uint64, 2, "C", readonly=True)
-_ONE = np.uint64(1)
-_ZERO = np.uint64(0)
-_ALL = ~np.uint64(0)
 
 
 @numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1], int64[::1], int64[:, ::1]),
