@@ -2,25 +2,20 @@
 option groups (operating point, simulation, RQA, cache, output).
 
 Every range, unit and default shown or applied comes from the core: the FieldSpecs of
-OperatingPoint and SimConfig, the defaults of RQASettings, the presets. RQASettings and the
-presets live in modules that load numba (~0.7 s), and every command (``serve`` too) builds the
-whole parser, so the options they set are stored as None and filled in when the command runs,
-and help texts that quote them are written when help is shown (:func:`late`, :class:`LateChoices`).
+OperatingPoint, SimConfig, RQASettings and the thresholds, the defaults of RQASettings, the
+presets and the sweep's default grid. All of these are numba-free, so building the parser loads
+no kernel. Options are stored as None and the core's defaults applied when the command runs, so
+a command can tell which options were given.
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
-import math
 import os
 import sys
-from collections.abc import Sequence
-from types import SimpleNamespace
 
 __all__ = [
-    "CliError", "Parser", "Refuse", "EPILOG", "number_type", "spec_range", "late", "LateChoices",
-    "core", "check_output", "add_output", "add_cache", "open_cache", "run_command",
+    "CliError", "Parser", "Refuse", "EPILOG", "number_type", "spec_range", "check_output", "add_output", "add_cache", "open_cache", "run_command",
     "SWEPT", "add_model_args", "model_option_names", "given", "operating_point", "sim_config",
     "model_from_args", "add_rqa_args", "rqa_from_args",
 ]
@@ -39,56 +34,10 @@ class CliError(ValueError):
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line usage errors (status 2), so every bad input reads the same way,
-    and help texts that are completed from the core only when help is shown."""
+    """argparse with one-line usage errors (status 2), so every bad input reads the same way."""
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-    def format_help(self):
-        for item in (*self._action_groups, *self._actions):
-            fill = getattr(item, "_late", None)
-            if fill is not None:
-                attr, make = fill
-                setattr(item, attr, make())
-        return super().format_help()
-
-
-def late(item, attr: str, make):
-    """Set ``item.<attr>`` (an option's ``help``, a group's ``title``) to ``make()`` when help
-    is shown, for texts that quote a default read from a numba-loading module; returns item."""
-    item._late = (attr, make)
-    return item
-
-
-class LateChoices(Sequence):
-    """An option's choices, read from the core the first time they are needed (parsing the
-    option, or help); set on the action after ``add_argument``, which would read them at once."""
-
-    def __init__(self, make):
-        self._make = make
-
-    @functools.cached_property
-    def _items(self) -> tuple:
-        return tuple(self._make())
-
-    def __getitem__(self, i):
-        return self._items[i]
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-
-@functools.cache
-def core() -> SimpleNamespace:
-    """The defaults that live in numba-loading modules: RQASettings' defaults (``rqa``), the
-    presets, the sweep's default clearance grid (µm) and damping laws."""
-    from ..recurrence.measures import RQASettings
-    from ..study.presets import PRESETS
-    from ..study.sweep import DEFAULT_GRID_UM, DEFAULT_LAWS
-
-    return SimpleNamespace(rqa=RQASettings(), presets=PRESETS, grid_um=DEFAULT_GRID_UM,
-                           laws=DEFAULT_LAWS)
 
 
 class Refuse(argparse.Action):
@@ -135,8 +84,6 @@ def number_type(name: str, spec, *, percent: bool = False):
     """An argparse type checking a number against a FieldSpec (range, integrality, unit).
 
     ``percent``: "5%" means 0.05. An integer spec may have ``hi = inf``."""
-    from .._validation import check_int, check_real
-
     def convert(text: str):
         t, scale = text.strip(), 1.0
         if percent and t.endswith("%"):
@@ -148,10 +95,7 @@ def number_type(name: str, spec, *, percent: bool = False):
             raise argparse.ArgumentTypeError(
                 f"{text!r} is not {kind}; allowed range {spec_range(spec)}{_unit(spec)}") from None
         try:
-            if spec.integer:     # not spec.check: that takes int(hi), and hi may be inf
-                return check_int(name, value, spec.lo, spec.hi, unit=spec.unit)
-            return check_real(name, value, spec.lo, spec.hi, lo_open=spec.lo_open,
-                              hi_open=spec.hi_open, unit=spec.unit)
+            return spec.check(name, value)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
     convert.__name__ = name
@@ -232,7 +176,9 @@ def _add_spec_options(group, specs: dict, defaults, units: bool) -> None:
 
 
 def _preset_help() -> str:
-    paper = core().presets["paper"]
+    from ..study.presets import PRESETS
+
+    paper = PRESETS["paper"]
     return (f"sampling of the app's default point (Δτ, transient, N + (m − 1)τ samples for N "
             f"RQA vectors) or of the paper (Δτ = {paper.sim.dt:g}, N = {paper.n_rp}); options "
             "given below override it; without it, SimConfig's defaults")
@@ -255,8 +201,9 @@ def add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
                        help="damping law evaluated at --ric-um instead of --damping-ns-m "
                             "(variable = stepped, the paper's law)")
     s = p.add_argument_group("simulation (dimensionless time, τ = ω0·t)")
-    preset = late(s.add_argument("--preset", default=None), "help", _preset_help)
-    preset.choices = LateChoices(lambda: core().presets)
+    from ..study.presets import PRESETS
+
+    s.add_argument("--preset", default=None, choices=tuple(PRESETS), help=_preset_help())
     _add_spec_options(s, field_specs(SimConfig), SimConfig(), units=False)
 
 
@@ -288,7 +235,8 @@ def sim_config(args, settings=None):
 
     cfg = SimConfig()
     if getattr(args, "preset", None) is not None:
-        cfg = core().presets[args.preset].sim_for(settings)
+        from ..study.presets import PRESETS
+        cfg = PRESETS[args.preset].sim_for(settings)
     return cfg.replace(**{n: getattr(args, n) for n in field_specs(SimConfig)
                           if getattr(args, n) is not None})
 
@@ -310,42 +258,34 @@ def model_from_args(args, settings=None):
 
 
 def _rqa_specs() -> dict:
-    """RQASettings checks these ranges in its constructor but publishes no FieldSpecs: they are
-    written once, here (label carries the unit so the error messages stay unit-less)."""
-    from ..dynamics.params import FieldSpec
+    """The FieldSpecs of the RQA options: RQASettings' counts and the two thresholds."""
+    from .._fields import field_specs
+    from ..recurrence.settings import RQASettings
+    from ..recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
 
-    def integer(lo, label):
-        return FieldSpec(lo, math.inf, "", label, integer=True)
-    return {"m": integer(1, "embedding dimension m"),
-            "tau": integer(1, "embedding delay τ [samples]"),
-            "rr": FieldSpec(0.0, 1.0, "", "fixed recurrence rate q", lo_open=True, hi_open=True),
-            "eps": FieldSpec(0.0, math.inf, "", "fixed threshold ε", lo_open=True),
-            "theiler": integer(0, "Theiler window w [samples]"),
-            "lmin": integer(1, "shortest diagonal line"),
-            "vmin": integer(1, "shortest vertical line")}
+    return {**field_specs(RQASettings), "rr": field_specs(FixedRecurrenceRate)["rate"],
+            "eps": field_specs(FixedThreshold)["eps"]}
 
 
 #: RQASettings fields set by an option of the same name.
 _RQA_FIELDS = ("m", "tau", "metric", "theiler", "lmin", "vmin", "convention", "normalize")
 
 
-def _int_options(g, specs: dict, names) -> None:
+def _int_options(g, specs: dict, names, defaults) -> None:
     for name in names:
         spec = specs[name]
-        late(g.add_argument(_flag(name), type=number_type(name, spec), default=None,
-                            metavar="N"), "help",
-             lambda spec=spec, name=name: f"{spec.label}, range {spec_range(spec)}, "
-                                          f"default {getattr(core().rqa, name)}")
+        g.add_argument(_flag(name), type=number_type(name, spec), default=None, metavar="N",
+                       help=f"{spec.label}, range {spec_range(spec)}, "
+                            f"default {getattr(defaults, name)}")
 
 
-def _rqa_title() -> str:
-    d = core().rqa
+def _rqa_title(d) -> str:
     return (f"recurrence analysis (docs/rqa.md; defaults: the paper's m = {d.m}, τ = {d.tau}, "
             f"RR = {d.threshold.rate * 100:g} %)")
 
 
-def _rr_help(spec) -> str:
-    q = core().rqa.threshold.rate
+def _rr_help(spec, d) -> str:
+    q = d.threshold.rate
     return _esc(f"{spec.label} (ε chosen per convention), range {spec_range(spec)}, as a fraction "
                 f"or a percentage ({q:g} or {q * 100:g}%); default {q:g}")
 
@@ -354,22 +294,24 @@ def add_rqa_args(p: argparse.ArgumentParser) -> None:
     """RQA options; defaults stored as None, RQASettings' own applied by :func:`rqa_from_args`."""
     from ..recurrence.conventions import CONVENTIONS, METRICS
 
-    specs = _rqa_specs()
-    g = late(p.add_argument_group(None), "title", _rqa_title)
-    _int_options(g, specs, ("m", "tau"))
+    from ..recurrence.settings import RQASettings
+
+    specs, d = _rqa_specs(), RQASettings()
+    g = p.add_argument_group(_rqa_title(d))
+    _int_options(g, specs, ("m", "tau"), d)
     th = g.add_mutually_exclusive_group()
-    late(th.add_argument("--rr", type=number_type("rr", specs["rr"], percent=True), default=None,
-                         metavar="Q"), "help", lambda: _rr_help(specs["rr"]))
+    th.add_argument("--rr", type=number_type("rr", specs["rr"], percent=True), default=None,
+                    metavar="Q", help=_rr_help(specs["rr"], d))
     th.add_argument("--eps", type=number_type("eps", specs["eps"]), default=None, metavar="X",
                     help=f"{specs['eps'].label} instead of a fixed rate, range "
                          f"{spec_range(specs['eps'])}, in units of the series after z-scoring "
                          "(if any)")
-    late(g.add_argument("--metric", choices=METRICS, default=None), "help",
-         lambda: f"distance between embedded vectors, default {core().rqa.metric}")
-    _int_options(g, specs, ("theiler", "lmin", "vmin"))
-    late(g.add_argument("--convention", choices=tuple(CONVENTIONS), default=None), "help",
-         lambda: "rule set: crp (CRP Toolbox crqa) or pyunicorn (pyunicorn 1.0), "
-                 f"default {core().rqa.convention}")
+    g.add_argument("--metric", choices=METRICS, default=None,
+                   help=f"distance between embedded vectors, default {d.metric}")
+    _int_options(g, specs, ("theiler", "lmin", "vmin"), d)
+    g.add_argument("--convention", choices=tuple(CONVENTIONS), default=None,
+                   help="rule set: crp (CRP Toolbox crqa) or pyunicorn (pyunicorn 1.0), "
+                        f"default {d.convention}")
     z = g.add_mutually_exclusive_group()
     by = {flag: ", ".join(n for n, c in CONVENTIONS.items() if c.zscore is flag)
           for flag in (True, False)}
@@ -381,7 +323,7 @@ def add_rqa_args(p: argparse.ArgumentParser) -> None:
 
 def rqa_from_args(args):
     """RQASettings of the options given, RQASettings' defaults for the others."""
-    from ..recurrence.measures import RQASettings
+    from ..recurrence.settings import RQASettings
     from ..recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
 
     changes = {n: getattr(args, n) for n in _RQA_FIELDS if getattr(args, n) is not None}

@@ -9,8 +9,8 @@ import sys
 import time
 
 from ._options import (EPILOG, SWEPT, CliError, Refuse, add_cache, add_model_args, add_output,
-                       add_rqa_args, check_output, core, late, number_type, operating_point,
-                       open_cache, rqa_from_args, sim_config, spec_range)
+                       add_rqa_args, check_output, number_type, operating_point, open_cache,
+                       rqa_from_args, sim_config, spec_range)
 
 #: Most clearances a --ric-min/--ric-max/--ric-step grid may have (a typo guard: 0.0001 µm steps).
 MAX_GRID_POINTS = 10_000
@@ -29,15 +29,17 @@ def _grid_specs():
 
 def _default_grid() -> tuple[float, float, float]:
     """First and last clearance and the step (µm) of the sweep's DEFAULT_GRID_UM."""
-    grid = core().grid_um
+    from ..study.presets import DEFAULT_GRID_UM as grid
+
     return grid[0], grid[-1], (grid[-1] - grid[0]) / (len(grid) - 1)
 
 
 def _laws_help() -> str:
     from ..dynamics.params import LAW_NAMES
+    from ..study.presets import DEFAULT_LAWS
 
     names = ", ".join(f"{n} (= variable)" if n == "stepped" else n for n in LAW_NAMES)
-    return f"comma-separated damping laws: {names}; default {','.join(core().laws)}"
+    return f"comma-separated damping laws: {names}; default {','.join(DEFAULT_LAWS)}"
 
 
 def add_parser(sub) -> None:
@@ -53,20 +55,18 @@ def add_parser(sub) -> None:
     ric, step = _grid_specs()
     rng = spec_range(ric)
     g = p.add_argument_group("clearance grid (µm) and damping laws")
-    late(g.add_argument("--ric-min", type=number_type("RIC", ric), default=None, metavar="UM"),
-         "help", lambda: f"first clearance [µm], range {rng}, default {_default_grid()[0]:g}")
-    late(g.add_argument("--ric-max", type=number_type("RIC", ric), default=None, metavar="UM"),
-         "help", lambda: f"last clearance [µm] (included if on the grid), range {rng}, "
-                         f"default {_default_grid()[1]:g}")
-    late(g.add_argument("--ric-step", type=number_type("RIC step", step), default=None,
-                        metavar="UM"),
-         "help", lambda: f"grid step [µm], range {spec_range(step)}, "
-                         f"default {_default_grid()[2]:g}")
+    first, last, every = _default_grid()
+    g.add_argument("--ric-min", type=number_type("RIC", ric), default=None, metavar="UM",
+                   help=f"first clearance [µm], range {rng}, default {first:g}")
+    g.add_argument("--ric-max", type=number_type("RIC", ric), default=None, metavar="UM",
+                   help=f"last clearance [µm] (included if on the grid), range {rng}, "
+                        f"default {last:g}")
+    g.add_argument("--ric-step", type=number_type("RIC step", step), default=None, metavar="UM",
+                   help=f"grid step [µm], range {spec_range(step)}, default {every:g}")
     g.add_argument("--ric", default=None, metavar="LIST",
                    help=f"explicit clearances [µm], comma-separated, strictly increasing, each in "
                         f"{rng} (instead of --ric-min/--ric-max/--ric-step)")
-    late(g.add_argument("--laws", type=_parse_laws, default=None, metavar="LIST"), "help",
-         _laws_help)
+    g.add_argument("--laws", type=_parse_laws, default=None, metavar="LIST", help=_laws_help())
     add_model_args(p, exclude=SWEPT, damping_law=False)
     for opt in ("--ric-um", "--damping-ns-m", "--damping-law"):
         p.add_argument(opt, action=Refuse, dest="_refused",
@@ -187,7 +187,9 @@ def run(args) -> int:
     base = to_model(operating_point(args, SWEPT))     # ric and c are replaced at each point
     settings = rqa_from_args(args)
     config = sim_config(args, settings)
-    laws = core().laws if args.laws is None else args.laws
+    from ..study.presets import DEFAULT_LAWS
+
+    laws = DEFAULT_LAWS if args.laws is None else args.laws
     bar = None if args.quiet else _ProgressBar(sys.stderr)
     t0 = time.perf_counter()
     try:

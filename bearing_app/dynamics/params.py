@@ -7,8 +7,8 @@
 :class:`bearing_app.dynamics.units.OperatingPoint` is the same set as ModelParams in engineering units
 (µm, rpm, N, N·s/m); :mod:`bearing_app.dynamics.units` converts between the two.
 
-Every field carries ``metadata["spec"]``, a :class:`FieldSpec` with its allowed range, unit and
-label; the UI builds its sliders from the same specs, so controls and validation never disagree.
+Every field carries ``metadata["spec"]``, a :class:`~bearing_app._fields.FieldSpec` with its
+allowed range, unit and label; the UI builds its sliders from the same specs, so controls and validation never disagree.
 Validation happens in ``__post_init__``: an instance that exists is valid.
 """
 
@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from .._validation import check_int, check_real
+from .._fields import FieldSpec, field_specs
+from .._fields import spec_field as _f
 
 __all__ = [
     "FieldSpec",
@@ -38,36 +39,6 @@ LAW_NAMES = ("constant", "stepped", "linear", "table")
 
 #: D/d_p of the 6309 (docs/model.md §1): 17.462 mm / 72.5 mm.
 GAMMA_6309 = 17.462 / 72.5
-
-
-@dataclass(frozen=True)
-class FieldSpec:
-    """Allowed range, unit and human label of one parameter."""
-
-    lo: float
-    hi: float
-    unit: str = ""
-    label: str = ""
-    integer: bool = False
-    lo_open: bool = False
-    hi_open: bool = False
-    doc: str = ""
-
-    def check(self, name: str, value):
-        if self.integer:
-            return check_int(name, value, int(self.lo), int(self.hi), unit=self.unit)
-        return check_real(name, value, self.lo, self.hi,
-                          lo_open=self.lo_open, hi_open=self.hi_open, unit=self.unit)
-
-
-def _f(default, lo, hi, unit="", label="", *, integer=False, lo_open=False, hi_open=False, doc=""):
-    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc)
-    return field(default=default, metadata={"spec": spec})
-
-
-def field_specs(cls_or_obj) -> dict[str, FieldSpec]:
-    """``{field name: FieldSpec}`` of a parameter dataclass (class or instance)."""
-    return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls_or_obj) if "spec" in f.metadata}
 
 
 def _validate(obj) -> None:

@@ -35,6 +35,7 @@ from ._rate_select import _rate_bits
 from .._validation import check_choice, check_finite_array, check_int
 from .conventions import METRICS, Convention, as_convention
 from .embedding import check_embedding, zscore
+from .settings import check_theiler
 from .thresholds import FixedThreshold, Threshold, as_threshold
 
 __all__ = [
@@ -163,15 +164,6 @@ class RecurrenceMatrix:
 
 def _check_metric(metric) -> str:
     return check_choice("metric", metric, METRICS)
-
-
-def check_theiler(theiler, n_vec: int) -> int:
-    """0 ≤ w ≤ N − 1, so that at least one pair i < j with j − i ≥ w exists."""
-    w = check_int("theiler", theiler, 0, math.inf)
-    if w > n_vec - 1:
-        raise ValueError(f"theiler = {w} leaves no pair of vectors outside the Theiler window: "
-                         f"with N = {n_vec} vectors it must be in [0, {n_vec - 1}]")
-    return w
 
 
 def prepare_series(x, m, tau, normalize, convention: Convention):

@@ -41,18 +41,17 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_choice, check_finite_array, check_int
+from .._validation import check_finite_array, check_int
 from .conventions import CONVENTIONS, METRICS, Convention, as_convention
-from .embedding import check_embedding
 from .lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
 from .network import clustering, degrees_and_triangles, transitivity
-from .matrix import (RecurrenceMatrix, build_matrix, check_span, check_theiler, matrix_from_dense,
+from .matrix import (RecurrenceMatrix, build_matrix, check_span, matrix_from_dense,
                      normalize_series)
-from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold, threshold_from_dict
+from .settings import RQASettings
+from .thresholds import FixedRecurrenceRate, FixedThreshold
 
 __all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES", "NAMES",
            "DESCRIPTIONS"]
@@ -92,79 +91,6 @@ DESCRIPTIONS = {
     "Trans": "Transitivity of the recurrence network: the share of closed triangles overall, "
              "high for regular, low-dimensional motion.",
 }
-
-
-# ----------------------------------------------------------------------------------------------
-# Settings
-# ----------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RQASettings:
-    """Everything that determines an RQA result besides the series; validated on construction.
-
-    ``convention`` is a preset name ("crp", "pyunicorn") or a :class:`Convention`;
-    ``normalize`` None means the convention's default (crp: z-score, pyunicorn: none).
-    """
-
-    m: int = 5
-    tau: int = 5
-    threshold: FixedThreshold | FixedRecurrenceRate = FixedRecurrenceRate(0.05)
-    metric: str = "euclidean"
-    theiler: int = 1
-    lmin: int = 2
-    vmin: int = 2
-    convention: str | Convention = "crp"
-    normalize: bool | None = None
-
-    def __post_init__(self):
-        def put(name, value):
-            object.__setattr__(self, name, value)
-
-        put("m", check_int("m", self.m, 1, math.inf))
-        put("tau", check_int("tau", self.tau, 1, math.inf))
-        put("threshold", as_threshold(self.threshold))
-        put("metric", check_choice("metric", self.metric, METRICS))
-        put("theiler", check_int("theiler", self.theiler, 0, math.inf))
-        put("lmin", check_int("lmin", self.lmin, 1, math.inf))
-        put("vmin", check_int("vmin", self.vmin, 1, math.inf))
-        conv = as_convention(self.convention)
-        preset = next((name for name, c in CONVENTIONS.items() if c == conv), None)
-        put("convention", preset if preset is not None else conv)
-        if self.normalize is not None:
-            if not isinstance(self.normalize, (bool, np.bool_)):
-                raise ValueError(f"normalize = {self.normalize!r} must be None, True or False")
-            put("normalize", bool(self.normalize))
-
-    @property
-    def rules(self) -> Convention:
-        """The Convention object."""
-        return as_convention(self.convention)
-
-    def check_length(self, n: int) -> int:
-        """Raise ValueError if a series of length n is too short for these settings; return N."""
-        n = check_int("len(x)", n, 0)
-        _, _, n_vec = check_embedding(n, self.m, self.tau)
-        check_theiler(self.theiler, n_vec)
-        return n_vec
-
-    def to_dict(self) -> dict:
-        """JSON-able dict (a stable cache key); :meth:`from_dict` inverts it."""
-        conv = self.convention if isinstance(self.convention, str) else self.convention.to_dict()
-        return {"m": self.m, "tau": self.tau, "threshold": self.threshold.to_dict(),
-                "metric": self.metric, "theiler": self.theiler, "lmin": self.lmin,
-                "vmin": self.vmin, "convention": conv, "normalize": self.normalize}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "RQASettings":
-        d = dict(d)
-        d["threshold"] = threshold_from_dict(d["threshold"])
-        if isinstance(d.get("convention"), dict):
-            d["convention"] = Convention.from_dict(d["convention"])
-        return cls(**d)
-
-    def replace(self, **changes) -> "RQASettings":
-        return dataclasses.replace(self, **changes)
 
 
 _DEFAULTS = RQASettings()

@@ -11,10 +11,11 @@ Both are small frozen values that validate on construction and round-trip throug
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass
 from typing import ClassVar
 
-from .._validation import check_choice, check_real
+from .._fields import field_specs, spec_field
+from .._validation import check_choice
 
 __all__ = ["Threshold", "FixedThreshold", "FixedRecurrenceRate", "as_threshold",
            "threshold_from_dict"]
@@ -37,12 +38,12 @@ class Threshold:
 class FixedThreshold(Threshold):
     """R_ij = [d_ij < ε] for a given distance ε > 0."""
 
-    eps: float
+    eps: float = spec_field(MISSING, 0.0, math.inf, "", "fixed threshold ε", lo_open=True,
+                            hi_open=True)
     kind: ClassVar[str] = "eps"
 
     def __post_init__(self):
-        object.__setattr__(self, "eps", check_real("eps", self.eps, 0.0, math.inf,
-                                                   lo_open=True, hi_open=True))
+        object.__setattr__(self, "eps", field_specs(self)["eps"].check("eps", self.eps))
 
     @property
     def value(self) -> float:
@@ -53,12 +54,12 @@ class FixedThreshold(Threshold):
 class FixedRecurrenceRate(Threshold):
     """ε chosen so that a fraction ``rate`` ∈ (0, 1) of the pairs recur (rule per convention)."""
 
-    rate: float
+    rate: float = spec_field(MISSING, 0.0, 1.0, "", "fixed recurrence rate q", lo_open=True,
+                             hi_open=True)
     kind: ClassVar[str] = "rate"
 
     def __post_init__(self):
-        object.__setattr__(self, "rate", check_real("rate", self.rate, 0.0, 1.0,
-                                                    lo_open=True, hi_open=True))
+        object.__setattr__(self, "rate", field_specs(self)["rate"].check("rate", self.rate))
 
     @property
     def value(self) -> float:

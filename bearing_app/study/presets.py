@@ -1,6 +1,6 @@
 """Named settings: the app's default operating point and the paper's settings.
 
-A :class:`Preset` is everything that defines a point and its analysis apart from the clearance
+Numba-free (the command line reads these for its ``--help``). A :class:`Preset` is everything that defines a point and its analysis apart from the clearance
 and the damping law: the operating point (engineering units), the sampling (SimConfig) and the
 RQA settings, plus N, the number of RQA vectors (the simulation keeps N + (m − 1)τ samples).
 
@@ -16,11 +16,16 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from ..dynamics.params import SimConfig
-from ..recurrence.thresholds import FixedRecurrenceRate
-from ..recurrence.measures import RQASettings
 from ..dynamics.units import OperatingPoint
+from ..recurrence.settings import RQASettings
+from ..recurrence.thresholds import FixedRecurrenceRate
 
-__all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS"]
+__all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS", "DEFAULT_GRID_UM", "DEFAULT_LAWS"]
+
+#: The sweep's default clearance grid: 1, 2, …, 50 µm, the range of the paper's Figs. 5–8.
+DEFAULT_GRID_UM = tuple(float(r) for r in range(1, 51))
+#: The sweep's default damping laws: the paper's constant and variable (stepped) laws.
+DEFAULT_LAWS = ("constant", "stepped")
 
 
 @dataclass(frozen=True)

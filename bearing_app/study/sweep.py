@@ -30,14 +30,10 @@ from ..dynamics.damping import DampingLaw, as_law
 from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
 from ..recurrence.measures import MEASURES, RQASettings
 from ..dynamics.units import scales
+from .presets import DEFAULT_GRID_UM, DEFAULT_LAWS
 
 __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS", "point_params",
            "check_grid"]
-
-#: 1–50 µm in 1 µm steps (the paper's clearance range).
-DEFAULT_GRID_UM = tuple(float(r) for r in range(1, 51))
-#: constant vs the paper's variable (stepped) damping.
-DEFAULT_LAWS = ("constant", "stepped")
 
 COLUMNS = ("law", "ric_um", "c", "c_ns_m", *MEASURES, "eps", *STAT_COLUMNS, "success", "message")
 
