@@ -6,12 +6,14 @@ Nothing here knows about bearings.
 ``embedding``             delay embedding, z-scoring, embedding checks
 ``conventions``           the "crp" and "pyunicorn" rule sets, as data; the distance names
 ``thresholds``            Threshold types: FixedThreshold (ε), FixedRecurrenceRate (q)
+``settings``              RQASettings (m, τ, threshold, norm, Theiler window, lmin, vmin,
+                          convention) with their ranges; numba-free
 ``matrix``                RecurrenceMatrix (bit-set), ``recurrence_matrix``, the validating
                           front ends and the builder below them; LOI, symmetry, packing kernels
 ``lines``                 diagonal and vertical line histograms, recurrence times
 ``network``               clustering and transitivity from bit-set intersections
 ``measures``              the 13 measures (names, one-line descriptions, one small function
-                          each), RQASettings, RQAResult, ``rqa``, ``rqa_from_matrix``
+                          each), RQAResult, ``rqa``, ``rqa_from_matrix``
 ``_bitset``               bit tricks and constants shared by the kernels (popcount, ctz, 64×64
                           transpose, the Theiler band)
 ``_distances``            distances along diagonals, the squared-threshold test, the threshold

@@ -5,7 +5,12 @@
 ``point``                 one operating point end to end: simulate, RQA, statistics (cached)
 ``sweep``                 the clearance sweep, SweepResult and its CSV/JSON exports
 ``cache``                 memory LRU over atomic, pickle-free ``.npz`` files
-``presets``               the app's default operating point and the paper's settings
+``exports``               the file formats of one point: trace CSV, RQA JSON
+``signals``               reading a measured signal from a .npy or CSV file
+``claims``                the statistics behind the notebooks' verdicts on the paper's claims
+``presets``               the app's default operating point, the paper's settings, the default
+                          clearance grid and laws (numba-free)
 ``classes``               the clearance classes C2, CN, C3, C4 of the 6309
+``palette``               colours and labels of classes, laws and measures (app and figures)
 ========================  ===================================================================
 """
