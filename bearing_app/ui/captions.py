@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..dynamics.units import sampling_rate_hz, scales
-from ..recurrence.measures import MEASURES
+from ..recurrence.measures import MEASURES, NAMES
 from ..study.classes import classes_containing
 
 __all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", "rp_caption",
@@ -22,14 +22,8 @@ __all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", 
            "speed_warning", "ric_note", "constant_note", "delay_note", "speed_note",
            "load_note", "ecc_note", "sampling_note", "transient_note"]
 
-#: A one-line meaning of each RQA measure (the table's and the sweep figures' hover).
-MEASURE_INFO = {
-    "RR": "recurrence rate", "DET": "determinism", "L": "mean diagonal line length",
-    "Lmax": "longest diagonal line", "ENTR": "entropy of diagonal lengths",
-    "LAM": "laminarity", "TT": "trapping time", "Vmax": "longest vertical line",
-    "T1": "recurrence time, 1st type", "T2": "recurrence time, 2nd type",
-    "RTE": "recurrence time entropy", "Clust": "clustering coefficient", "Trans": "transitivity",
-}
+#: The name of each RQA measure (the table's and the sweep figures' hover): the core's.
+MEASURE_INFO = NAMES
 
 NO_TRACE = "no trajectory"
 NO_RP = "no recurrence plot"

@@ -6,8 +6,9 @@ browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, th
 
 * Bounds are the core's bounds (from the ``FieldSpec`` metadata of ModelParams / SimConfig,
   mapped to engineering units by :mod:`bearing_app.dynamics.units`); ``softbounds`` only narrow the slider
-  to the useful range. The RQA controls (τ, m, RR, Theiler window) have no FieldSpec in the
-  core and N is narrower than ``SimConfig.n_samples``: those bounds are the app's own.
+  to the useful range. The RQA controls (τ, m, RR, N, Theiler window) still have bounds of
+  their own, narrower than the core's specs (RQASettings, FixedRecurrenceRate,
+  ``SimConfig.n_samples``).
 * The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
   of τ, m and N can be too short for the embedding.
 * Changing the RIC recomputes only the current point; changing anything else also restarts the
