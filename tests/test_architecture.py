@@ -191,3 +191,25 @@ def test_version_is_written_once():
     assert 'dynamic = ["version"]' in text and "bearing_app._version.__version__" in text
     from importlib.metadata import version
     assert version("bearing-app") == bearing_app.__version__
+
+
+# The integrator's kernel is the Dormand–Prince step written out on four scalars (x, y, ẋ, ẏ),
+# so that no array is allocated per step: its stages, error norm, step control and dense output
+# read top to bottom in the order of scipy's RK45, which the tests compare it with. Cut into
+# helpers, it would hand tuples of up to 28 scalars from one to the next.
+LONG_FUNCTIONS = {"bearing_app/dynamics/integrator.py::_dopri5"}
+
+
+def test_modules_and_functions_stay_short():
+    long = []
+    for path, _ in _modules():
+        rel = path.relative_to(PKG.parent).as_posix()
+        src = path.read_text()
+        if src.count("\n") > 400:
+            long.append(f"{rel}: {src.count(chr(10))} lines")
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > 80 and f"{rel}::{node.name}" not in LONG_FUNCTIONS:
+                    long.append(f"{rel}::{node.name}: {n} lines")
+    assert not long, "\n".join(long)
