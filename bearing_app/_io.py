@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import os
@@ -40,9 +41,11 @@ def atomic_writer(path, mode: str = "w"):
             os.unlink(tmp)
 
 
+@functools.cache
 def _umask() -> int:
-    """The process's umask, read without changing it where the system allows (Linux): setting
-    and restoring it would open a moment in which another thread's new file is world-writable."""
+    """The process's umask, read once, without changing it where the system allows (Linux):
+    setting and restoring it would open a moment in which another thread's new file is
+    world-writable. Once: reading /proc while worker threads run costs ~1 ms a file."""
     try:
         with open("/proc/self/status", encoding="ascii") as f:
             for line in f:

@@ -8,18 +8,21 @@ import stat
 import numpy as np
 import pytest
 
+from bearing_app import _io
 from bearing_app._io import atomic_write_text, atomic_writer, json_text, plain
 
 
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
 def test_written_files_get_the_mode_open_would_give(tmp_path, mask):
     old = os.umask(mask)
+    _io._umask.cache_clear()   # the umask is read once per process
     try:
         atomic_write_text(tmp_path / "a.txt", "x")
         with open(tmp_path / "b.txt", "w") as f:   # what a plain open() does
             f.write("x")
     finally:
         os.umask(old)
+        _io._umask.cache_clear()
     mode = stat.S_IMODE(os.stat(tmp_path / "a.txt").st_mode)
     assert mode == 0o666 & ~mask == stat.S_IMODE(os.stat(tmp_path / "b.txt").st_mode)
 
