@@ -5,6 +5,7 @@ user (drags sliders, opens URLs, clicks downloads) and checks what BokehJS recei
 """
 
 import json
+import os
 import re
 import time
 from pathlib import Path
@@ -33,7 +34,7 @@ def _wait_sweep(page, timeout_ms=180_000):
     page.wait_for_selector("text=/100 points \\(100 succeeded\\)/", timeout=timeout_ms)
 
 
-def test_page_loads_without_console_errors_and_draws_everything(page, server):
+def test_page_loads_without_console_errors_and_draws_everything(page, server, tmp_path):
     _open(page, server.url)
     assert "15 µm" in _caption(page)
     _wait_sweep(page)
@@ -66,9 +67,12 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server):
                             ".map(r => r.name).filter(n => n.includes('.js'))")
     assert any("bokeh.min.js" in n for n in scripts)
     assert not [n for n in scripts if "mathjax" in n.lower()], scripts
-    ASSETS.mkdir(exist_ok=True)
-    page.screenshot(path=str(ASSETS / "app_screenshot.png"),
+    # the README's screenshot: rewritten only when asked, so a test run leaves the checkout clean
+    out = ASSETS if os.environ.get("BEARING_APP_UPDATE_ASSETS") == "1" else tmp_path
+    out.mkdir(exist_ok=True)
+    page.screenshot(path=str(out / "app_screenshot.png"),
                     clip={"x": 0, "y": 0, "width": 1600, "height": 1880})
+    assert (out / "app_screenshot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_moving_ric_changes_trace_and_recurrence_plot(page, server):
