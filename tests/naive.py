@@ -58,7 +58,7 @@ def contact_count(p, t, X, Y):
 
 
 # ----------------------------------------------------------------------------------------------
-# Recurrence analysis (docs/rqa.md). Owned by the RQA work; appended below this line.
+# Recurrence analysis (docs/rqa.md)
 # ----------------------------------------------------------------------------------------------
 #
 # Each function below is a literal transcription of one rule of docs/rqa.md (section numbers in the

@@ -23,9 +23,12 @@ def test_public_names():
     assert ba.RQASettings is RQASettings and ba.RQAResult is RQAResult
     assert ba.CRP.name == "crp" and ba.PYUNICORN.name == "pyunicorn"
     assert isinstance(ba.CRP, ba.Convention)
-    for name in ("embed", "FixedThreshold", "FixedRecurrenceRate", "recurrence_matrix",
-                 "RecurrenceMatrix", "rqa_from_matrix"):
-        assert getattr(ba, name) is not None
+    import types
+    for name in ("embed", "recurrence_matrix", "rqa_from_matrix"):
+        assert isinstance(getattr(ba, name), types.FunctionType), name
+    for name in ("FixedThreshold", "FixedRecurrenceRate", "RecurrenceMatrix"):
+        assert isinstance(getattr(ba, name), type), name
+    assert ba.recurrence_matrix(X, 3, 2, ba.FixedRecurrenceRate(0.1)).n == X.size - 4
 
 
 def test_every_measure_has_a_name_and_a_one_line_description():

@@ -3,7 +3,7 @@
 :class:`SweepView` is the section of the page (heading with the bands' colour key, the choice
 of quantifiers and layout, progress bar, status line); :class:`SweepGrid` its figures.
 
-Why not HoloViews here, as everywhere else in the app: the grid holds nine (or eighteen)
+Why not HoloViews here: the grid holds nine (or eighteen)
 figures, and with HoloViews each of them costs ~0.3 s to create and re-runs its whole plotting
 pipeline plus a full document recomputation on every update. These figures only ever change in
 two ways — new sweep data, and the current-RIC marker moving — so they are built once and then
