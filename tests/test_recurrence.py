@@ -281,3 +281,18 @@ def test_block_counts_rejects_a_block_size_outside_1_to_n():
     for bad in (0, rec.n + 1):
         with pytest.raises(ValueError, match="f"):
             rec.block_counts(bad)
+
+
+@pytest.mark.parametrize("n,max_px", [(90, 100), (90, 40), (301, 100), (257, 64)])
+def test_block_density_is_the_recurrent_fraction_of_each_block(n, max_px):
+    """Border blocks by their true size; the same from the bit-set and from the dense array."""
+    x = np.sin(np.arange(n + 8) * 0.37) + 0.2 * np.cos(np.arange(n + 8) * 1.3)
+    rec = rc.recurrence_matrix(x, 3, 4, ba.FixedRecurrenceRate(0.1))
+    dense = np.asarray(rec.matrix)
+    img, f = rc.block_density(rec, max_px)
+    assert f == -(-n // max_px)
+    k = -(-n // f)
+    ref = np.array([[dense[a * f:(a + 1) * f, b * f:(b + 1) * f].mean() for b in range(k)]
+                    for a in range(k)])
+    np.testing.assert_allclose(img, ref, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(rc.block_density(dense, max_px)[0], img)

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from ._mpl import pyplot  # first: without matplotlib, fails with the install hint
 
-import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from ._style import save
 from ..dynamics.params import Bearing
+from ..recurrence.matrix import block_density
 
 __all__ = ["fig3_time_series", "fig4_recurrence_plots", "fig_embedding", "save"]
 
@@ -67,19 +67,6 @@ def _contacts_panel(axc, t_ms, tr, *, first: bool) -> None:
     axc.grid(alpha=0.3)
 
 
-def _block_density(m: np.ndarray, max_px: int) -> tuple[np.ndarray, int]:
-    """Block-average a 0/1 matrix to at most ``max_px`` per side: (image, block size f)."""
-    n = m.shape[0]
-    f = max(1, math.ceil(n / max_px))
-    if f == 1:
-        return m.astype(float), 1
-    k = math.ceil(n / f)
-    pad = np.zeros((k * f, k * f))
-    pad[:n, :n] = m
-    dens = pad.reshape(k, f, k, f).mean(axis=(1, 3))
-    return dens, f
-
-
 def fig4_recurrence_plots(results: Mapping, *, max_px: int = 750, figsize=None,
                           info: Sequence[str] = ("DET", "L", "LAM", "TT")):
     """Recurrence plots of ``{label: RQAResult}`` (the result's ``recurrence`` is drawn).
@@ -95,10 +82,9 @@ def fig4_recurrence_plots(results: Mapping, *, max_px: int = 750, figsize=None,
     fig, axs = plt.subplots(1, n, figsize=figsize, squeeze=False)
     for j, (label, res) in enumerate(results.items()):
         rm = res.recurrence
-        m = np.asarray(rm.matrix)
-        img, f = _block_density(m, max_px)
+        img, f = block_density(rm, max_px)
         ax = axs[0, j]
-        ext = (0.5, m.shape[0] + 0.5, 0.5, m.shape[0] + 0.5)
+        ext = (0.5, rm.n + 0.5, 0.5, rm.n + 0.5)
         ax.imshow(img, origin="lower", cmap=cmap, vmin=0.0, vmax=0.6 if f > 1 else 1.0,
                   interpolation="nearest", extent=ext)
         stats = ", ".join(f"{k} {res[k]:.3g}" for k in info)

@@ -157,6 +157,42 @@ class RecurrenceMatrix:
         return self.matrix if dtype is None else self.matrix.astype(dtype)
 
 
+def block_density(matrix, max_px: int) -> tuple[np.ndarray, int]:
+    """A coarse picture of R for display: the fraction of recurrent pairs in each f×f block,
+    f = ⌈N / max_px⌉, border blocks normalised by their true size (so the picture keeps the
+    density of the full plot). Returns (k×k float64 array, row 0 = i = 0; f).
+
+    ``matrix``: a :class:`RecurrenceMatrix` (blocks counted from the bit-set, no N×N array:
+    2.7 ms at N = 1500 against 6 ms for unpacking and summing) or a 0/1 array."""
+    bitset = isinstance(matrix, RecurrenceMatrix)
+    n = matrix.n if bitset else np.asarray(matrix).shape[0]
+    max_px = check_int("max_px", max_px, 1)
+    f = max(1, math.ceil(n / max_px))
+    if f == 1:
+        return np.asarray(matrix.matrix if bitset else matrix, dtype=np.float64), 1
+    k = math.ceil(n / f)
+    sums = matrix.block_counts(f) if bitset else _block_sums(np.asarray(matrix), f, k)
+    sizes = np.full(k, f, dtype=np.float64)
+    sizes[-1] = n - (k - 1) * f
+    return sums / np.outer(sizes, sizes), f
+
+
+def _block_sums(m: np.ndarray, f: int, k: int) -> np.ndarray:
+    """The recurrent pairs per f×f block of a dense 0/1 matrix (k blocks per side)."""
+    n = m.shape[0]
+    u8 = m.view(np.uint8) if m.dtype == np.bool_ else m.astype(np.uint8)
+    if k * f != n:
+        u8 = np.pad(u8, ((0, k * f - n), (0, k * f - n)))
+    # f strided slices per axis (numpy's reductions over a short axis are ~10× slower)
+    cols = np.zeros((k * f, k), dtype=np.uint32)
+    for r in range(f):
+        cols += u8[:, r::f]
+    sums = np.zeros((k, k), dtype=np.uint32)
+    for r in range(f):
+        sums += cols[r::f, :]
+    return sums
+
+
 # ----------------------------------------------------------------------------------------------
 # Validation (the front ends)
 # ----------------------------------------------------------------------------------------------

@@ -31,7 +31,7 @@ from bokeh.plotting import figure
 from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
 from ..dynamics.frequencies import characteristic_frequencies_dimless
-from ..recurrence.matrix import RecurrenceMatrix
+from ..recurrence.matrix import block_density
 from ..dynamics.units import scales
 
 __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "RecurrenceFigure",
@@ -53,42 +53,11 @@ def bands_source() -> ColumnDataSource:
 
 
 def rp_density(matrix, max_px: int = 600) -> tuple[np.ndarray, int]:
-    """Block-average a recurrence matrix down to at most ``max_px`` per side, as uint8 (0–255).
-
-    ``matrix``: a :class:`~bearing_app.recurrence.matrix.RecurrenceMatrix` (its blocks are counted
-    from the bit-set: 2.7 ms at N = 1500, against 6 ms for unpacking it and summing the N×N
-    array) or a 0/1 array. Returns (image, block size f). A block is the fraction of recurrent pairs it holds
-    (border blocks normalised by their true size), so the picture keeps the density of the full
-    plot; N ≤ max_px is shipped at full resolution. Never a float N×N array.
-    """
-    bitset = isinstance(matrix, RecurrenceMatrix)
-    n = matrix.n if bitset else np.asarray(matrix).shape[0]
-    f = max(1, math.ceil(n / max_px))
-    if f == 1:
-        m = matrix.matrix if bitset else np.asarray(matrix)
-        return m.astype(np.uint8) * np.uint8(255), 1
-    k = math.ceil(n / f)
-    sums = matrix.block_counts(f) if bitset else _block_sums(np.asarray(matrix), f, k)
-    sizes = np.full(k, f, dtype=np.uint32)
-    sizes[-1] = n - (k - 1) * f
-    dens = sums / np.outer(sizes, sizes)
+    """The recurrence plot as a uint8 image (0–255) of at most ``max_px`` per side: the block
+    fractions of :func:`~bearing_app.recurrence.matrix.block_density`; N ≤ max_px is shipped
+    at full resolution. Returns (image, block size f). Never a float N×N array."""
+    dens, f = block_density(matrix, max_px)
     return np.round(dens * 255).astype(np.uint8), f
-
-
-def _block_sums(m: np.ndarray, f: int, k: int) -> np.ndarray:
-    """The recurrent pairs per f×f block of a dense 0/1 matrix (k blocks per side)."""
-    n = m.shape[0]
-    u8 = m.view(np.uint8) if m.dtype == np.bool_ else m.astype(np.uint8)
-    if k * f != n:
-        u8 = np.pad(u8, ((0, k * f - n), (0, k * f - n)))
-    # f strided slices per axis (numpy's reductions over a short axis are ~10× slower)
-    cols = np.zeros((k * f, k), dtype=np.uint32)
-    for r in range(f):
-        cols += u8[:, r::f]
-    sums = np.zeros((k, k), dtype=np.uint32)
-    for r in range(f):
-        sums += cols[r::f, :]
-    return sums
 
 
 def rp_png(density: np.ndarray) -> bytes:
