@@ -42,6 +42,7 @@ __all__ = [
     "SteppedDamping",
     "LinearDamping",
     "TableDamping",
+    "parse_table",
     "LAW_NAMES",
     "LAW_CODES",
     "as_law",
@@ -192,6 +193,29 @@ class TableDamping(DampingLaw):
     def describe(self):
         pts = ", ".join(f"({r:g} µm, {c:g})" for r, c in zip(self.ric_um, self.c_values))
         return f"table through {pts}"
+
+
+def parse_table(text: str) -> TableDamping:
+    """``"1:0.10, 25:0.05, 50:0.01"`` (RIC in µm : c̃; ``,`` or ``;`` between the points) →
+    :class:`TableDamping`; a ValueError names the faulty item (1-based) and what is wrong
+    with it, so every front end can show it as it is."""
+    rics, cs = [], []
+    for k, item in enumerate(x for x in text.replace(";", ",").split(",") if x.strip()):
+        where = f"damping table item {k + 1} ({item.strip()!r})"
+        try:
+            r, c = item.split(":")
+            r, c = float(r), float(c)
+        except ValueError:
+            raise ValueError(f"{where} must look like 'RIC_µm:c̃', e.g. '25:0.05'") from None
+        r, c = _check_ric_um(f"{where}: RIC", r), _check_c(f"{where}: c̃", c)
+        if rics and r <= rics[-1]:
+            raise ValueError(f"{where}: the clearances must increase, and {r:g} µm follows "
+                             f"{rics[-1]:g} µm")
+        rics.append(r)
+        cs.append(c)
+    if not rics:
+        raise ValueError("damping table is empty: give points like '1:0.10, 50:0.01'")
+    return TableDamping(ric_um=tuple(rics), c_values=tuple(cs))
 
 
 _CLASSES = {cls.name: cls for cls in (ConstantDamping, SteppedDamping, LinearDamping, TableDamping)}

@@ -31,7 +31,7 @@ from typing import Callable
 import param
 
 from ..study.point import cached_simulate
-from ..dynamics.damping import ConstantDamping, LinearDamping, SteppedDamping, TableDamping
+from ..dynamics.damping import ConstantDamping, LinearDamping, SteppedDamping, parse_table
 from ..dynamics.params import LAW_NAMES, Bearing, ModelParams, SimConfig, field_specs
 from ..recurrence.conventions import CONVENTIONS, METRICS
 from ..recurrence.thresholds import FixedRecurrenceRate
@@ -53,22 +53,6 @@ _DEFAULT_OP = DEFAULT.operating
 def _num(spec, default, soft, step, label, **kw):
     return param.Number(default=default, bounds=(spec.lo, spec.hi), softbounds=soft, step=step,
                         label=label, **kw)
-
-
-def parse_table(text: str) -> TableDamping:
-    """``"1:0.10, 25:0.05, 50:0.01"`` → TableDamping; ValueError with the faulty item named."""
-    rics, cs = [], []
-    for k, item in enumerate(x for x in text.replace(";", ",").split(",") if x.strip()):
-        try:
-            r, c = item.split(":")
-            rics.append(float(r))
-            cs.append(float(c))
-        except ValueError:
-            raise ValueError(f"damping table item {k + 1} ({item.strip()!r}) must look like "
-                             f"'RIC_µm:c̃', e.g. '25:0.05'") from None
-    if not rics:
-        raise ValueError("damping table is empty: give points like '1:0.10, 50:0.01'")
-    return TableDamping(ric_um=tuple(rics), c_values=tuple(cs))
 
 
 class AppState(param.Parameterized):
