@@ -201,7 +201,7 @@ def test_rqa_of_the_csv_that_simulate_writes(out):
     doc = json.loads((out / "ax.json").read_text())
     _assert_measures_equal(doc["measures"], ba.rqa(df.ax.to_numpy()))
     assert doc["source"] == {"kind": "signal", "file": str(sim_csv), "format": "csv",
-                             "column": "ax", "n_samples": 300}
+                             "column": "ax", "start": 0, "n_samples": 300, "file_samples": 300}
     # another column and every RQA option
     assert main(["rqa", "--signal", str(sim_csv), "--column", "ay_m_s2", "--m", "2", "--tau",
                  "3", "--eps", "0.02", "--metric", "max", "--theiler", "0", "--lmin", "3",

@@ -3,25 +3,50 @@
 One reader for every front end (``bearing-app rqa --signal``, the Python API, the app), so a
 file is accepted or refused the same way everywhere. Every refusal is a :class:`SignalError`
 (a ValueError) whose message names the file and, where it applies, the column and the line.
+
+A file may be far longer than anything an RQA can take (its cost grows like N²), so it is
+opened first (:func:`open_signal`: its length is known, little is in memory) and a window of
+it read afterwards (:meth:`SignalFile.read`):
+
+* ``.npy`` — memory-mapped: only the window is copied, whatever the file's size;
+* CSV — read line by line, keeping one float per row of the chosen column; a file above
+  :data:`MAX_CSV_BYTES` is refused before reading (``.npy`` is the format for long records).
+  The delimiter is the one of ``,`` ``;`` tab that splits the header line into the most
+  fields; with ``;`` or tab, a decimal comma (``0,25``) is read as a decimal point, as
+  spreadsheets in many locales write it. A UTF-8 byte-order mark is ignored.
 """
 
 from __future__ import annotations
 
+import array
 import csv
 import math
 import os
 
 import numpy as np
 
-__all__ = ["read_signal", "SignalError"]
+from .._fields import FieldSpec
+
+__all__ = ["read_signal", "open_signal", "SignalFile", "SignalError", "MAX_CSV_BYTES",
+           "START", "LENGTH"]
+
+#: Largest CSV file read. Parsing costs ~1 µs and keeps 8 bytes a line, so 100 MB (≈ 5
+#: million one-column rows) take ~5 s and ~40 MB; longer records belong in a .npy file.
+MAX_CSV_BYTES = 100_000_000
+
+#: The window of a signal: its first sample and its number of samples.
+START = FieldSpec(0, math.inf, "samples", "first sample of the window", integer=True)
+LENGTH = FieldSpec(1, math.inf, "samples", "samples in the window", integer=True)
+
+_DELIMITERS = (",", ";", "\t")
 
 
 class SignalError(ValueError):
     """A signal file that cannot be used.
 
-    ``argument`` names the :func:`read_signal` argument at fault: ``"path"`` (the file: its
-    message starts with the quoted path or with "cannot read") or ``"column"`` (its message
-    starts with the word "column"), so a front end can name its own option for it.
+    ``argument`` names the argument at fault: ``"path"`` (the file: its message starts with the
+    quoted path or with "cannot read"), ``"column"``, ``"start"`` or ``"length"`` (its message
+    starts with that word), so a front end can name its own option for it.
     """
 
     def __init__(self, message: str, argument: str = "path"):
@@ -29,95 +54,210 @@ class SignalError(ValueError):
         self.argument = argument
 
 
-def _float_or_none(cell: str):
-    try:
-        return float(cell)
-    except ValueError:
-        return None
+class SignalFile:
+    """An opened signal file: its length and format known, its samples read by window."""
+
+    def __init__(self, path: str, fmt: str, column, data, where):
+        self.path, self.format, self.column = path, fmt, column
+        self._data = data        # a read-only memmap (.npy) or the column's float64 values
+        self._where = where      # sample index -> "index i" / "line n", for messages
+
+    @property
+    def n_samples(self) -> int:
+        return int(self._data.shape[0])
+
+    def window(self, start=0, length=None) -> tuple[int, int]:
+        """``(start, length)`` validated against the file (``length`` None: to the end)."""
+        n = self.n_samples
+        start = START.check("start", start)
+        if start >= n:
+            raise SignalError(f"start = {start} is beyond the last sample of {self.path!r} "
+                              f"({n} samples, indices 0 to {n - 1})", "start")
+        if length is None:
+            return start, n - start
+        length = LENGTH.check("length", length)
+        if start + length > n:
+            raise SignalError(f"length = {length} runs past the end of {self.path!r}: it has "
+                              f"{n} samples, {n - start} of them from sample {start} on",
+                              "length")
+        return start, length
+
+    def read(self, start=0, length=None):
+        """``(x, info)``: the window as float64 and ``info`` (see :func:`read_signal`)."""
+        start, length = self.window(start, length)
+        x = np.array(self._data[start:start + length], dtype=np.float64)
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            col = f" column {self.column!r}" if self.column else ""
+            what = "NaN or inf" if self.format == "npy" else "NaN, inf or an empty cell"
+            raise SignalError(f"{self.path!r}{col} contains {what} ({bad.size} of {x.size} "
+                              f"samples, first at {self._where(start + int(bad[0]))}); every "
+                              "sample must be a finite number")
+        info = {"file": self.path, "format": self.format, "column": self.column,
+                "start": start, "n_samples": int(x.size), "file_samples": self.n_samples}
+        return x, info
 
 
-def read_signal(path, column: str | None = None):
+def read_signal(path, column: str | None = None, *, start: int = 0, length: int | None = None):
     """A 1-D float signal from a ``.npy`` file or a CSV with a header line.
 
     CSV: lines starting with ``#`` and blank lines are skipped; the first remaining line is the
     header; ``column`` names the column (default ``ax`` if present, else the first column whose
-    cells are all numbers). Returns ``(x, info)``, ``x`` float64 and ``info`` a dict with the
-    ``file``, ``format`` ("npy" or "csv"), ``column`` (None for .npy) and ``n_samples``.
-    Raises :class:`SignalError` (a ValueError) with the file and the line for unreadable, empty
-    or NaN-containing input.
+    cells are all numbers). ``start`` and ``length`` select a window of samples (default: all).
+    Returns ``(x, info)``, ``x`` float64 and ``info`` a dict with the ``file``, ``format``
+    ("npy" or "csv"), ``column`` (None for .npy), ``start``, ``n_samples`` (of the window) and
+    ``file_samples``. Raises :class:`SignalError` (a ValueError) with the file and the line for
+    unreadable, empty or NaN-containing input, and for a window outside the file.
     """
+    return open_signal(path, column).read(start, length)
+
+
+def open_signal(path, column: str | None = None) -> SignalFile:
+    """Open a signal file (see :func:`read_signal`) without reading its samples (.npy) or
+    keeping more than the chosen column (CSV)."""
     path = os.fspath(path)
     if path.lower().endswith(".npy"):
         if column is not None:
             raise SignalError("column applies to CSV signals; a .npy signal is one 1-D array",
                               "column")
-        x = _read_npy(path)
-        info = {"file": path, "format": "npy", "column": None}
-        where = lambda i: f"index {i}"  # noqa: E731
-        what = "NaN or inf"
-    else:
-        x, info, where = _read_csv(path, column)
-        what = "NaN, inf or an empty cell"
-    if x.size == 0:
-        raise SignalError(f"{path!r} contains no samples")
-    bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        col = f" column {info['column']!r}" if info["column"] else ""
-        raise SignalError(f"{path!r}{col} contains {what} "
-                          f"({bad.size} of {x.size} samples, first at {where(int(bad[0]))}); "
-                          "every sample must be a finite number")
-    info["n_samples"] = int(x.size)
-    return x, info
+        data = _open_npy(path)
+        return _nonempty(SignalFile(path, "npy", None, data, lambda i: f"index {i}"))
+    return _nonempty(_open_csv(path, column))
 
 
-def _read_npy(path: str) -> np.ndarray:
+def _nonempty(sig: SignalFile) -> SignalFile:
+    if sig.n_samples == 0:
+        raise SignalError(f"{sig.path!r} contains no samples")
+    return sig
+
+
+def _open_npy(path: str) -> np.ndarray:
     try:
-        x = np.load(path, allow_pickle=False)
+        x = np.load(path, mmap_mode="r", allow_pickle=False)
     except OSError as exc:
         raise SignalError(f"cannot read {path!r}: {exc.strerror or exc}") from None
     except (ValueError, EOFError) as exc:
         why = ("it holds pickled data or is no .npy file at all; pickles are never loaded"
-               if "pickle" in str(exc) else str(exc))
+               if "pickle" in str(exc) or "Python objects" in str(exc) else str(exc))
         raise SignalError(f"{path!r} is not a readable .npy array ({why})") from None
     if not isinstance(x, np.ndarray):
+        if hasattr(x, "close"):
+            x.close()
         raise SignalError(f"{path!r} is not a single .npy array")
     if x.dtype.kind not in "biuf":
         raise SignalError(f"{path!r} holds {x.dtype} values; a real-valued array is needed")
     if x.ndim != 1:
         raise SignalError(f"{path!r} has shape {x.shape}; a 1-D array is needed")
-    return x.astype(np.float64)
+    return x
 
 
-def _csv_rows(path: str):
-    """``(header, [(line number, row), ...])`` of a CSV, comments and blank lines skipped."""
+# ----------------------------------------------------------------------------------------------
+# CSV, streamed
+# ----------------------------------------------------------------------------------------------
+
+
+def _number(cell: str, decimal_comma: bool):
+    t = cell.strip()
+    if decimal_comma and "," in t and "." not in t:
+        t = t.replace(",", ".", 1)
     try:
-        with open(path, encoding="utf-8", newline="") as f:
-            text = f.read()
+        return float(t)
+    except ValueError:
+        return None
+
+
+def _open_text(path: str):
+    try:
+        size = os.stat(path).st_size
+        if size > MAX_CSV_BYTES:
+            raise SignalError(f"{path!r} is {size / 1e6:.3g} MB; a CSV signal may have at "
+                              f"most {MAX_CSV_BYTES / 1e6:.3g} MB (parsing text costs about a "
+                              "second per million lines): save the samples as .npy "
+                              "(numpy.save), from which a window is read without the rest")
+        # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first column's name
+        return open(path, encoding="utf-8-sig", newline="")
     except OSError as exc:
         raise SignalError(f"cannot read {path!r}: {exc.strerror or exc}") from None
+
+
+def _content(f):
+    """``(line number, line)`` of the lines that are neither blank nor comments."""
+    for no, line in enumerate(f, 1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            yield no, line
+
+
+def _head(path: str):
+    """``(delimiter, header)``: the header is the first line that is neither blank nor a
+    comment; the delimiter the one of ``,`` ``;`` tab that splits it into the most fields."""
+    with _open_text(path) as f:
+        first = next(_content(f), None)
+    if first is None:
+        raise SignalError(f"{path!r} is empty (no header line and no samples)")
+    no, line = first
+    line = line.lstrip("\ufeff")           # a byte-order mark after comment lines, too
+    split = [[h.strip() for h in next(csv.reader([line], delimiter=d))] for d in _DELIMITERS]
+    k = max(range(len(split)), key=lambda j: len(split[j]))       # the first on a tie: comma
+    delimiter, header = _DELIMITERS[k], split[k]
+    if all(_number(h, delimiter != ",") is not None for h in header):
+        raise SignalError(f"{path!r} has no header line (line {no} is numbers); start the "
+                          "CSV with column names such as 'ax'")
+    return delimiter, header
+
+
+def _rows(path: str, delimiter: str, width: int):
+    """``(line number, row)`` of each data row (after the header), its number of fields
+    checked against the header's ``width``."""
+    where = [0]
+
+    def data_lines(lines):
+        next(lines)                        # the header
+        for no, line in lines:
+            where[0] = no
+            yield line
+
+    with _open_text(path) as f:
+        for row in csv.reader(data_lines(_content(f)), delimiter=delimiter):
+            if len(row) != width:
+                raise SignalError(f"{path!r} line {where[0]} has {len(row)} fields, the header "
+                                  f"has {width}" + _delimiter_hint(delimiter, width, row))
+            yield where[0], row
+
+
+def _delimiter_hint(delimiter: str, width: int, row) -> str:
+    """Why a row may have the wrong number of fields, if the delimiters suggest a reason."""
+    if delimiter == "," and width == 1:
+        return " (decimal commas? in a one-column file ',' separates fields: use decimal points)"
+    others = [d for d in _DELIMITERS if d != delimiter and any(d in cell for cell in row)]
+    name = {",": "','", ";": "';'", "\t": "tab"}
+    return (f" (the header is split at {name[delimiter]}; this line also contains "
+            f"{' and '.join(name[d] for d in others)})" if others else "")
+
+
+def _open_csv(path: str, column: str | None) -> SignalFile:
+    try:
+        delimiter, header = _head(path)
+        comma = delimiter != ","
+        k = _pick_column(path, delimiter, header, column)
+        values = array.array("d")      # 8 bytes a row, whatever the file's other columns
+        for no, row in _rows(path, delimiter, len(header)):
+            cell = row[k].strip()
+            v = math.nan if cell == "" else _number(cell, comma)
+            if v is None:
+                raise SignalError(f"{path!r} line {no}, column {header[k]!r}: {cell!r} is not "
+                                  "a number")
+            values.append(v)
     except UnicodeDecodeError:
         raise SignalError(f"{path!r} is not a UTF-8 text (CSV) file; NumPy arrays must be "
                           "saved as .npy") from None
-    numbered = [(no, line) for no, line in enumerate(text.splitlines(), 1)
-                if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
-        raise SignalError(f"{path!r} is empty (no header line and no samples)")
-    rows = list(csv.reader([line for _, line in numbered]))
-    header = [h.strip() for h in rows[0]]
-    if all(_float_or_none(h) is not None for h in header):
-        raise SignalError(f"{path!r} has no header line (line {numbered[0][0]} is numbers); "
-                          "start the CSV with column names such as 'ax'")
-    data = [(no, row) for (no, _), row in zip(numbered[1:], rows[1:])]
-    if not data:
+    if not values:
         raise SignalError(f"{path!r} has a header but contains no samples")
-    for no, row in data:
-        if len(row) != len(header):
-            raise SignalError(f"{path!r} line {no} has {len(row)} fields, the header has "
-                              f"{len(header)}")
-    return header, data
+    data = np.frombuffer(values, dtype=np.float64)
+    return SignalFile(path, "csv", header[k], data,
+                      lambda i: f"line {_line_of(path, delimiter, len(header), i)}")
 
 
-def _pick_column(path: str, header: list[str], data, column: str | None) -> int:
+def _pick_column(path: str, delimiter: str, header: list[str], column: str | None) -> int:
     if column is not None:
         if column not in header:
             raise SignalError(f"column = {column!r} is not a column of {path!r}; columns: "
@@ -125,25 +265,19 @@ def _pick_column(path: str, header: list[str], data, column: str | None) -> int:
         return header.index(column)
     if "ax" in header:
         return header.index("ax")
-    numeric = [j for j in range(len(header))
-               if all(row[j].strip() == "" or _float_or_none(row[j]) is not None
-                      for _, row in data)]
-    if not numeric:
+    numeric = [True] * len(header)     # one pass more, to find the first all-numeric column
+    for _, row in _rows(path, delimiter, len(header)):
+        for j, cell in enumerate(row):
+            if numeric[j] and cell.strip() and _number(cell, delimiter != ",") is None:
+                numeric[j] = False
+    if not any(numeric):
         raise SignalError(f"{path!r} has no numeric column (columns: {', '.join(header)})")
-    return numeric[0]
+    return numeric.index(True)
 
 
-def _read_csv(path: str, column: str | None):
-    header, data = _csv_rows(path)
-    k = _pick_column(path, header, data, column)
-    values = []
-    for no, row in data:
-        cell = row[k].strip()
-        v = math.nan if cell == "" else _float_or_none(cell)
-        if v is None:
-            raise SignalError(f"{path!r} line {no}, column {header[k]!r}: {cell!r} is not a "
-                              "number")
-        values.append(v)
-    lines = [no for no, _ in data]
-    info = {"file": path, "format": "csv", "column": header[k]}
-    return np.array(values, dtype=np.float64), info, lambda i: f"line {lines[i]}"
+def _line_of(path: str, delimiter: str, width: int, i: int) -> int:
+    """The line number of data row ``i``, found again on demand (only a message needs it)."""
+    for k, (no, _) in enumerate(_rows(path, delimiter, width)):
+        if k == i:
+            return no
+    raise IndexError(i)   # not reached: the file was read with row i
