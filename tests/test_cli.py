@@ -5,6 +5,7 @@ in a subprocess. Every bad input must exit with status 2, print one line naming 
 and leave no output file (and no temporary file) behind.
 """
 
+import argparse
 import json
 import math
 import os
@@ -18,7 +19,7 @@ import pytest
 
 import bearing_app as ba
 from bearing_app.cli import sweep as cli_sweep
-from bearing_app.cli import main
+from bearing_app.cli import build_parser, main
 from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
 from bearing_app.recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
 from bearing_app.recurrence.measures import MEASURES, RQASettings
@@ -249,6 +250,46 @@ def test_rqa_nan_measures_are_null(out):
     ref = ba.rqa(x, threshold=FixedThreshold(1e-9))
     assert math.isnan(ref["DET"]) and doc["measures"]["DET"] is None
     _assert_measures_equal(doc["measures"], ref)
+
+
+# ----------------------------------------------------------------------------------------------
+# Parsers: no abbreviations, ranges for every number
+# ----------------------------------------------------------------------------------------------
+
+
+def _parsers(parser):
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _parsers(sub)
+
+
+def test_no_parser_takes_abbreviated_options(capsys):
+    parsers = list(_parsers(build_parser()))
+    assert len(parsers) == 7 and all(p.allow_abbrev is False for p in parsers)
+    for argv, word in [(["simulate", "--m", "5"], "--m"),           # was --max-steps 5
+                       (["rqa", "--no-z"], "--no-z"), (["sweep", "--ric-m", "5"], "--ric-m"),
+                       (["clear-cache", "--dry"], "--dry")]:
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert f"unrecognized arguments: {word}" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--port", "0"], "argument --port: port = 0 is outside the allowed range [1, 65535]"),
+    (["--port", "65536"], "argument --port: port = 65536 is outside the allowed range"),
+    (["--port", "http"], "argument --port: 'http' is not an integer; allowed range [1, 65535]"),
+    (["--num-threads", "0"], "argument --num-threads: num_threads = 0 is outside the allowed "
+                             "range [1, inf)"),
+])
+def test_serve_checks_the_port_and_the_threads(argv, fragment, capsys):
+    assert main(["serve", *argv]) == 2
+    assert fragment in capsys.readouterr().err
+    args = build_parser().parse_args(["serve", "--port", "65535", "--num-threads", "1"])
+    assert (args.port, args.num_threads) == (65535, 1)
+    args = build_parser().parse_args(["serve"])
+    assert (args.port, args.num_threads) == (5006, 4)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -34,7 +34,13 @@ class CliError(ValueError):
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line usage errors (status 2), so every bad input reads the same way."""
+    """argparse with one-line usage errors (status 2), so every bad input reads the same way,
+    and no abbreviated options: ``simulate --m 5`` would silently mean ``--max-steps 5``.
+    Subparsers are of this class too (argparse's default), so the rule holds for every one."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

@@ -5,12 +5,24 @@ from __future__ import annotations
 import sys
 
 
+#: ``panel serve``'s own default port, and threads for two sessions' point and sweep at once.
+PORT, THREADS = 5006, 4
+
+
 def add_parser(sub) -> None:
+    import math
+
+    from .._fields import FieldSpec
+    from ._options import number_type, spec_range
+
+    port, threads = FieldSpec(1, 65535, integer=True), FieldSpec(1, math.inf, integer=True)
     p = sub.add_parser("serve", help="serve the app with panel serve (kernels warmed at start)")
-    p.add_argument("--port", type=int, default=5006, help="port, default %(default)s")
+    p.add_argument("--port", type=number_type("port", port), default=PORT, metavar="N",
+                   help=f"port, range {spec_range(port)}, default {PORT}")
     p.add_argument("--address", default="localhost", help="address to bind, default %(default)s")
-    p.add_argument("--num-threads", type=int, default=4,
-                   help="threads for session callbacks (kernels release the GIL), default %(default)s")
+    p.add_argument("--num-threads", type=number_type("num_threads", threads), default=THREADS,
+                   metavar="N", help=f"threads for session callbacks (kernels release the GIL), "
+                                     f"range {spec_range(threads)}, default {THREADS}")
     p.add_argument("--allow-websocket-origin", action="append",
                    help="extra host[:port] allowed to connect (repeatable)")
     p.add_argument("--show", action="store_true", help="open a browser")
