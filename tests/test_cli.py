@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -20,6 +21,7 @@ import pytest
 import bearing_app as ba
 from bearing_app.cli import sweep as cli_sweep
 from bearing_app.cli import build_parser, main
+from bearing_app.cli._messages import in_option_terms
 from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
 from bearing_app.recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
 from bearing_app.recurrence.measures import MEASURES, RQASettings
@@ -43,6 +45,14 @@ def cache_dir(tmp_path, monkeypatch):
 @pytest.fixture
 def out(tmp_path):
     d = tmp_path / "out"
+    d.mkdir()
+    return d
+
+
+@pytest.fixture
+def inputs(tmp_path):
+    """Input files of a test, apart from its outputs (which must be all of out/)."""
+    d = tmp_path / "inputs"
     d.mkdir()
     return d
 
@@ -253,6 +263,54 @@ def test_rqa_nan_measures_are_null(out):
 
 
 # ----------------------------------------------------------------------------------------------
+# Messages name options, not the API's parameters
+# ----------------------------------------------------------------------------------------------
+
+#: Names of the core's API that a user of the command line never typed.
+API_NAMES = re.compile(r"\bnormalize\b|ModelParams|SimConfig|TableDamping|(?<!-)\btheiler =|"
+                       r"(?<!-)\brate =|embedded with m =|lengthen x")
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["rqa", "--signal", "{const}"], "the series is constant (every value = 1), so it cannot be "
+                                     "z-scored; give --no-zscore to analyse it unscaled"),
+    (["rqa", "--signal", "{wide}", "--convention", "pyunicorn"],
+     "distances between delay vectors overflow float64 (z-score it: --zscore)"),
+    (["rqa", *SMALL, "--theiler", "2000"], "--theiler = 2000 leaves no pair of vectors outside "
+                                           "the Theiler window: with N = 280 vectors"),
+    (["sweep", "--ric", "5,3"], "--ric: the clearances must be strictly increasing"),
+])
+def test_core_messages_name_the_options(argv, fragment, inputs, out, capsys):
+    np.save(inputs / "const.npy", np.ones(400))
+    np.save(inputs / "wide.npy", _signal() * 1e160)
+    argv = [a.format(const=inputs / "const.npy", wide=inputs / "wide.npy") for a in argv]
+    assert main([*argv, "-o", str(out / ("r.json" if argv[0] == "rqa" else "s.csv"))]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err, err
+    assert not API_NAMES.search(err), err
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("core, cli", [
+    ("ModelParams.ric = 5.5 is outside the allowed range [0, 5]",
+     "ric (dimensionless, set by --ric-um) = 5.5 is outside the allowed range [0, 5]"),
+    ("ModelParams.c = 6 is outside the allowed range [0, 5]",
+     "c (dimensionless, set by --damping-ns-m or --damping-law) = 6 is outside"),
+    ("SimConfig.n_samples = 2000000 is outside the allowed range [100, 1e+06]",
+     "--n-samples = 2000000 is outside"),
+    ("rate = 1.5 is outside the allowed range (0, 1)", "--rr = 1.5 is outside"),
+    ("RQA failed: x is constant (every value = 0), so it cannot be z-scored; pass "
+     "normalize=False to analyse it unscaled",
+     "RQA failed: the series is constant (every value = 0), so it cannot be z-scored; give "
+     "--no-zscore to analyse it unscaled"),
+    ("laws contains the same law twice: ['stepped', 'stepped']", "--laws contains the same"),
+])
+def test_the_mapping_from_api_names_to_options(core, cli):
+    assert cli in in_option_terms(core)
+    assert not API_NAMES.search(in_option_terms(core))
+
+
+# ----------------------------------------------------------------------------------------------
 # Parsers: no abbreviations, ranges for every number
 # ----------------------------------------------------------------------------------------------
 
@@ -444,11 +502,12 @@ BAD = [
     # sweep: grids
     (["sweep", "--ric", ""], "--ric is empty"),
     (["sweep", "--ric", ",,"], "--ric is empty"),
-    (["sweep", "--ric", "5,3"], "strictly increasing: 5 µm is followed by 3 µm"),
+    (["sweep", "--ric", "5,3"], "--ric: the clearances must be strictly increasing: 5 µm is "
+                                "followed by 3 µm"),
     (["sweep", "--ric", "5,5"], "strictly increasing"),
     (["sweep", "--ric", "5,abc"], "--ric: 'abc' is not a number"),
-    (["sweep", "--ric", "5,120"], "ric_um = 120 is outside the allowed range [0, 100] (µm)"),
-    (["sweep", "--ric=-1,5"], "ric_um = -1 is outside the allowed range [0, 100] (µm)"),
+    (["sweep", "--ric", "5,120"], "--ric: RIC = 120 is outside the allowed range [0, 100] (µm)"),
+    (["sweep", "--ric=-1,5"], "--ric: RIC = -1 is outside the allowed range [0, 100] (µm)"),
     (["sweep", "--ric", "5,nan"], "NaN or inf"),
     (["sweep", "--ric-min", "10", "--ric-max", "5"], "--ric-max = 5 is below --ric-min = 10"),
     (["sweep", "--ric-max", "120"], "argument --ric-max: RIC = 120 is outside the allowed range [0, 100] (µm)"),
@@ -459,7 +518,7 @@ BAD = [
     # sweep: laws and other options
     (["sweep", "--laws", "constant,cubic"], "damping law = 'cubic' is not one of the allowed values"),
     (["sweep", "--laws", ""], "argument --laws: give at least one damping law"),
-    (["sweep", "--laws", "stepped,variable"], "laws contains the same law twice"),
+    (["sweep", "--laws", "stepped,variable"], "--laws contains the same law twice"),
     (["sweep", "--ric-um", "5"], "--ric-um is not an option of this command"),
     (["sweep", "--damping-law", "constant"], "--damping-law is not an option of this command"),
     (["sweep", "--workers", "0"], "argument --workers: workers = 0 is outside the allowed range [1, inf)"),

@@ -59,10 +59,13 @@ class Refuse(argparse.Action):
 
 def run_command(args) -> int:
     """Run the parsed command; user errors exit 2, interrupts 130, I/O errors 1."""
+    from ._messages import in_option_terms
+
     try:
         return args.func(args)
     except ValueError as exc:        # CliError and the core's validation errors
-        print(f"bearing-app {args.command}: error: {exc}", file=sys.stderr)
+        text = str(exc) if isinstance(exc, CliError) else in_option_terms(str(exc))
+        print(f"bearing-app {args.command}: error: {text}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"\nbearing-app {args.command}: interrupted; nothing written", file=sys.stderr)

@@ -50,6 +50,7 @@ def _signal(args, settings):
 def _simulation(args, settings):
     """``(n_vectors, measures, eps, source)`` of the simulated point, or None if it failed."""
     from ..study.point import analyse_point
+    from ._messages import in_option_terms
 
     if args.column is not None:
         raise CliError("--column needs --signal (it picks the column of a CSV signal)")
@@ -57,7 +58,7 @@ def _simulation(args, settings):
     n_vec = settings.check_length(config.n_samples)
     point = analyse_point(params, config, settings, cache=open_cache(args))
     if not point.success:
-        print(f"bearing-app rqa: {point.message}", file=sys.stderr)
+        print(f"bearing-app rqa: {in_option_terms(point.message)}", file=sys.stderr)
         return None
     source = {"kind": "simulation", "signal": "ax (vertical acceleration X″, dimensionless)",
               "operating_point": op.to_dict(), "damping_law": args.damping_law,

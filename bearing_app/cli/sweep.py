@@ -130,7 +130,9 @@ def _grid_from_args(args):
         try:
             return check_grid(grid)
         except ValueError as exc:
-            raise CliError(f"--ric: {exc}") from None
+            from ._messages import in_option_terms
+
+            raise CliError(f"--ric: {in_option_terms(str(exc))}") from None
     lo, hi, step = (d if v is None else v for v, d in
                     zip((args.ric_min, args.ric_max, args.ric_step), _default_grid()))
     if hi < lo:
