@@ -10,6 +10,7 @@ import json
 import math
 import os
 import re
+import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -19,12 +20,15 @@ import pandas as pd
 import pytest
 
 import bearing_app as ba
+from bearing_app.cli import _rqa_options
 from bearing_app.cli import sweep as cli_sweep
 from bearing_app.cli import build_parser, main
 from bearing_app.cli._messages import in_option_terms
+from bearing_app.dynamics.damping import ConstantDamping, TableDamping
 from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
 from bearing_app.recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
 from bearing_app.recurrence.measures import MEASURES, RQASettings
+from bearing_app.study.presets import DEFAULT, DEFAULT_LAWS
 from bearing_app.study.sweep import COLUMNS, sweep
 from bearing_app.dynamics.units import OperatingPoint, scales, to_model
 
@@ -94,8 +98,13 @@ def test_help_shows_units_and_ranges_from_the_field_specs(capsys):
     assert "eccentricity e [µm], range [0, 100], default 2" in text
     assert "first clearance [µm], range [0, 100], default 1" in text
     assert "grid step [µm], range (0, 100], default 1" in text
-    assert "sampling step Δτ, range (0, 10], default 0.01" in text
-    assert "number of kept samples N, range [100, 1e+06], default 1500" in text
+    # the sampling's defaults are the default preset's, i.e. the app's default point
+    d = DEFAULT.sim_for()
+    assert d.dt == 0.2 and d.n_samples == DEFAULT.n_rp + 4 * 5
+    assert "sampling step Δτ, range (0, 10], default 0.2" in text
+    assert (f"number of kept samples N, range [100, 1e+06], default N + (m − 1)τ = "
+            f"{d.n_samples} (N = {DEFAULT.n_rp} RQA vectors, m = 5, τ = 5)") in text
+    assert "discarded transient τ_transient, range [0, 1e+06], default 1000" in text
     assert "embedding dimension m, range [1, inf), default 5" in text
     assert "range (0, 1)" in text and "5%" in text          # --rr
     # the swept quantities are not base-point options of a sweep
@@ -107,6 +116,11 @@ def test_help_shows_units_and_ranges_from_the_field_specs(capsys):
     assert main(["rqa", "--help"]) == 0
     text = capsys.readouterr().out
     assert "--signal FILE" in text and "--column" in text and "--no-zscore" in text
+    assert "--start N" in text and "--length N" in text and "--table POINTS" in text
+    assert f"at most {_rqa_options.MAX_RQA_VECTORS} vectors" in text
+    flat = " ".join(text.split())                           # help wraps long texts
+    assert "override it; default default" in flat           # --preset
+    assert "default variable, as in the app" in flat        # --damping-law
 
 
 # ----------------------------------------------------------------------------------------------
@@ -263,6 +277,194 @@ def test_rqa_nan_measures_are_null(out):
 
 
 # ----------------------------------------------------------------------------------------------
+# Defaults: the app's default point
+# ----------------------------------------------------------------------------------------------
+
+
+def test_rqa_and_simulate_without_options_are_the_apps_default_point(out):
+    """No --preset, no --damping-law: the "default" preset and the app's variable (stepped)
+    law, so the command line and the app give the same numbers for the same RIC."""
+    from bearing_app.ui.state import AppState
+
+    app = AppState(auto_sweep=False, ric_um=15)
+    assert main(["rqa", "--ric-um", "15", "-o", str(out / "r.json")]) == 0
+    doc = json.loads((out / "r.json").read_text())
+    _assert_measures_equal(doc["measures"], app.point)
+    assert doc["eps"] == float(app.point.eps)
+    assert doc["n_vectors"] == app.n_rp == DEFAULT.n_rp == 1500
+    assert doc["settings"] == app.point.settings.to_dict()
+    src = doc["source"]
+    assert src["params"] == app.trajectory.params.to_dict()
+    assert src["sim"] == app.trajectory.config.to_dict() == DEFAULT.sim_for().to_dict()
+    assert src["sim"]["dt"] == 0.2 and src["n_samples"] == 1520
+    assert src["damping_law"]["name"] == "stepped"
+    c0 = scales().c0
+    assert src["operating_point"]["damping_ns_m"] == pytest.approx(0.07 * c0)   # c̃(15 µm)
+    assert main(["simulate", "--ric-um", "15", "-o", str(out / "t.csv")]) == 0
+    text = (out / "t.csv").read_text()
+    assert "# damping: stepped: " in text and "at RIC = 15 µm c̃ = 0.07" in text
+    df = pd.read_csv(out / "t.csv", comment="#")
+    np.testing.assert_allclose(df.ax, app.trajectory.ax, rtol=1e-9, atol=1e-12)
+
+
+def test_sweep_without_options_is_the_default_preset_with_the_default_laws(out):
+    path = out / "s.csv"
+    assert main(["sweep", "--ric", "5,30", "--quiet", "-o", str(path)]) == 0
+    meta = json.loads(path.read_text().splitlines()[1][2:])
+    assert meta["sim"] == DEFAULT.sim_for().to_dict() and meta["rqa"] == DEFAULT.rqa.to_dict()
+    ref = sweep([5.0, 30.0], DEFAULT_LAWS, to_model(DEFAULT.operating), DEFAULT.sim_for(),
+                DEFAULT.rqa, cache=None)
+    got = pd.read_csv(path, comment="#")
+    assert list(got.law) == ["constant", "constant", "stepped", "stepped"]
+    for k in MEASURES:
+        np.testing.assert_allclose(got[k], ref.columns[k], rtol=1e-11, atol=0, err_msg=k)
+
+
+def test_damping_ns_m_gives_a_constant_damping_instead_of_the_law(out):
+    assert main(["rqa", *SMALL, "--ric-um", "30", "--damping-ns-m", "531.42",
+                 "-o", str(out / "r.json")]) == 0
+    src = json.loads((out / "r.json").read_text())["source"]
+    assert src["damping_law"] is None
+    assert src["params"]["c"] == pytest.approx(531.42 / scales().c0)
+
+
+# ----------------------------------------------------------------------------------------------
+# Signal windows and the size of one RQA
+# ----------------------------------------------------------------------------------------------
+
+
+def test_rqa_of_a_window_equals_the_api_on_that_slice(inputs, capsys):
+    x = _signal(1000)
+    x[17] = np.inf                  # outside the window: not analysed, so not refused
+    np.save(inputs / "x.npy", x)
+    (inputs / "x.csv").write_text("t,ax\n" + "".join(f"{i},{v!r}\n" for i, v in
+                                                       enumerate(x.tolist())))
+    ref = ba.rqa(x[100:500])
+    for name in ("x.npy", "x.csv"):
+        path = str(inputs / name)
+        assert main(["rqa", "--signal", path, "--start", "100", "--length", "400"]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        _assert_measures_equal(doc["measures"], ref)
+        assert doc["n_vectors"] == 400 - 4 * 5
+        fmt = name[-3:]
+        assert doc["source"] == {"kind": "signal", "file": path, "format": fmt,
+                                 "column": None if fmt == "npy" else "ax", "start": 100,
+                                 "n_samples": 400, "file_samples": 1000}
+    # --start alone: to the end
+    assert main(["rqa", "--signal", str(inputs / "x.npy"), "--start", "600"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    _assert_measures_equal(doc["measures"], ba.rqa(x[600:]))
+
+
+def test_one_rqa_takes_at_most_the_stated_number_of_vectors(inputs, out, monkeypatch, capsys):
+    """The limit at a small value (the real one costs seconds per call): N above it is
+    refused for a signal, a window, a simulated point and a sweep, with the limit, the
+    signal's length and the way to select a window named."""
+    monkeypatch.setattr(_rqa_options, "MAX_RQA_VECTORS", 300)
+    np.save(inputs / "x.npy", _signal(400))
+    sig = str(inputs / "x.npy")
+    r = str(out / "r.json")
+    assert main(["rqa", "--signal", sig, "-o", r]) == 2
+    err = capsys.readouterr().err
+    assert (f"--signal {sig!r} has 400 samples, i.e. N = 380 RQA vectors with m = 5, τ = 5; "
+            "one RQA takes at most 300 vectors (320 samples here)") in err
+    assert "select a window with --start and --length (e.g. --start 0 --length 320)" in err
+    assert list(out.iterdir()) == []
+    assert main(["rqa", "--signal", sig, "--start", "50", "--length", "320", "-o", r]) == 0
+    assert json.loads(Path(r).read_text())["n_vectors"] == 300
+    os.unlink(r)
+    assert main(["rqa", "--signal", sig, "--start", "50", "--length", "321", "-o", r]) == 2
+    assert "the window of 321 samples from --start 50 of --signal" in capsys.readouterr().err
+    for command in ("rqa", "sweep"):
+        assert main([command, "--n-samples", "321", "--ric" if command == "sweep" else "--ric-um",
+                     "5", "-o", str(out / "x.csv")]) == 2
+        err = capsys.readouterr().err
+        assert "--n-samples 321, i.e. N = 301 RQA vectors" in err
+        assert "give at most --n-samples 320" in err
+    assert list(out.iterdir()) == []
+
+
+def test_the_readme_states_the_limits_the_code_applies():
+    from bearing_app.study.signals import MAX_CSV_BYTES
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    limit = _rqa_options.MAX_RQA_VECTORS
+    assert f"at most {limit:,} vectors".replace(",", " ") in readme
+    assert f"--length {limit + 4 * 5}" in readme
+    assert f"up to {MAX_CSV_BYTES // 10**6} MB" in readme
+
+
+def test_two_million_samples_are_refused_at_once_not_with_a_memory_error(inputs, out, capsys):
+    sig = inputs / "long.npy"
+    np.save(sig, np.zeros(2_000_000))      # the RQA would need 500 GB for its matrix alone
+    assert main(["rqa", "--signal", str(sig), "-o", str(out / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    limit = _rqa_options.MAX_RQA_VECTORS
+    assert (f"has 2000000 samples, i.e. N = 1999980 RQA vectors with m = 5, τ = 5; one RQA "
+            f"takes at most {limit} vectors") in err and "--start and --length" in err
+    assert list(out.iterdir()) == []
+
+
+def test_a_csv_signal_above_the_size_limit_is_refused_before_reading(inputs, out, monkeypatch,
+                                                                    capsys):
+    from bearing_app.study import signals
+
+    monkeypatch.setattr(signals, "MAX_CSV_BYTES", 1000)
+    (inputs / "x.csv").write_text("ax\n" + "".join(f"{v!r}\n" for v in _signal().tolist()))
+    assert main(["rqa", "--signal", str(inputs / "x.csv"), "-o", str(out / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert "a CSV signal may have at most 0.001 MB" in err and "numpy.save" in err
+    assert list(out.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------------------------
+# The table damping law
+# ----------------------------------------------------------------------------------------------
+
+TABLE = "1:0.10, 25:0.05, 50:0.01"
+TABLE_LAW = TableDamping((1.0, 25.0, 50.0), (0.10, 0.05, 0.01))
+
+
+def test_table_law_of_a_point_equals_the_api(out):
+    params = to_model(OperatingPoint(ric_um=30.0), damping=TABLE_LAW)
+    assert params.c == pytest.approx(0.05 - 0.04 * 5 / 25)        # between 25 and 50 µm
+    assert main(["rqa", *SMALL, "--ric-um", "30", "--damping-law", "table", "--table", TABLE,
+                 "--m", "3", "--tau", "4", "-o", str(out / "r.json")]) == 0
+    doc = json.loads((out / "r.json").read_text())
+    tr = ba.simulate(params, SIM)
+    _assert_measures_equal(doc["measures"], ba.rqa(tr.ax, m=3, tau=4))
+    assert doc["source"]["params"] == params.to_dict()
+    assert doc["source"]["damping_law"] == TABLE_LAW.to_dict()
+    assert main(["simulate", *SMALL, "--ric-um", "30", "--damping-law", "table",
+                 "--table", TABLE, "-o", str(out / "t.csv")]) == 0
+    df = pd.read_csv(out / "t.csv", comment="#")
+    np.testing.assert_allclose(df.ax, tr.ax, rtol=1e-9, atol=1e-12)
+
+
+def test_sweep_with_the_table_law_equals_the_api(out):
+    path = out / "s.json"
+    assert main(["sweep", "--ric", "5,30", "--laws", "constant,table", "--table", TABLE,
+                 *SMALL, "--m", "3", "--tau", "4", "--quiet", "-o", str(path)]) == 0
+    doc = json.loads(path.read_text())
+    assert doc["meta"]["laws"] == [ConstantDamping().to_dict(), TABLE_LAW.to_dict()]
+    ref = sweep([5.0, 30.0], ("constant", TABLE_LAW), sim=SIM, rqa=RQASettings(m=3, tau=4),
+                cache=None)
+    assert [r["c"] for r in doc["rows"]] == list(ref.columns["c"])
+    for i, row in enumerate(doc["rows"]):
+        for k in MEASURES:
+            assert _same(row[k], ref.columns[k][i]), k
+
+
+def test_the_app_and_the_command_line_read_tables_with_one_function():
+    from bearing_app.dynamics import damping
+    from bearing_app.ui import state
+
+    assert state.parse_table is damping.parse_table
+    assert damping.parse_table(TABLE) == TABLE_LAW
+
+
+# ----------------------------------------------------------------------------------------------
 # Messages name options, not the API's parameters
 # ----------------------------------------------------------------------------------------------
 
@@ -276,8 +478,13 @@ API_NAMES = re.compile(r"\bnormalize\b|ModelParams|SimConfig|TableDamping|(?<!-)
                                      "z-scored; give --no-zscore to analyse it unscaled"),
     (["rqa", "--signal", "{wide}", "--convention", "pyunicorn"],
      "distances between delay vectors overflow float64 (z-score it: --zscore)"),
+    (["rqa", "--signal", "{const}", "--length", "10", "--no-zscore"],
+     "a series of length 10 embedded with --m 5 and --tau 5 gives N = -10 vectors, and a "
+     "recurrence plot needs at least 2 (lower --m or --tau, or analyse more samples)"),
     (["rqa", *SMALL, "--theiler", "2000"], "--theiler = 2000 leaves no pair of vectors outside "
                                            "the Theiler window: with N = 280 vectors"),
+    (["rqa", "--m", "1000", "--tau", "1000"], "--m 1000 and --tau 1000 need N + (m − 1)τ = "
+                                              "1000500 samples for the preset's N = 1500"),
     (["sweep", "--ric", "5,3"], "--ric: the clearances must be strictly increasing"),
 ])
 def test_core_messages_name_the_options(argv, fragment, inputs, out, capsys):
@@ -561,6 +768,38 @@ BAD = [
     (["rqa", "--signal", "{f[strings.npy]}"], "a real-valued array is needed"),
     (["rqa", "--signal", "{f[inf.npy]}"], "contains NaN or inf (1 of 400 samples, first at index 17)"),
     (["rqa", "--signal", "{f[inf.npy]}", "-o", "{out}/missing/r.json"], "does not exist"),
+    # rqa: the window of a signal
+    (["rqa", "--signal", "{f[inf.npy]}", "--start", "400"], "--start = 400 is beyond the last "
+                                                             "sample of"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--start", "390", "--length", "20"],
+     "--length = 20 runs past the end of"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--start=-1"], "argument --start: start = -1 is outside "
+                                                        "the allowed range [0, inf) (samples)"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--length", "0"], "argument --length: length = 0 is "
+                                                           "outside the allowed range [1, inf)"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--length", "2.5"], "argument --length: '2.5' is not "
+                                                             "an integer"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--length", "10"], "(m - 1)*tau = (5 - 1)*5 = 20 must "
+                                                            "be < len(x) - 1 = 9"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--start", "10", "--length", "100"],
+     "contains NaN or inf (1 of 100 samples, first at index 17)"),
+    (["rqa", "--start", "5"], "--start needs --signal"),
+    (["rqa", "--start", "5", "--length", "200"], "--start, --length need --signal"),
+    # the table law
+    (["rqa", "--damping-law", "table", "--table", "1:0.1, 25-0.05"],
+     "argument --table: damping table item 2 ('25-0.05') must look like 'RIC_µm:c̃'"),
+    (["rqa", "--damping-law", "table", "--table", "1:0.1, 25:9"],
+     "argument --table: damping table item 2 ('25:9'): c̃ = 9 is outside the allowed range [0, 5]"),
+    (["simulate", "--damping-law", "table", "--table", "30:0.1; 20:0.2"],
+     "argument --table: damping table item 2 ('20:0.2'): the clearances must increase"),
+    (["simulate", "--table", "1:0.1"], "--table gives the points of the table law; it needs "
+                                       "--damping-law table"),
+    (["rqa", "--damping-ns-m", "100", "--table", "1:0.1"], "it needs --damping-law table"),
+    (["sweep", "--laws", "constant,stepped", "--table", "1:0.1"],
+     "--table gives the points of the table law; it needs table in --laws (now constant,stepped)"),
+    (["sweep", "--table", " "], "argument --table: damping table is empty"),
+    (["rqa", "--signal", "{f[inf.npy]}", "--table", "1:0.1"], "--signal cannot be combined with "
+                                                              "--table"),
     # simulate
     (["simulate", "--ric-um", "120"], "argument --ric-um: ric_um = 120 is outside the allowed range [0, 100] (µm)"),
     (["simulate", "--dt", "0"], "argument --dt: dt = 0 is outside the allowed range (0, 10]"),

@@ -3,9 +3,10 @@
 Commands: ``simulate`` (one point → CSV), ``rqa`` (RQA of a point or of a signal file → JSON),
 ``sweep`` (RQA against clearance → CSV/JSON), ``clear-cache``, ``warmup`` and ``serve``; one
 module each, with ``add_parser(sub)`` and ``run(args) -> int``. The options they share are in
-:mod:`._options`.
+:mod:`._options` and :mod:`._rqa_options`; no option may be abbreviated.
 
-Bad input exits with status 2 and one line on stderr that names the parameter and its range;
+Bad input exits with status 2 and one line on stderr that names the option and its range (the
+core's messages with its parameter names put in option names, :mod:`._messages`);
 everything is validated before any computation starts, and nothing is written half-way
 (outputs are written to a temporary file in the target directory and renamed).
 A simulation that fails (e.g. the step budget runs out) exits with status 1, also writing nothing.

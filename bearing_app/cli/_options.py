@@ -2,10 +2,10 @@
 option groups (operating point, simulation, RQA, cache, output).
 
 Every range, unit and default shown or applied comes from the core: the FieldSpecs of
-OperatingPoint, SimConfig, RQASettings and the thresholds, the defaults of RQASettings, the
-presets and the sweep's default grid. All of these are numba-free, so building the parser loads
-no kernel. Options are stored as None and the core's defaults applied when the command runs, so
-a command can tell which options were given.
+OperatingPoint, SimConfig, RQASettings, the thresholds and the signal window, the presets (the
+default one is the app's default point) and the sweep's default grid and laws. All of these are
+numba-free, so building the parser loads no kernel. Options are stored as None and the core's
+defaults applied when the command runs, so a command can tell which options were given.
 """
 
 from __future__ import annotations
@@ -15,9 +15,10 @@ import os
 import sys
 
 __all__ = [
-    "CliError", "Parser", "Refuse", "EPILOG", "number_type", "spec_range", "check_output", "add_output", "add_cache", "open_cache", "run_command",
-    "SWEPT", "add_model_args", "model_option_names", "given", "operating_point", "sim_config",
-    "model_from_args", "add_rqa_args", "rqa_from_args",
+    "CliError", "Parser", "Refuse", "EPILOG", "number_type", "spec_range", "check_output",
+    "add_output", "add_cache", "open_cache", "run_command", "SWEPT", "add_model_args",
+    "add_table_arg", "model_option_names", "given", "preset", "operating_point", "sim_config",
+    "model_from_args",
 ]
 
 EPILOG = ("Bad input (out-of-range values, empty or unsorted grids, unknown laws, unreadable "
@@ -174,53 +175,94 @@ def open_cache(args):
 #: OperatingPoint fields a sweep sets itself (RIC from the grid, damping from the law).
 SWEPT = ("ric_um", "damping_ns_m")
 
+#: The damping of a point without --damping-law or --damping-ns-m: the app's default, its
+#: "variable" law (which law that is, the core's damping_law says: the paper's stepped one).
+DEFAULT_DAMPING = "variable"
 
-def _add_spec_options(group, specs: dict, defaults, units: bool) -> None:
+
+def preset(args):
+    """The Preset of ``--preset`` (the default one, the app's default point, without it)."""
+    from ..study.presets import DEFAULT, PRESETS
+
+    name = getattr(args, "preset", None)
+    return PRESETS[DEFAULT.name if name is None else name]
+
+
+def _add_spec_options(group, specs: dict, defaults, units: bool, default_text=None) -> None:
+    default_text = default_text or {}
     for name, spec in specs.items():
         unit = f" [{spec.unit}]" if units and spec.unit else ""
+        default = default_text.get(name, f"default {_g(getattr(defaults, name))}")
         group.add_argument(_flag(name), type=number_type(name, spec), default=None,
                            metavar=("N" if spec.integer else "X"),
-                           help=_esc(f"{spec.label}{unit}, range {spec_range(spec)}, "
-                                     f"default {_g(getattr(defaults, name))}"))
+                           help=_esc(f"{spec.label}{unit}, range {spec_range(spec)}, {default}"))
 
 
 def _preset_help() -> str:
-    from ..study.presets import PRESETS
+    from ..study.presets import DEFAULT, PRESETS
 
-    paper = PRESETS["paper"]
-    return (f"sampling of the app's default point (Δτ, transient, N + (m − 1)τ samples for N "
-            f"RQA vectors) or of the paper (Δτ = {paper.sim.dt:g}, N = {paper.n_rp}); options "
-            "given below override it; without it, SimConfig's defaults")
+    d, paper = DEFAULT, PRESETS["paper"]
+    return (f"operating point, sampling and RQA settings: {d.name} is the app's default point "
+            f"(Δτ = {d.sim.dt:g}, N = {d.n_rp} RQA vectors, i.e. N + (m − 1)τ samples), paper "
+            f"the paper's (Δτ = {paper.sim.dt:g}, N = {paper.n_rp}); options given below "
+            f"override it; default {d.name}")
+
+
+def _damping_help() -> str:
+    return (f"damping law evaluated at --ric-um (variable = stepped, the paper's law); default "
+            f"{DEFAULT_DAMPING}, as in the app; --damping-ns-m gives a constant c instead")
+
+
+def add_table_arg(group, needs: str) -> None:
+    """``--table``: the points of the table damping law, parsed by the core at parse time."""
+    group.add_argument("--table", type=_table, default=None, metavar="POINTS",
+                       help="points 'RIC_µm:c̃' of the table law, comma-separated, e.g. "
+                            "'1:0.10, 25:0.05, 50:0.01' (linear between them, constant beyond "
+                            f"the ends), with {needs}; default: the table law's own points")
+
+
+def _table(text: str):
+    from ..dynamics.damping import parse_table
+
+    try:
+        return parse_table(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_model_args(p: argparse.ArgumentParser, exclude: tuple[str, ...] = (),
                    damping_law: bool = True) -> None:
-    """Operating-point (engineering units) and SimConfig options, ranges from the field specs.
+    """Operating-point (engineering units) and SimConfig options, ranges from the field specs,
+    defaults from the default preset.
 
     Defaults are stored as None and filled in by :func:`model_from_args`, so a command can tell
     which options were given (``rqa --signal`` refuses them)."""
     from ..dynamics.params import LAW_NAMES, SimConfig, field_specs
     from ..dynamics.units import OperatingPoint
+    from ..study.presets import DEFAULT, PRESETS
 
     g = p.add_argument_group("operating point (engineering units; defaults: the app's default point)")
     specs = {n: s for n, s in field_specs(OperatingPoint).items() if n not in exclude}
-    _add_spec_options(g, specs, OperatingPoint(), units=True)
+    _add_spec_options(g, specs, DEFAULT.operating, units=True,
+                      default_text={"damping_ns_m": "a constant c instead of --damping-law"})
     if damping_law:
         g.add_argument("--damping-law", default=None, choices=LAW_NAMES + ("variable",),
-                       help="damping law evaluated at --ric-um instead of --damping-ns-m "
-                            "(variable = stepped, the paper's law)")
+                       help=_damping_help())
+        add_table_arg(g, "--damping-law table")
     s = p.add_argument_group("simulation (dimensionless time, τ = ω0·t)")
-    from ..study.presets import PRESETS
-
     s.add_argument("--preset", default=None, choices=tuple(PRESETS), help=_preset_help())
-    _add_spec_options(s, field_specs(SimConfig), SimConfig(), units=False)
+    sim = DEFAULT.sim_for()
+    n_default = (f"default N + (m − 1)τ = {sim.n_samples} (N = {DEFAULT.n_rp} RQA vectors, "
+                 f"m = {DEFAULT.rqa.m}, τ = {DEFAULT.rqa.tau})")
+    _add_spec_options(s, field_specs(SimConfig), sim, units=False,
+                      default_text={"n_samples": n_default})
 
 
 def model_option_names(exclude=()) -> list[str]:
     from ..dynamics.params import SimConfig, field_specs
     from ..dynamics.units import OperatingPoint
-    return ([n for n in field_specs(OperatingPoint) if n not in exclude] + ["damping_law"]
-            + ["preset"] + list(field_specs(SimConfig)))
+    return ([n for n in field_specs(OperatingPoint) if n not in exclude]
+            + ["damping_law", "table", "preset"] + list(field_specs(SimConfig)))
 
 
 def given(args, names) -> list[str]:
@@ -231,113 +273,53 @@ def operating_point(args, exclude=()):
     from ..dynamics.params import field_specs
     from ..dynamics.units import OperatingPoint
 
-    op = OperatingPoint()
     changes = {n: getattr(args, n) for n in field_specs(OperatingPoint)
                if n not in exclude and getattr(args, n, None) is not None}
-    return op.replace(**changes)
+    return preset(args).operating.replace(**changes)
 
 
 def sim_config(args, settings=None):
-    """SimConfig's defaults, or the preset's sampling keeping N vectors for ``settings`` (the
-    RQA about to run; the preset's own without one), then the options given."""
+    """The preset's sampling keeping its N vectors for ``settings`` (the RQA about to run; the
+    preset's own without one), or its sampling with --n-samples; then the options given."""
     from ..dynamics.params import SimConfig, field_specs
 
-    cfg = SimConfig()
-    if getattr(args, "preset", None) is not None:
-        from ..study.presets import PRESETS
-        cfg = PRESETS[args.preset].sim_for(settings)
+    p = preset(args)
+    if args.n_samples is not None:
+        cfg = p.sim
+    else:
+        rqa = p.rqa if settings is None else settings
+        n, most = p.n_rp + (rqa.m - 1) * rqa.tau, field_specs(SimConfig)["n_samples"].hi
+        if n > most:
+            raise CliError(f"--m {rqa.m} and --tau {rqa.tau} need N + (m − 1)τ = {n} samples "
+                           f"for the preset's N = {p.n_rp} RQA vectors, more than the {most:g} "
+                           "a simulation keeps; lower --m or --tau")
+        cfg = p.sim_for(rqa)
     return cfg.replace(**{n: getattr(args, n) for n in field_specs(SimConfig)
                           if getattr(args, n) is not None})
 
 
-def model_from_args(args, settings=None):
-    """``(OperatingPoint, ModelParams, SimConfig)`` of a point's options."""
-    from ..dynamics.units import to_model
-
+def damping_from_args(args):
+    """The damping law of a point (None: the constant c of --damping-ns-m)."""
     if args.damping_law is not None and args.damping_ns_m is not None:
         raise CliError("--damping-law and --damping-ns-m both set the damping; give one of them")
+    name = DEFAULT_DAMPING if args.damping_law is None else args.damping_law
+    if args.table is not None and (name != "table" or args.damping_ns_m is not None):
+        raise CliError("--table gives the points of the table law; it needs --damping-law table")
+    if args.damping_ns_m is not None:
+        return None
+    from ..dynamics.damping import as_law
+
+    return args.table if args.table is not None else as_law(name)
+
+
+def model_from_args(args, settings=None):
+    """``(OperatingPoint, ModelParams, SimConfig, law)`` of a point's options; ``law`` is None
+    when --damping-ns-m sets the damping."""
+    from ..dynamics.units import scales, to_model
+
+    law = damping_from_args(args)
     op = operating_point(args)
-    params = to_model(op, damping=args.damping_law)
-    return op, params, sim_config(args, settings)
-
-
-# ----------------------------------------------------------------------------------------------
-# Recurrence analysis
-# ----------------------------------------------------------------------------------------------
-
-
-def _rqa_specs() -> dict:
-    """The FieldSpecs of the RQA options: RQASettings' counts and the two thresholds."""
-    from .._fields import field_specs
-    from ..recurrence.settings import RQASettings
-    from ..recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
-
-    return {**field_specs(RQASettings), "rr": field_specs(FixedRecurrenceRate)["rate"],
-            "eps": field_specs(FixedThreshold)["eps"]}
-
-
-#: RQASettings fields set by an option of the same name.
-_RQA_FIELDS = ("m", "tau", "metric", "theiler", "lmin", "vmin", "convention", "normalize")
-
-
-def _int_options(g, specs: dict, names, defaults) -> None:
-    for name in names:
-        spec = specs[name]
-        g.add_argument(_flag(name), type=number_type(name, spec), default=None, metavar="N",
-                       help=f"{spec.label}, range {spec_range(spec)}, "
-                            f"default {getattr(defaults, name)}")
-
-
-def _rqa_title(d) -> str:
-    return (f"recurrence analysis (docs/rqa.md; defaults: the paper's m = {d.m}, τ = {d.tau}, "
-            f"RR = {d.threshold.rate * 100:g} %)")
-
-
-def _rr_help(spec, d) -> str:
-    q = d.threshold.rate
-    return _esc(f"{spec.label} (ε chosen per convention), range {spec_range(spec)}, as a fraction "
-                f"or a percentage ({q:g} or {q * 100:g}%); default {q:g}")
-
-
-def add_rqa_args(p: argparse.ArgumentParser) -> None:
-    """RQA options; defaults stored as None, RQASettings' own applied by :func:`rqa_from_args`."""
-    from ..recurrence.conventions import CONVENTIONS, METRICS
-
-    from ..recurrence.settings import RQASettings
-
-    specs, d = _rqa_specs(), RQASettings()
-    g = p.add_argument_group(_rqa_title(d))
-    _int_options(g, specs, ("m", "tau"), d)
-    th = g.add_mutually_exclusive_group()
-    th.add_argument("--rr", type=number_type("rr", specs["rr"], percent=True), default=None,
-                    metavar="Q", help=_rr_help(specs["rr"], d))
-    th.add_argument("--eps", type=number_type("eps", specs["eps"]), default=None, metavar="X",
-                    help=f"{specs['eps'].label} instead of a fixed rate, range "
-                         f"{spec_range(specs['eps'])}, in units of the series after z-scoring "
-                         "(if any)")
-    g.add_argument("--metric", choices=METRICS, default=None,
-                   help=f"distance between embedded vectors, default {d.metric}")
-    _int_options(g, specs, ("theiler", "lmin", "vmin"), d)
-    g.add_argument("--convention", choices=tuple(CONVENTIONS), default=None,
-                   help="rule set: crp (CRP Toolbox crqa) or pyunicorn (pyunicorn 1.0), "
-                        f"default {d.convention}")
-    z = g.add_mutually_exclusive_group()
-    by = {flag: ", ".join(n for n, c in CONVENTIONS.items() if c.zscore is flag)
-          for flag in (True, False)}
-    z.add_argument("--zscore", dest="normalize", action="store_const", const=True, default=None,
-                   help=f"z-score the series first (default for {by[True]})")
-    z.add_argument("--no-zscore", dest="normalize", action="store_const", const=False,
-                   help=f"use the series as it is (default for {by[False]})")
-
-
-def rqa_from_args(args):
-    """RQASettings of the options given, RQASettings' defaults for the others."""
-    from ..recurrence.settings import RQASettings
-    from ..recurrence.thresholds import FixedRecurrenceRate, FixedThreshold
-
-    changes = {n: getattr(args, n) for n in _RQA_FIELDS if getattr(args, n) is not None}
-    if args.eps is not None:
-        changes["threshold"] = FixedThreshold(args.eps)
-    elif args.rr is not None:
-        changes["threshold"] = FixedRecurrenceRate(args.rr)
-    return RQASettings(**changes)
+    params = to_model(op, damping=law)
+    if law is not None:      # the damping the law gave, not the operating point's default
+        op = op.replace(damping_ns_m=params.c * scales().c0)
+    return op, params, sim_config(args, settings), law

@@ -25,12 +25,15 @@ def run(args) -> int:
     from ..study.exports import trace_csv
 
     check_output(args.output)
-    op, params, config = model_from_args(args)
+    op, params, config, law = model_from_args(args)
     tr = simulate(params, config)
     if not tr.success:
         print(f"bearing-app simulate: simulation failed: {tr.message}", file=sys.stderr)
         return 1
-    text = trace_csv(tr, [f"bearing_app {__version__} simulate: {params}", config, op])
+    damping = ([] if law is None else
+               [f"damping: {law.describe()}, at RIC = {op.ric_um:g} µm c̃ = {params.c:g}"])
+    text = trace_csv(tr, [f"bearing_app {__version__} simulate: {params}", config, op,
+                          *damping])
     atomic_write_text(args.output, text)
     if args.output != "-":
         print(f"wrote {config.n_samples} samples to {args.output} "

@@ -9,8 +9,9 @@ import sys
 import time
 
 from ._options import (EPILOG, SWEPT, CliError, Refuse, add_cache, add_model_args, add_output,
-                       add_rqa_args, check_output, number_type, operating_point, open_cache,
-                       rqa_from_args, sim_config, spec_range)
+                       add_table_arg, check_output, number_type, operating_point, open_cache,
+                       sim_config, spec_range)
+from ._rqa_options import add_rqa_args, check_vectors, rqa_from_args
 
 #: Most clearances a --ric-min/--ric-max/--ric-step grid may have (a typo guard: 0.0001 µm steps).
 MAX_GRID_POINTS = 10_000
@@ -67,6 +68,7 @@ def add_parser(sub) -> None:
                    help=f"explicit clearances [µm], comma-separated, strictly increasing, each in "
                         f"{rng} (instead of --ric-min/--ric-max/--ric-step)")
     g.add_argument("--laws", type=_parse_laws, default=None, metavar="LIST", help=_laws_help())
+    add_table_arg(g, "table in --laws")
     add_model_args(p, exclude=SWEPT, damping_law=False)
     for opt in ("--ric-um", "--damping-ns-m", "--damping-law"):
         p.add_argument(opt, action=Refuse, dest="_refused",
@@ -97,6 +99,19 @@ def _parse_laws(text: str) -> tuple[str, ...]:
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
     return names
+
+
+def _laws(args) -> tuple:
+    """The laws to sweep, the table law with the points of --table."""
+    from ..study.presets import DEFAULT_LAWS
+
+    laws = DEFAULT_LAWS if args.laws is None else args.laws
+    if args.table is None:
+        return laws
+    if "table" not in laws:
+        raise CliError("--table gives the points of the table law; it needs table in --laws "
+                       f"(now {','.join(laws)})")
+    return tuple(args.table if name == "table" else name for name in laws)
 
 
 def _parse_ric_list(text: str) -> list[float]:
@@ -189,9 +204,10 @@ def run(args) -> int:
     base = to_model(operating_point(args, SWEPT))     # ric and c are replaced at each point
     settings = rqa_from_args(args)
     config = sim_config(args, settings)
-    from ..study.presets import DEFAULT_LAWS
-
-    laws = DEFAULT_LAWS if args.laws is None else args.laws
+    check_vectors(settings.check_length(config.n_samples), settings,
+                  f"--n-samples {config.n_samples}",
+                  lambda most: f"give at most --n-samples {most} (each point is one RQA)")
+    laws = _laws(args)
     bar = None if args.quiet else _ProgressBar(sys.stderr)
     t0 = time.perf_counter()
     try:
