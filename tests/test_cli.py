@@ -863,6 +863,18 @@ def test_script_sweep_with_progress_bar_without_a_tty(out, cache_dir):
             assert _same(row[k], ref.columns[k][i]), k
 
 
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600)])
+def test_script_output_file_has_the_mode_the_umask_gives(out, cache_dir, umask, mode):
+    """Written through a temporary file (mkstemp makes it 0600), yet finished with the mode
+    any new file of the user gets."""
+    path = out / "out.csv"
+    env = {**os.environ, "BEARING_APP_CACHE_DIR": str(cache_dir)}
+    proc = subprocess.run([str(SCRIPT), "simulate", *SMALL, "-o", str(path)], env=env,
+                          capture_output=True, timeout=120, preexec_fn=lambda: os.umask(umask))
+    assert proc.returncode == 0, proc.stderr
+    assert stat.S_IMODE(path.stat().st_mode) == mode
+
+
 def test_script_bad_input_and_help(out, cache_dir):
     proc = _run(["rqa", "--signal", str(out / "missing.npy"), "-o", str(out / "r.json")],
                 cache_dir)
