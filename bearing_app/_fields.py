@@ -29,6 +29,15 @@ class FieldSpec:
     lo_open: bool = False
     hi_open: bool = False
     doc: str = ""
+    #: Largest value an interactive front end offers where the range itself has no end (``hi``
+    #: inf): the core computes beyond it, a slider or an input box has to stop somewhere, and
+    #: the reason for the number is written next to the field. None: ``hi`` is the limit.
+    ui_hi: float | None = None
+
+    @property
+    def ui_range(self) -> tuple[float, float]:
+        """``(lo, ui_hi or hi)``: what an interactive front end accepts."""
+        return self.lo, self.hi if self.ui_hi is None else self.ui_hi
 
     def check(self, name: str, value):
         """``value`` validated against this spec (a ValueError names ``name`` and the range)."""
@@ -40,10 +49,10 @@ class FieldSpec:
 
 
 def spec_field(default, lo, hi, unit="", label="", *, integer=False, lo_open=False,
-               hi_open=False, doc=""):
+               hi_open=False, doc="", ui_hi=None):
     """A dataclass field whose metadata holds its FieldSpec (``default`` may be
     ``dataclasses.MISSING`` for a required field)."""
-    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc)
+    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc, ui_hi)
     return field(default=default, metadata={"spec": spec})
 
 

@@ -23,9 +23,16 @@ from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold, thres
 __all__ = ["RQASettings", "check_theiler"]
 
 
-def _count(default, lo, label):
+def _count(default, lo, label, ui_hi=None):
     # the unit stays in the label: validation messages read "tau = 0 is outside [1, inf)"
-    return spec_field(default, lo, math.inf, "", label, integer=True)
+    return spec_field(default, lo, math.inf, "", label, integer=True, ui_hi=ui_hi)
+
+
+#: The largest m and τ an interactive front end offers (``FieldSpec.ui_hi``): far beyond the
+#: m ≤ 10, τ ≤ 30 samples used in practice, and still one interactive point: at m = 30,
+#: τ = 200 (an embedding window of 5800 samples) and N = 5000 vectors, simulating a point of the
+#: app and its RQA take ≈ 0.14 s on this project's machine.
+UI_MAX_M, UI_MAX_TAU = 30, 200
 
 
 @dataclass(frozen=True)
@@ -36,8 +43,8 @@ class RQASettings:
     ``normalize`` None means the convention's default (crp: z-score, pyunicorn: none).
     """
 
-    m: int = _count(5, 1, "embedding dimension m")
-    tau: int = _count(5, 1, "embedding delay τ [samples]")
+    m: int = _count(5, 1, "embedding dimension m", UI_MAX_M)
+    tau: int = _count(5, 1, "embedding delay τ [samples]", UI_MAX_TAU)
     threshold: FixedThreshold | FixedRecurrenceRate = FixedRecurrenceRate(0.05)
     metric: str = "euclidean"
     theiler: int = _count(1, 0, "Theiler window w [samples]")

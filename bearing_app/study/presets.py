@@ -13,8 +13,9 @@ RQA settings, plus N, the number of RQA vectors (the simulation keeps N + (m −
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import MISSING, dataclass, replace
 
+from .._fields import field_specs, spec_field
 from ..dynamics.params import SimConfig
 from ..dynamics.units import OperatingPoint
 from ..recurrence.settings import RQASettings
@@ -34,8 +35,16 @@ class Preset:
     operating: OperatingPoint
     sim: SimConfig
     rqa: RQASettings
-    n_rp: int
+    # N from SimConfig.n_samples' range: with m = 1 the simulation keeps exactly N samples.
+    # Interactive front ends stop at 5000 (``ui_hi``): the RQA's cost grows like N², and at
+    # N = 5000 one point takes ≈ 0.1 s here and a 100-point sweep ≈ 10 s on two cores.
+    n_rp: int = spec_field(MISSING, field_specs(SimConfig)["n_samples"].lo,
+                           field_specs(SimConfig)["n_samples"].hi, "vectors",
+                           "number of RQA vectors N", integer=True, ui_hi=5000)
     description: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "n_rp", field_specs(self)["n_rp"].check("n_rp", self.n_rp))
 
     def sim_for(self, rqa: RQASettings | None = None) -> SimConfig:
         """The SimConfig keeping exactly ``n_rp`` embedded vectors for ``rqa``."""
