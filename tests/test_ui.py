@@ -369,7 +369,7 @@ def test_advanced_sections_are_built_when_first_opened():
     assert cards[0].header.object.text == "▸ Operating conditions"
     cards[0].collapsed = False
     assert cards[0].header.object.text == "▾ Operating conditions"
-    speed = holders[0].objects[0]
+    speed = holders[0].objects[0][0]          # the slider of the slider + number input row
     assert isinstance(speed, pn.widgets.FloatSlider) and speed.value == a.state.speed_rpm
     assert [len(h.objects) > 0 for h in holders] == [True, False, False]
     warning = a.controls.speed_warning.object
@@ -383,7 +383,7 @@ def test_advanced_sections_are_built_when_first_opened():
     assert all(len(h.objects) > 0 for h in holders)
     cards[0].collapsed = True
     cards[0].collapsed = False
-    assert holders[0].objects[0] is speed                         # built once
+    assert holders[0].objects[0][0] is speed                      # built once
 
 
 def test_error_box_shows_and_hides():

@@ -12,7 +12,8 @@ displays in Jupyter):
 
 The figures are built once and updated in place; the changes of one update go to the browser
 in one message, and a new point in two (:meth:`BearingApp._show_results`; :mod:`._page`).
-The whole state lives in the URL (``pn.state.location``), so a link reproduces a view.
+The whole state lives in the URL (``pn.state.location``, :class:`~.input_widgets.UrlSync`), so
+a link reproduces a view; a link's values the controls refuse are said, not dropped.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from ._page import Page, alert, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .downloads import Downloads
+from .input_widgets import UrlSync
 from .point_views import RecurrenceView, RQATable, TraceView
 from .state import AppState
 from .sweep_view import SweepView
@@ -112,6 +114,6 @@ class BearingApp(pn.viewable.Viewer):
             main=main, header_background=_ACCENT, sidebar_width=370,
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:
-            s = self.state
-            pn.state.location.sync(s, {n: n for n in s.control_names()})
+            # not Location.sync: it drops a link's refused values without a word
+            self.url = UrlSync(self.state, pn.state.location)
         return template

@@ -1,11 +1,16 @@
 """The sidebar: every control of :class:`~bearing_app.ui.state.AppState`, with its notes.
 
-Widgets are built ``from_param``, so their ranges and choices are the state's, which reads
-them from the core. The advanced controls sit in three collapsed cards, each built when it is
-first opened.
+Choices are built ``from_param`` (a browser cannot send a value outside them); every number and
+text goes through :mod:`.input_widgets`, so what the state refuses is said in the box at the top
+of the sidebar (``state.input_error``) instead of being dropped. Ranges and choices are the
+state's, which reads them from the core: a slider spans the useful range and the number input
+beside it the whole range. The advanced controls sit in three collapsed cards, each built
+when it is first opened.
 """
 
 from __future__ import annotations
+
+import html
 
 import panel as pn
 import param
@@ -15,6 +20,7 @@ from ..dynamics.units import rpm_to_omega, sampling_rate_hz, scales
 from ..study.classes import classes_containing
 from . import captions as cap
 from ._page import Page, alert, heading, text
+from .input_widgets import number, slider_with_input, text_input
 from .state import AppState
 
 __all__ = ["Controls"]
@@ -43,8 +49,8 @@ class Controls(pn.viewable.Viewer):
         ric_note = page.note(lambda r: cap.ric_note(r, x0, classes_containing(r)), s.param.ric_um)
         damping = W.RadioButtonGroup.from_param(s.param.damping, color="primary",
                                                 variant="outline")
-        table = W.TextInput.from_param(s.param.table,
-                                       visible=pn.bind(lambda v: v == "table", s.param.variable_law))
+        table = text_input(s, "table",
+                           visible=pn.bind(lambda v: v == "table", s.param.variable_law))
         c_note = page.note(lambda c: cap.constant_note(c, sc.c0), s.param.c_constant)
         law_note = page.note(self._law_note, s.param.damping, s.param.variable_law,
                              s.param.ric_um, s.param.c_constant, s.param.table)
@@ -58,14 +64,19 @@ class Controls(pn.viewable.Viewer):
         self.speed_warning = page.watch_text(
             alert("warning"), lambda v: cap.speed_warning(v, s.bearing.limiting_speed_rpm),
             s.param.speed_rpm)
+        # what an input refused, at the top of the sidebar and kept in view while it scrolls
+        self.input_box = page.watch_text(alert("danger"), _lines, s.param.input_error)
+        self.input_box.object.styles = {**self.input_box.object.styles, "position": "sticky",
+                                        "top": "0", "z-index": "10"}
         return pn.Column(
+            self.input_box,
             heading("Clearance and damping"),
-            W.FloatSlider.from_param(s.param.ric_um), ric_note, damping,
+            slider_with_input(s, "ric_um"), ric_note, damping,
             W.Select.from_param(s.param.variable_law), table,
-            W.FloatInput.from_param(s.param.c_constant, step=0.001), c_note, law_note,
+            number(s, "c_constant"), c_note, law_note,
             heading("Recurrence analysis", margin=(10, 10, 0, 10)),
-            W.IntSlider.from_param(s.param.tau), tau_note, W.IntSlider.from_param(s.param.m),
-            W.FloatSlider.from_param(s.param.rr, format="0.000"), presets,
+            slider_with_input(s, "tau"), tau_note, slider_with_input(s, "m"),
+            slider_with_input(s, "rr", format="0.000"), presets,
             heading("Advanced", margin=(10, 10, 0, 10)), self.speed_warning, self._advanced(),
             sizing_mode="stretch_width")
 
@@ -109,32 +120,30 @@ class Controls(pn.viewable.Viewer):
         b = s.bearing
         sc = scales(b)
         return [
-            W.FloatSlider.from_param(s.param.speed_rpm, format="0"),
+            slider_with_input(s, "speed_rpm", format="0"),
             note(lambda v: cap.speed_note(v, rpm_to_omega(v, b)), s.param.speed_rpm),
-            W.FloatSlider.from_param(s.param.load_n, format="0.0"),
+            slider_with_input(s, "load_n", format="0.0"),
             note(lambda v: cap.load_note(v, sc.f0, b.mass_kg * 9.81), s.param.load_n),
-            W.FloatInput.from_param(s.param.load_y_n),
-            W.FloatSlider.from_param(s.param.ecc_um),
+            number(s, "load_y_n"),
+            slider_with_input(s, "ecc_um"),
             note(lambda v: cap.ecc_note(v, b.x0_um), s.param.ecc_um),
             text("<b>Waviness</b> (amplitude µm, order)", height=20),
-            pn.Row(W.FloatInput.from_param(s.param.a_in_um, step=0.05),
-                   W.IntInput.from_param(s.param.n_in)),
-            pn.Row(W.FloatInput.from_param(s.param.a_out_um, step=0.05),
-                   W.IntInput.from_param(s.param.n_out)),
+            pn.Row(number(s, "a_in_um"), number(s, "n_in")),
+            pn.Row(number(s, "a_out_um"), number(s, "n_out")),
         ]
 
     def _sampling_controls(self) -> list:
         s, note = self.state, self._page.note
         sc = scales(s.bearing)
         return [
-            W.FloatInput.from_param(s.param.dt, step=0.005),
+            number(s, "dt"),
             note(lambda d, n: cap.sampling_note(sampling_rate_hz(d, s.bearing), n, d, sc.omega0),
                  s.param.dt, s.param.n_rp),
-            W.IntInput.from_param(s.param.n_rp, step=100),
-            W.FloatInput.from_param(s.param.t_transient, step=100),
+            number(s, "n_rp", step=100),
+            number(s, "t_transient", step=100),
             note(lambda t: cap.transient_note(t, sc.omega0), s.param.t_transient),
             W.Select.from_param(s.param.metric),
-            W.IntInput.from_param(s.param.theiler),
+            number(s, "theiler"),
             W.Select.from_param(s.param.convention),
         ]
 
@@ -142,3 +151,9 @@ class Controls(pn.viewable.Viewer):
         s = self.state
         return [W.RadioButtonGroup.from_param(s.param.units, variant="outline"),
                 W.Checkbox.from_param(s.param.show_y)]
+
+
+def _lines(message: str) -> str:
+    """``state.input_error`` as the box's HTML: escaped (it quotes what a link carried), one
+    line per refused value."""
+    return "<br>".join(html.escape(line) for line in message.splitlines())

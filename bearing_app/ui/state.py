@@ -4,11 +4,15 @@ Plain param + the core: no panel, no holoviews, so the app's logic is testable w
 browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, then read
 ``.trajectory``, ``.point``, ``.rp``, ``.sweep_result``).
 
-* Bounds are the core's bounds (from the ``FieldSpec`` metadata of ModelParams / SimConfig,
-  mapped to engineering units by :mod:`bearing_app.dynamics.units`); ``softbounds`` only narrow the slider
-  to the useful range. The RQA controls (τ, m, RR, N, Theiler window) still have bounds of
-  their own, narrower than the core's specs (RQASettings, FixedRecurrenceRate,
-  ``SimConfig.n_samples``).
+* Ranges, one rule: a control's ``bounds`` (open ends included) are the core's range, read
+  from its ``FieldSpec`` (OperatingPoint, ModelParams, SimConfig, RQASettings,
+  FixedRecurrenceRate, ``Preset.n_rp``); where the core has no upper end (m, τ, N) the bound
+  is the spec's ``ui_hi``, a practical maximum kept in the core next to the range with its
+  reason, and the Theiler window stops at N − 1. ``softbounds`` exist only for sliders, as the
+  useful range the slider spans; each such slider has a number input beside it that takes the
+  whole range (``.controls``), so every value a link may carry can also be entered.
+  Values a user enters go through :func:`.inputs.apply` (rounded, checked, refusals reported
+  in :attr:`input_error`); setting a parameter from code is checked by param alone.
 * The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
   of τ, m and N can be too short for the embedding.
 * Changing the RIC recomputes only the current point; changing anything else also restarts the
@@ -37,7 +41,7 @@ from ..recurrence.conventions import CONVENTIONS, METRICS
 from ..recurrence.thresholds import FixedRecurrenceRate
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..study.palette import PAPER_NINE  # the nine measures the paper plots (Figs. 5–8)
-from ..study.presets import DEFAULT, PAPER
+from ..study.presets import DEFAULT, PAPER, Preset
 from ..study.sweep import DEFAULT_GRID_UM, sweep
 from ..dynamics.units import OperatingPoint, to_model
 
@@ -47,12 +51,20 @@ __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
 _OP = field_specs(OperatingPoint)
 _MODEL = field_specs(ModelParams)
 _SIM = field_specs(SimConfig)
+_RQA = field_specs(RQASettings)
+_N = field_specs(Preset)["n_rp"]
 _DEFAULT_OP = DEFAULT.operating
 
 
 def _num(spec, default, soft, step, label, **kw):
-    return param.Number(default=default, bounds=(spec.lo, spec.hi), softbounds=soft, step=step,
-                        label=label, **kw)
+    return param.Number(default=default, bounds=spec.ui_range, softbounds=soft, step=step,
+                        inclusive_bounds=(not spec.lo_open, not spec.hi_open), label=label, **kw)
+
+
+def _int(spec, default, soft, label, hi=None):
+    lo, spec_hi = spec.ui_range
+    return param.Integer(default=default, bounds=(int(lo), int(spec_hi if hi is None else hi)),
+                         softbounds=soft, label=label)
 
 
 class AppState(param.Parameterized):
@@ -65,20 +77,19 @@ class AppState(param.Parameterized):
     variable_law = param.Selector(default="stepped",
                                   objects=[n for n in LAW_NAMES if n != "constant"],
                                   label="Variable law")
-    c_constant = _num(_MODEL["c"], 0.01, (0.0, 0.1), 0.001, "Constant c̃")
+    c_constant = _num(_MODEL["c"], 0.01, None, 0.001, "Constant c̃")
     table = param.String(default="1:0.10, 25:0.05, 50:0.01", label="Table law (RIC µm : c̃, …)")
 
     # --- recurrence analysis ----------------------------------------------------------------
-    tau = param.Integer(default=DEFAULT.rqa.tau, bounds=(1, 200), softbounds=(1, 30),
-                        label="Delay τ [samples]")
-    m = param.Integer(default=DEFAULT.rqa.m, bounds=(1, 30), softbounds=(1, 12),
-                      label="Dimension m")
-    rr = param.Number(default=DEFAULT.rqa.threshold.rate, bounds=(0.001, 0.5),
-                      softbounds=(0.01, 0.2), step=0.005, label="Target recurrence rate")
-    n_rp = param.Integer(default=DEFAULT.n_rp, bounds=(100, 5000), softbounds=(200, 3000),
-                         label="RQA length N [vectors]")
+    tau = _int(_RQA["tau"], DEFAULT.rqa.tau, (1, 30), "Delay τ [samples]")
+    m = _int(_RQA["m"], DEFAULT.rqa.m, (1, 12), "Dimension m")
+    rr = _num(field_specs(FixedRecurrenceRate)["rate"], DEFAULT.rqa.threshold.rate, (0.01, 0.2),
+              0.005, "Target recurrence rate")
+    n_rp = _int(_N, DEFAULT.n_rp, None, "RQA length N [vectors]")
     metric = param.Selector(default="euclidean", objects=list(METRICS), label="Norm")
-    theiler = param.Integer(default=1, bounds=(0, 1000), softbounds=(0, 50), label="Theiler window")
+    # w ≤ N − 1 (recurrence.settings.check_theiler): here for the largest N, and for the
+    # current N where a user enters it (.inputs)
+    theiler = _int(_RQA["theiler"], 1, None, "Theiler window", hi=_N.ui_hi - 1)
     convention = param.Selector(default="crp", objects=list(CONVENTIONS),
                                 label="RQA convention")
 
@@ -87,19 +98,16 @@ class AppState(param.Parameterized):
                      "Shaft speed [rpm]")
     load_n = _num(_OP["load_x_n"], _DEFAULT_OP.load_x_n, (0.0, 1000.0), 1.0,
                   "Vertical load W_x [N]")
-    load_y_n = _num(_OP["load_y_n"], _DEFAULT_OP.load_y_n, (-500.0, 500.0), 1.0,
-                    "Horizontal load W_y [N]")
+    load_y_n = _num(_OP["load_y_n"], _DEFAULT_OP.load_y_n, None, 1.0, "Horizontal load W_y [N]")
     ecc_um = _num(_OP["ecc_um"], _DEFAULT_OP.ecc_um, (0.0, 20.0), 0.1, "Eccentricity [µm]")
-    a_in_um = _num(_OP["a_in_um"], _DEFAULT_OP.a_in_um, (0.0, 5.0), 0.05,
+    a_in_um = _num(_OP["a_in_um"], _DEFAULT_OP.a_in_um, None, 0.05,
                    "Inner waviness amplitude [µm]")
-    n_in = param.Integer(default=_DEFAULT_OP.n_in, bounds=(_OP["n_in"].lo, _OP["n_in"].hi),
-                         softbounds=(0, 30), label="Inner waviness order")
-    a_out_um = _num(_OP["a_out_um"], _DEFAULT_OP.a_out_um, (0.0, 5.0), 0.05,
+    n_in = _int(_OP["n_in"], _DEFAULT_OP.n_in, None, "Inner waviness order")
+    a_out_um = _num(_OP["a_out_um"], _DEFAULT_OP.a_out_um, None, 0.05,
                     "Outer waviness amplitude [µm]")
-    n_out = param.Integer(default=_DEFAULT_OP.n_out, bounds=(_OP["n_out"].lo, _OP["n_out"].hi),
-                          softbounds=(0, 30), label="Outer waviness order")
-    dt = _num(_SIM["dt"], DEFAULT.sim.dt, (0.005, 0.5), 0.005, "Sampling step Δτ")
-    t_transient = _num(_SIM["t_transient"], DEFAULT.sim.t_transient, (0.0, 5000.0), 50.0,
+    n_out = _int(_OP["n_out"], _DEFAULT_OP.n_out, None, "Outer waviness order")
+    dt = _num(_SIM["dt"], DEFAULT.sim.dt, None, 0.005, "Sampling step Δτ")
+    t_transient = _num(_SIM["t_transient"], DEFAULT.sim.t_transient, None, 50.0,
                        "Discarded transient τ")
 
     # --- view options -------------------------------------------------------------------------
@@ -117,6 +125,8 @@ class AppState(param.Parameterized):
     rp = param.Parameter(default=None, precedence=-1)
     point = param.Parameter(default=None, precedence=-1)       # RQAResult of the current point
     error = param.String(default="", precedence=-1)
+    #: What the last input refused, one line per value (:func:`.inputs.apply`); "" when none.
+    input_error = param.String(default="", precedence=-1)
     marker_ric = param.Number(default=None, allow_None=True, precedence=-1)  # RIC of the results
     sweep_result = param.Parameter(default=None, precedence=-1)
     sweep_progress = param.Number(default=0.0, bounds=(0, 1), precedence=-1)
@@ -194,8 +204,16 @@ class AppState(param.Parameterized):
 
     def rqa_settings(self) -> RQASettings:
         return RQASettings(m=self.m, tau=self.tau, threshold=FixedRecurrenceRate(self.rr),
-                           metric=self.metric, theiler=min(self.theiler, self.n_rp - 1),
+                           metric=self.metric, theiler=self._theiler(),
                            convention=self.convention)
+
+    def _theiler(self) -> int:
+        # said, not clamped: a window this wide would leave no pair of vectors to compare
+        if self.theiler > self.n_rp - 1:
+            raise ValueError(f"{self.param.theiler.label} = {self.theiler} leaves no pair of "
+                             f"vectors to compare: with {self.param.n_rp.label} = {self.n_rp} it "
+                             f"must be at most {self.n_rp - 1}")
+        return self.theiler
 
     # --- the current point ----------------------------------------------------------------
     def _on_point_change(self, *events):
