@@ -89,6 +89,49 @@ def test_rp_caption():
         "no recurrence plot"
 
 
+def test_rp_caption_says_z_scored_only_where_the_convention_z_scores():
+    """pyunicorn does not z-score by default: its ε is in the signal's units."""
+    from bearing_app.recurrence.settings import RQASettings
+
+    assert cap.rp_caption(300, 0.01458, 0.05, 0.99, 0.98, zscored=False) == (
+        "N = 300, ε = 0.01458 (in the signal's units: not z-scored), RR = 5.000%, DET = 0.9900, "
+        "LAM = 0.9800")
+    assert cap.rp_caption(300, 0.5, 0.05, 0.99, 0.98, zscored=None).startswith(
+        "N = 300, ε = 0.5, RR")
+    assert [cap.zscored(RQASettings(convention=c, normalize=z)) for c, z in [
+        ("crp", None), ("pyunicorn", None), ("crp", False), ("pyunicorn", True)]] == \
+        [True, False, False, True]
+    assert cap.zscored(None) is None
+
+    class Point(dict):      # an RQAResult's measures by name and its settings
+        settings = RQASettings(convention="pyunicorn")
+
+    text = cap.rp_text(SimpleNamespace(n=300, eps=0.01), Point(RR=0.05, DET=0.9, LAM=0.8))
+    assert text.startswith("N = 300, ε = 0.01 (in the signal's units: not z-scored), RR = 5")
+
+
+def test_orbit_caption_explains_why_the_orbit_leaves_the_dashed_circle():
+    assert cap.orbit_caption(15.0, 20.712) == (
+        "Dashed: the clearance circle, radius RIC = 15 µm; a ball is loaded only where the "
+        "shaft centre has moved more than RIC towards it (waviness aside). The orbit reaches "
+        "5.71 µm beyond it: the Hertz contact deflection of the loaded balls.")
+    assert cap.orbit_caption(42.0, 41.0).endswith("The orbit stays inside it: no ball is loaded.")
+    b = Bearing()
+    tr = SimpleNamespace(n_valid=3, x=np.array([0.8, 0.9, 0.0]), y=np.array([0.0, 0.1, 0.0]),
+                         params=SimpleNamespace(ric=0.75))
+    reach = math.hypot(0.9, 0.1) * b.x0_um
+    assert cap.orbit_text(tr, b) == cap.orbit_caption(0.75 * b.x0_um, reach)
+    assert cap.orbit_text(None, b) == ""
+
+
+def test_ric_note_says_when_the_ric_is_outside_the_sweep():
+    assert cap.ric_note(15.0, 20.0, ("CN",), (1.0, 50.0)) == "ric = RIC/x0 = 0.750 · class CN"
+    assert cap.ric_note(80.0, 20.0, (), (1.0, 50.0)) == (
+        "ric = RIC/x0 = 4.000 · class — · outside the sweep's 1–50 µm: no marker on its curves")
+    assert cap.ric_note(0.5, 20.0, ("C2",), (1.0, 50.0)).endswith("outside the sweep's 1–50 µm: "
+                                                                  "no marker on its curves")
+
+
 MEANINGS = ["recurrence rate", "determinism", "mean diagonal line length",
             "longest diagonal line", "entropy of diagonal lengths", "laminarity", "trapping time",
             "longest vertical line", "recurrence time, 1st type", "recurrence time, 2nd type",

@@ -18,9 +18,10 @@ from ..recurrence.measures import MEASURES, NAMES
 from ..study.classes import classes_containing
 
 __all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", "rp_caption",
-           "rp_text", "rqa_rows", "rqa_table_html", "law_note", "error_text", "sweep_status",
-           "speed_warning", "ric_note", "constant_note", "delay_note", "speed_note",
-           "load_note", "ecc_note", "sampling_note", "transient_note"]
+           "rp_text", "zscored", "orbit_caption", "orbit_text", "rqa_rows", "rqa_table_html",
+           "law_note", "error_text", "sweep_status", "speed_warning", "ric_note",
+           "constant_note", "delay_note", "speed_note", "load_note", "ecc_note",
+           "sampling_note", "transient_note"]
 
 #: The name of each RQA measure (the table's and the sweep figures' hover): the core's.
 MEASURE_INFO = NAMES
@@ -74,11 +75,15 @@ def trace_text(facts: Mapping | None) -> str:
 
 # --- the recurrence plot and its RQA ------------------------------------------------------------
 
-def rp_caption(n: int, eps: float, rr: float, det: float, lam: float, max_px: int = 600) -> str:
+def rp_caption(n: int, eps: float, rr: float, det: float, lam: float, max_px: int = 600,
+               zscored: bool | None = True) -> str:
     """The caption above the recurrence plot; beyond ``max_px`` vectors the plot shows blocks
-    of f×f pairs, f = ⌈N / max_px⌉."""
+    of f×f pairs, f = ⌈N / max_px⌉. ``zscored``: whether the series was z-scored before the
+    distances, which says what ε is measured in (None: not known, not said)."""
     f = math.ceil(n / max_px)
-    return (f"N = {n}, ε = {eps:.4g} (z-scored units), RR = {rr:.3%}, DET = {det:.4f}, "
+    units = {True: " (z-scored units)", False: " (in the signal's units: not z-scored)",
+             None: ""}[zscored]
+    return (f"N = {n}, ε = {eps:.4g}{units}, RR = {rr:.3%}, DET = {det:.4f}, "
             f"LAM = {lam:.4f}"
             + ("" if n <= max_px else f" · shown as {f}×{f}-pair blocks "
                                       "(shade = recurrent fraction)"))
@@ -89,7 +94,15 @@ def rp_text(rp, point, max_px: int = 600) -> str:
     if rp is None or point is None:
         return NO_RP
     return rp_caption(rp.n, float(rp.eps), float(point["RR"]), float(point["DET"]),
-                      float(point["LAM"]), max_px)
+                      float(point["LAM"]), max_px, zscored(getattr(point, "settings", None)))
+
+
+def zscored(settings) -> bool | None:
+    """Whether RQA ``settings`` z-score the series (the convention's default unless
+    ``normalize`` says; "crp" does, "pyunicorn" does not); None without settings."""
+    if settings is None:
+        return None
+    return settings.rules.zscore if settings.normalize is None else bool(settings.normalize)
 
 
 def rqa_rows(values: Mapping | None) -> list[tuple[str, str, str]]:
@@ -107,6 +120,31 @@ def rqa_table_html(values: Mapping | None) -> str:
             f"<tr>{head}</tr><tr>{vals}</tr></table>")
 
 
+# --- the shaft orbit ---------------------------------------------------------------------------
+
+def orbit_caption(ric_um: float, reach_um: float) -> str:
+    """Why the orbit leaves the dashed circle: ``reach_um`` is the orbit's largest distance from
+    the bearing's centre. A ball is loaded only where the shaft centre has moved more than RIC
+    towards it (docs/model.md: δ = x·cos ψ + y·sin ψ − RIC), so beyond the circle of radius RIC
+    the balls are compressed, by up to the Hertz deflection reach − RIC."""
+    text = (f"Dashed: the clearance circle, radius RIC = {ric_um:g} µm; a ball is loaded only "
+            "where the shaft centre has moved more than RIC towards it (waviness aside).")
+    over = reach_um - ric_um
+    if over > 0:
+        return text + (f" The orbit reaches {over:.3g} µm beyond it: the Hertz contact "
+                       "deflection of the loaded balls.")
+    return text + " The orbit stays inside it: no ball is loaded."
+
+
+def orbit_text(trajectory, bearing) -> str:
+    """:func:`orbit_caption` of a trajectory of ``bearing`` ("" without one)."""
+    if trajectory is None or trajectory.n_valid == 0:
+        return ""
+    n = trajectory.n_valid
+    reach = float(np.max(np.hypot(np.asarray(trajectory.x)[:n], np.asarray(trajectory.y)[:n])))
+    return orbit_caption(trajectory.params.ric * bearing.x0_um, reach * bearing.x0_um)
+
+
 # --- the controls' notes ------------------------------------------------------------------------
 
 def error_text(message: str) -> str:
@@ -118,8 +156,15 @@ def law_note(description: str, c: float, c_si: float) -> str:
     return f"this point: {description} → c̃ = {c:.4g} ({c_si:.0f} N·s/m)"
 
 
-def ric_note(ric_um: float, x0_um: float, classes: Sequence[str]) -> str:
-    return f"ric = RIC/x0 = {ric_um / x0_um:.3f} · class {', '.join(classes) or '—'}"
+def ric_note(ric_um: float, x0_um: float, classes: Sequence[str],
+             sweep_um: tuple[float, float] | None = None) -> str:
+    """ric and the classes of a RIC; ``sweep_um`` (lo, hi): the sweep's clearances, and a
+    RIC outside them is said to have no marker on its curves."""
+    text = f"ric = RIC/x0 = {ric_um / x0_um:.3f} · class {', '.join(classes) or '—'}"
+    if sweep_um is not None and not sweep_um[0] <= ric_um <= sweep_um[1]:
+        text += (f" · outside the sweep's {sweep_um[0]:g}–{sweep_um[1]:g} µm: no marker on "
+                 "its curves")
+    return text
 
 
 def constant_note(c: float, c0: float) -> str:

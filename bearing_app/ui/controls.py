@@ -46,7 +46,9 @@ class Controls(pn.viewable.Viewer):
     def _build(self):
         s, page = self.state, self._page
         x0, sc = s.bearing.x0_um, scales(s.bearing)
-        ric_note = page.note(lambda r: cap.ric_note(r, x0, classes_containing(r)), s.param.ric_um)
+        grid = (min(s.grid_um), max(s.grid_um))
+        ric_note = page.note(lambda r: cap.ric_note(r, x0, classes_containing(r), grid),
+                             s.param.ric_um)
         damping = W.RadioButtonGroup.from_param(s.param.damping, color="primary",
                                                 variant="outline")
         table = text_input(s, "table",

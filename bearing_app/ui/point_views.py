@@ -77,6 +77,8 @@ class PointTabs(_View):
         super().__init__(state, page, **params)
         self.phase = PhaseFigure()
         self.built: dict = {}          # name → figure, for the tabs shown so far
+        # why the orbit leaves the dashed circle (captions.orbit_caption)
+        self.orbit_caption = Div(text="", styles=NOTE, sizing_mode="stretch_width", height=48)
         names = list(self.FIGURES)
         holders = [pn.Column(sizing_mode="stretch_width") for _ in names]
         self._layout = pn.Tabs(("Phase portrait", page.pane(self.phase.fig)),
@@ -89,8 +91,10 @@ class PointTabs(_View):
 
         def show_tab(event):
             if event.new >= 1 and not holders[event.new - 1].objects:
-                holders[event.new - 1].objects = [
-                    page.pane(self.figure(names[event.new - 1]).fig)]
+                name = names[event.new - 1]
+                holders[event.new - 1].objects = (
+                    [page.pane(self.orbit_caption, margin=(0, 10))] if name == "orbit" else []
+                ) + [page.pane(self.figure(name).fig)]
 
         self._layout.param.watch(show_tab, "active")
 
@@ -113,6 +117,7 @@ class PointTabs(_View):
         ric = None if tr is None else tr.params.ric * s.bearing.x0_um
         if name == "orbit":
             fig.update(tr, ric if ric is not None else s.ric_um)
+            self.orbit_caption.text = cap.orbit_text(tr, s.bearing)
         elif name == "spectrum":
             fig.update(tr)
         else:

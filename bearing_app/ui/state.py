@@ -111,10 +111,10 @@ class AppState(param.Parameterized):
                        "Discarded transient τ")
 
     # --- view options -------------------------------------------------------------------------
-    units = param.Selector(default="SI", objects=["SI", "dimensionless"], label="Units")
+    # the trace is the one view with a dimensionless form (the others are in µm, mm/s, kHz)
+    units = param.Selector(default="SI", objects=["SI", "dimensionless"],
+                           label="Units of the acceleration trace")
     show_y = param.Boolean(default=False, label="Show horizontal acceleration")
-    portrait = param.Selector(default="phase portrait", objects=["phase portrait", "orbit"],
-                              label="State view")
     measures = param.ListSelector(default=list(PAPER_NINE), objects=list(MEASURES),
                                   label="Quantifiers vs clearance")
     overlay = param.Selector(default="overlaid", objects=["overlaid", "side by side"],

@@ -101,6 +101,7 @@ def test_an_out_of_range_number_typed_is_said_and_put_back(page, server):
     page.wait_for_selector("text=/RIC 80 µm/", timeout=15_000)
     assert slider_title(page, 0) == "RIC [µm]: 80"
     assert page.locator(MESSAGE).count() == 0           # an accepted input clears the message
+    page.wait_for_selector("text=/outside the sweep's 1–50 µm/", timeout=10_000)
     assert page.console_errors == []
     _wait_sweep(page)
 

@@ -1,0 +1,89 @@
+"""What the page and notebook 05 say is true (every control has a widget, the units toggle
+names what it changes, the orbit tab says why the orbit leaves the dashed circle, the notebook
+names only marks that are drawn)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import panel as pn
+import pytest
+
+from bearing_app.study.cache import ResultCache
+from bearing_app.ui import captions as cap
+from bearing_app.ui.app import BearingApp
+from bearing_app.ui.state import AppState
+
+NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "05_app.ipynb"
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path, monkeypatch):
+    from bearing_app.study import cache
+    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
+
+
+def small_state(**kw):
+    return AppState(auto_sweep=False, grid_um=(5.0, 15.0), n_rp=300, t_transient=200.0, **kw)
+
+
+@pytest.fixture
+def app():
+    a = BearingApp(small_state(), sync_url=False)
+    for card in a.controls.advanced_cards:          # every section built
+        card.collapsed = False
+    return a
+
+
+def _controls_with_widgets(app) -> set[str]:
+    """The controls some widget of the page (sidebar and main area) drives."""
+    t = app.__panel__()
+    return {getattr(w, "_param_name", None) for item in [*t.sidebar, *t.main]
+            for w in item.select(pn.widgets.Widget)} - {None}
+
+
+def test_every_control_has_a_widget(app):
+    """A control without one would still travel in the URL and the exports, set by nobody."""
+    assert _controls_with_widgets(app) == set(AppState.control_names())
+    assert "portrait" not in AppState.control_names()
+
+
+def test_units_toggle_says_it_is_for_the_trace_and_changes_only_the_trace(app):
+    """The other views (phase portrait µm, mm/s; orbit µm; spectrum kHz, m/s²) have no
+    dimensionless form."""
+    s = app.state
+    assert s.param.units.label == "Units of the acceleration trace"
+    tabs = app.recurrence.tabs
+    figs = [tabs.phase, *(tabs.figure(n) for n in ("orbit", "spectrum", "damping"))]
+    before = [{k: np.array(v) for k, v in f.source.data.items()} for f in figs
+              if hasattr(f, "source")]
+    trace = np.array(app.trace.figure.source.data["ax"])
+    s.units = "dimensionless"
+    assert not np.allclose(trace, app.trace.figure.source.data["ax"])
+    after = [f.source.data for f in figs if hasattr(f, "source")]
+    for b, a in zip(before, after):
+        assert all(np.array_equal(b[k], a[k]) for k in b)
+
+
+def test_orbit_tab_says_why_the_orbit_leaves_the_dashed_circle(app):
+    tabs = app.recurrence.tabs
+    tabs.__panel__().active = 1                              # "Shaft orbit"
+    holder = tabs.__panel__().objects[1]
+    assert holder.objects[0].object is tabs.orbit_caption
+    assert tabs.orbit_caption.text == cap.orbit_text(app.state.trajectory, app.state.bearing)
+    assert "Hertz contact deflection" in tabs.orbit_caption.text
+    app.state.ric_um = 30.0
+    assert "RIC = 30 µm" in tabs.orbit_caption.text
+
+
+def _notebook_text() -> str:
+    nb = json.loads(NOTEBOOK.read_text(encoding="utf-8"))
+    return "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+
+
+def test_notebook_names_only_the_spectrum_marks_that_are_drawn():
+    from bearing_app.ui.figures import SpectrumFigure
+
+    text = _notebook_text()
+    for mark in ("FTF", "BPFO", "BPFI", "BSF"):
+        assert (mark in text) == (mark.lower() in SpectrumFigure.MARKS), mark
