@@ -1,8 +1,9 @@
 """What the page and notebook 05 say is true (every control has a widget, the units toggle
 names what it changes, the orbit tab says why the orbit leaves the dashed circle, the notebook
-names only marks that are drawn)."""
+names only marks that are drawn), and the notebook's app loads nothing from a CDN."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -87,3 +88,51 @@ def test_notebook_names_only_the_spectrum_marks_that_are_drawn():
     text = _notebook_text()
     for mark in ("FTF", "BPFO", "BPFI", "BSF"):
         assert (mark in text) == (mark.lower() in SpectrumFigure.MARKS), mark
+
+
+# --- the notebook offline -----------------------------------------------------------------------
+
+CDN = ("cdn.bokeh.org", "cdn.holoviz.org", "unpkg.com", "cdn.jsdelivr.net", "cdnjs")
+
+
+def _fetched(html: str) -> list[str]:
+    """Every address a cell's HTML would fetch: script and link tags, stylesheet models."""
+    urls = re.findall(r"""(?:src|href)\s*=\s*["'](https?://[^"']+)""", html)
+    return urls + re.findall(r'"url"\s*:\s*"(https?://[^"]+)"', html)
+
+
+def _loader_lists(js: str) -> list[str]:
+    """The scripts and stylesheets Panel's loader fetches (its js_urls, css_urls, …)."""
+    urls = []
+    for name in ("js_urls", "js_modules", "css_urls"):
+        blocks = re.findall(name + r"\s*=\s*\[([^\]]*)\]", js)
+        assert blocks, name
+        for block in blocks:
+            urls += re.findall(r"""["']([^"']+)["']""", block)
+    return urls
+
+
+def test_the_notebook_app_loads_nothing_from_a_cdn(monkeypatch):
+    """The extension's loader (pn.extension in a notebook) and the app's cell: nothing from
+    a CDN, BokehJS inline, so a classroom without internet sees the app."""
+    import IPython.display
+    from panel.io.notebook import load_notebook
+
+    from bearing_app.ui import notebook
+
+    published = []
+    monkeypatch.setattr(IPython.display, "publish_display_data",
+                        lambda data=None, *a, **k: published.append(data))
+    monkeypatch.setattr(pn.config, "_inline", False)      # Panel's default
+    notebook.extension()
+    load_notebook(pn.config.inline)          # what pn.extension does in a running kernel
+    loader = "\n".join(str(v) for d in published for v in d.values())
+    assert "Bokeh" in loader and len(loader) > 1_000_000       # the bundle itself, inline
+    app = BearingApp(small_state(), sync_url=False)
+    bundle, _ = app._repr_mimebundle_()
+    html = bundle["text/html"]
+    assert "Bokeh" in html or "bk-" in html
+    # the loader's lists (its inline code quotes addresses it never fetches, e.g. MathJax's)
+    fetched = _fetched(html) + _loader_lists(loader)
+    assert not [u for u in fetched if any(c in u for c in CDN)], fetched
+    assert not [c for c in CDN if c in html]

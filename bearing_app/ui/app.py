@@ -25,6 +25,7 @@ from ._page import Page, alert, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .downloads import Downloads
+from . import notebook
 from .input_widgets import UrlSync
 from .point_views import RecurrenceView, RQATable, TraceView
 from .state import AppState
@@ -32,7 +33,9 @@ from .sweep_view import SweepView
 
 __all__ = ["BearingApp", "MEASURE_INFO"]
 
-pn.extension(throttled=True, sizing_mode="stretch_width")
+# inline: in Jupyter, BokehJS and Panel's bundle from this installation, not a CDN (served
+# pages load them from the server whatever this says)
+pn.extension(throttled=True, sizing_mode="stretch_width", inline=True)
 
 _ACCENT = "#1f4e9c"
 
@@ -75,6 +78,11 @@ class BearingApp(pn.viewable.Viewer):
 
     def __panel__(self):
         return self._template
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        # Jupyter: the views without the template, all resources inline (.notebook), so a
+        # classroom without internet sees the app
+        return notebook.view(self._template)._repr_mimebundle_(include, exclude)
 
     # --- results → views --------------------------------------------------------------------
     def _on_results(self, *events):
