@@ -94,7 +94,8 @@ def slider_with_input(state: AppState, name: str, cls=None, *, input_width: int 
     """:func:`slider` for the useful range and, beside it, :func:`number` for the whole range
     (unlabelled: the slider's title names both)."""
     s = slider(state, name, cls, **kw)
-    box = number(state, name, label="", width=input_width, sizing_mode="fixed",
+    # fixed in both directions (Bokeh warns of a fixed size without a height)
+    box = number(state, name, label="", width=input_width, height=32, sizing_mode="fixed",
                  margin=(18, 10, 5, 0), description=f"{state.param[name].label}: "
                  f"{inputs.allowed(state.param[name])}")
     return pn.Row(s, box, sizing_mode="stretch_width")
