@@ -10,6 +10,9 @@ underneath) or display it in Jupyter. ``AppState`` is its state (param only), us
 * one ``Viewer`` per concern: :mod:`.controls` (the sidebar), :mod:`.point_views` (trace,
   recurrence plot and tabs, RQA table), :mod:`.sweep_view` (the sweep section),
   :mod:`.downloads`; :mod:`.app` composes them into the template;
+* :mod:`.inputs` — every value a user types or links, checked before the state gets it
+  (param only); :mod:`.input_widgets` — the widgets and the URL that pass through it;
+* :mod:`.notebook` — the app in Jupyter without a CDN;
 * :mod:`._page` — message batching and the page workarounds (private).
 """
 
