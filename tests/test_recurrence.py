@@ -283,6 +283,29 @@ def test_block_counts_rejects_a_block_size_outside_1_to_n():
             rec.block_counts(bad)
 
 
+@pytest.mark.parametrize("window", [(0, 301, 0, 301), (10, 70, 130, 190), (63, 65, 1, 300),
+                                    (5, 280, 7, 200), (300, 301, 300, 301)])
+def test_window_is_a_slice_of_r_and_its_density_the_block_means_of_that_slice(window):
+    """R[r0:r1, c0:c1] from the bit-set's rows and words; its block density the block means of
+    that slice (f from its longer side, border blocks by their true size)."""
+    n = 301
+    x = np.sin(np.arange(n + 8) * 0.37) + 0.2 * np.cos(np.arange(n + 8) * 1.3)
+    rec = rc.recurrence_matrix(x, 3, 4, ba.FixedRecurrenceRate(0.1))
+    dense = np.asarray(rec.matrix)
+    r0, r1, c0, c1 = window
+    sub = dense[r0:r1, c0:c1]
+    got = rec.window(*window)
+    assert got.dtype == np.bool_ and np.array_equal(got, sub)
+    img, f = rc.block_density(rec, 100, window)
+    assert f == -(-max(sub.shape) // 100)
+    ref = np.array([[sub[a * f:(a + 1) * f, b * f:(b + 1) * f].mean()
+                     for b in range(-(-sub.shape[1] // f))] for a in range(-(-sub.shape[0] // f))])
+    np.testing.assert_allclose(img, ref, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(rc.block_density(dense, 100, window)[0], img)
+    with pytest.raises(ValueError, match="r1"):
+        rec.window(10, 10, 0, 5)
+
+
 @pytest.mark.parametrize("n,max_px", [(90, 100), (90, 40), (301, 100), (257, 64)])
 def test_block_density_is_the_recurrent_fraction_of_each_block(n, max_px):
     """Border blocks by their true size; the same from the bit-set and from the dense array."""

@@ -148,6 +148,16 @@ class RecurrenceMatrix:
         _block_counts(self.bits, self.n, f, out)
         return out
 
+    def window(self, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:
+        """R[r0:r1, c0:c1] as a bool array, unpacked from those rows and words of the bit-set
+        only: a zoomed-in view of a large plot without the N×N array."""
+        r0, c0 = check_int("r0", r0, 0, self.n - 1), check_int("c0", c0, 0, self.n - 1)
+        r1, c1 = check_int("r1", r1, r0 + 1, self.n), check_int("c1", c1, c0 + 1, self.n)
+        w0 = c0 // 64
+        words = np.ascontiguousarray(self.bits[r0:r1, w0:-(-c1 // 64)], dtype="<u8")
+        flat = np.unpackbits(words.view(np.uint8), axis=1, bitorder="little")
+        return flat[:, c0 - 64 * w0:c1 - 64 * w0].view(np.bool_)
+
     @property
     def recurrence_count(self) -> int:
         """K = ΣR (both triangles, the LOI if present)."""
@@ -157,16 +167,20 @@ class RecurrenceMatrix:
         return self.matrix if dtype is None else self.matrix.astype(dtype)
 
 
-def block_density(matrix, max_px: int) -> tuple[np.ndarray, int]:
+def block_density(matrix, max_px: int, window=None) -> tuple[np.ndarray, int]:
     """A coarse picture of R for display: the fraction of recurrent pairs in each f×f block,
     f = ⌈N / max_px⌉, border blocks normalised by their true size (so the picture keeps the
     density of the full plot). Returns (k×k float64 array, row 0 = i = 0; f).
 
     ``matrix``: a :class:`RecurrenceMatrix` (blocks counted from the bit-set, no N×N array:
-    2.7 ms at N = 1500 against 6 ms for unpacking and summing) or a 0/1 array."""
+    2.7 ms at N = 1500 against 6 ms for unpacking and summing) or a 0/1 array.
+    ``window`` (r0, r1, c0, c1): the picture of R[r0:r1, c0:c1] only, f = ⌈longer side /
+    max_px⌉ (a zoomed-in view: one pixel per pair once the window is ≤ max_px wide)."""
     bitset = isinstance(matrix, RecurrenceMatrix)
     n = matrix.n if bitset else np.asarray(matrix).shape[0]
     max_px = check_int("max_px", max_px, 1)
+    if window is not None:
+        return _window_density(matrix, n, max_px, *window)
     f = max(1, math.ceil(n / max_px))
     if f == 1:
         return np.asarray(matrix.matrix if bitset else matrix, dtype=np.float64), 1
@@ -175,6 +189,26 @@ def block_density(matrix, max_px: int) -> tuple[np.ndarray, int]:
     sizes = np.full(k, f, dtype=np.float64)
     sizes[-1] = n - (k - 1) * f
     return sums / np.outer(sizes, sizes), f
+
+
+def _window_density(matrix, n: int, max_px: int, r0, r1, c0, c1) -> tuple[np.ndarray, int]:
+    if isinstance(matrix, RecurrenceMatrix):
+        sub = matrix.window(r0, r1, c0, c1)
+    else:
+        r0, c0 = check_int("r0", r0, 0, n - 1), check_int("c0", c0, 0, n - 1)
+        r1, c1 = check_int("r1", r1, r0 + 1, n), check_int("c1", c1, c0 + 1, n)
+        sub = np.asarray(matrix)[r0:r1, c0:c1]
+    h, w = sub.shape
+    f = max(1, math.ceil(max(h, w) / max_px))
+    if f == 1:
+        return np.asarray(sub, dtype=np.float64), 1
+    kh, kw = -(-h // f), -(-w // f)
+    padded = np.zeros((kh * f, kw * f), dtype=np.uint32)
+    padded[:h, :w] = sub
+    sums = padded.reshape(kh, f, kw, f).sum(axis=(1, 3))
+    rows = np.minimum(f, h - f * np.arange(kh)).astype(np.float64)
+    cols = np.minimum(f, w - f * np.arange(kw)).astype(np.float64)
+    return sums / np.outer(rows, cols), f
 
 
 def _block_sums(m: np.ndarray, f: int, k: int) -> np.ndarray:
