@@ -360,6 +360,31 @@ def test_rp_density_of_a_bitset_equals_that_of_its_dense_matrix(n):
     np.testing.assert_array_equal(img_bits, img_dense)
 
 
+def test_law_colours_are_dark_and_of_other_hues_than_the_bands():
+    """The curves lie on the class bands: a law colour must not read as a band colour, so it
+    is grey or its hue is at least 40° from every band's."""
+    import colorsys
+
+    from bearing_app.study.palette import CLASS_COLORS, LAW_COLORS
+
+    def rgb(c):
+        return np.array([int(c[k:k + 2], 16) for k in (1, 3, 5)], dtype=float)
+
+    def hue(c):
+        return 360 * colorsys.rgb_to_hsv(*(rgb(c) / 255))[0]
+
+    for law, c in LAW_COLORS.items():
+        assert rgb(c).mean() < 150, law                           # dark on a pale band
+        if np.ptp(rgb(c)) < 30:
+            continue                                              # grey
+        for band, b in CLASS_COLORS.items():
+            d = abs(hue(c) - hue(b)) % 360
+            assert min(d, 360 - d) >= 40, (law, band)
+    laws = list(LAW_COLORS.values())
+    assert all(np.linalg.norm(rgb(x) - rgb(y)) > 60 for i, x in enumerate(laws)
+               for y in laws[i + 1:])
+
+
 def test_advanced_sections_are_built_when_first_opened():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     cards = _cards(a)

@@ -19,9 +19,11 @@ __all__ = ["CLASS_COLORS", "LAW_COLORS", "LAW_TITLES", "MEASURE_LABELS", "PAPER_
 #: Colour of each clearance class C2, CN, C3, C4 (ColorBrewer Set1 green, blue, orange, red).
 CLASS_COLORS = {"C2": "#4daf4a", "CN": "#377eb8", "C3": "#ff7f00", "C4": "#e41a1c"}
 
-#: Colour of each damping law (matplotlib's tab10 blue, green, purple, brown).
-LAW_COLORS = {"constant": "#1f77b4", "stepped": "#2ca02c", "linear": "#9467bd",
-              "table": "#8c564b"}
+#: Colour of each damping law: black, dark magenta, grey, dark olive; grey or of a hue ≥ 40°
+#: from every class band's, so a curve never reads as the band beneath it (tab10's blue and
+#: green, the former colours, did).
+LAW_COLORS = {"constant": "#000000", "stepped": "#8b008b", "linear": "#7f7f7f",
+              "table": "#5c7a00"}
 
 #: Panel titles of the damping laws.
 LAW_TITLES = {"constant": "constant damping", "stepped": "variable (stepped) damping",
