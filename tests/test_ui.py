@@ -385,6 +385,54 @@ def test_law_colours_are_dark_and_of_other_hues_than_the_bands():
                for y in laws[i + 1:])
 
 
+def test_zooming_into_the_rp_shows_the_visible_window_pair_by_pair():
+    """At N = 1500 the overview is 3×3-pair blocks; a 200-vector window is drawn from the
+    bit-set one pair per pixel (each as k×k pixels), and the reset range brings the overview
+    back. A new point keeps the window."""
+    a = BearingApp(small_state(auto_sweep=False, n_rp=1500), sync_url=False)
+    fig = a.recurrence.figure
+    overview = fig.source.data["url"][0]
+    pix, _, (w, h, _, _) = _decode_png(_png_of(overview))
+    assert (w, h) == (500, 500) and fig.block == 3 and fig.window is None
+    fig.fig.x_range.update(start=700, end=900)
+    fig.fig.y_range.update(start=100.4, end=299.6)          # rounded out to whole pairs
+    assert fig.window == (700, 900, 100, 300) and (fig.block, fig.repeat) == (1, 3)
+    pix, _, (w, h, _, _) = _decode_png(_png_of(fig.source.data["url"][0]))
+    assert (w, h) == (600, 600)
+    # image rows go up y = j, columns along x = i; R[j, i] = R[i, j]
+    exact = np.asarray(a.state.rp.matrix)[100:300, 700:900]
+    np.testing.assert_array_equal(pix[::-1], np.kron(exact, np.ones((3, 3), np.uint8)) * 255)
+    d = fig.source.data
+    assert (d["x"], d["y"], d["w"], d["h"]) == ([700], [300], [200], [200])
+    assert "i 700–900, j 100–300, every pair" in fig.fig.title.text
+    a.state.ric_um = 40.0                                        # the slider: same window
+    assert fig.window == (700, 900, 100, 300)
+    exact = np.asarray(a.state.rp.matrix)[100:300, 700:900]
+    pix, _, _ = _decode_png(_png_of(fig.source.data["url"][0]))
+    np.testing.assert_array_equal(pix[::-1][::3, ::3], exact * 255)
+    fig.fig.x_range.update(start=0, end=1500)                    # the reset tool's ranges
+    fig.fig.y_range.update(start=0, end=1500)
+    assert fig.window is None and fig.fig.title.text == "Recurrence plot"
+    assert _decode_png(_png_of(fig.source.data["url"][0]))[2][:2] == (500, 500)
+    r = fig.fig.x_range
+    assert (r.reset_start, r.reset_end, r.bounds) == (0, 1500, (0, 1500))
+
+
+def test_a_wide_rp_window_is_drawn_in_blocks_of_the_window():
+    from bearing_app.recurrence.matrix import block_density
+
+    a = BearingApp(small_state(auto_sweep=False, n_rp=1500), sync_url=False)
+    fig = a.recurrence.figure
+    fig.fig.x_range.update(start=100, end=1300)
+    fig.fig.y_range.update(start=0, end=900)
+    assert fig.window == (100, 1300, 0, 900) and (fig.block, fig.repeat) == (2, 1)
+    pix, _, (w, h, _, _) = _decode_png(_png_of(fig.source.data["url"][0]))
+    assert (w, h) == (600, 450)
+    dens, f = block_density(np.asarray(a.state.rp.matrix), 600, window=(0, 900, 100, 1300))
+    assert f == 2
+    np.testing.assert_array_equal(pix[::-1], np.round(dens * 255).astype(np.uint8))
+
+
 def test_advanced_sections_are_built_when_first_opened():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     cards = _cards(a)

@@ -18,30 +18,21 @@ Bokeh save tool (PNG export).
 
 from __future__ import annotations
 
-import base64
 import math
-import struct
-import zlib
 
 import numpy as np
-from bokeh.models import (ColumnDataSource, DataRange1d, GlyphRenderer, HoverTool, Label,
-                          Range1d, Span)
-from bokeh.plotting import figure
+from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Label, Range1d, Span
 
 from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
 from ..dynamics.frequencies import characteristic_frequencies_dimless
-from ..recurrence.matrix import block_density
 from ..dynamics.units import scales
+from ._bokeh import lean, new_figure as _fig
+from .rp_figure import _RP_PALETTE, RP_COLOR, RecurrenceFigure, rp_density, rp_png  # noqa: F401
 
-__all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "TraceFigure", "RecurrenceFigure",
-           "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source",
-           "lean"]
-
-RP_COLOR = (31, 78, 156)
-TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
-_RP_PALETTE = ["#%02x%02x%02x" % tuple(int(255 + (c - 255) * k / 255) for c in RP_COLOR)
-               for k in range(256)]
+__all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "rp_png", "TraceFigure",
+           "RecurrenceFigure", "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure",
+           "bands_source", "lean"]
 
 
 def bands_source() -> ColumnDataSource:
@@ -52,56 +43,9 @@ def bands_source() -> ColumnDataSource:
         "color": [CLASS_COLORS[c.name] for c in CLEARANCE_CLASSES]})
 
 
-def rp_density(matrix, max_px: int = 600) -> tuple[np.ndarray, int]:
-    """The recurrence plot as a uint8 image (0–255) of at most ``max_px`` per side: the block
-    fractions of :func:`~bearing_app.recurrence.matrix.block_density`; N ≤ max_px is shipped
-    at full resolution. Returns (image, block size f). Never a float N×N array."""
-    dens, f = block_density(matrix, max_px)
-    return np.round(dens * 255).astype(np.uint8), f
-
-
-def rp_png(density: np.ndarray) -> bytes:
-    """A density image (uint8, row 0 = j = 0) as an 8-bit palette PNG, origin bottom-left.
-
-    A few tens of kB instead of the raw N/f × N/f bytes, decoded natively by the browser, with
-    the colour map applied here (no colour mapping of 250 000 values in JavaScript per update).
-    """
-    img = np.ascontiguousarray(np.flipud(np.asarray(density, dtype=np.uint8)))
-    h, w = img.shape
-    raw = np.zeros((h, w + 1), dtype=np.uint8)   # each row: filter byte 0, then the pixels
-    raw[:, 1:] = img
-    palette = b"".join(bytes(int(c[i:i + 2], 16) for i in (1, 3, 5)) for c in _RP_PALETTE)
-
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + tag + data
-                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
-
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 3, 0, 0, 0))
-            + chunk(b"PLTE", palette) + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
-            + chunk(b"IEND", b""))
-
-
 def _f32(a) -> np.ndarray:
     """Display data as float32: half the bytes to the browser, 7 digits are plenty to draw."""
     return np.asarray(a, dtype=np.float32)
-
-
-def lean(fig):
-    """Drop the glyph copies Bokeh makes for every renderer and these figures never show: the
-    non-selection and muted looks (no selection tools, no muting legend). Two models fewer per
-    renderer to build, send and draw (on the first page 8 of ~195; in the sweep grid ~50)."""
-    for r in fig.renderers:
-        if isinstance(r, GlyphRenderer):
-            r.nonselection_glyph = None
-            r.muted_glyph = None
-    return fig
-
-
-def _fig(**kw):
-    kw.setdefault("tools", TOOLS)
-    kw.setdefault("sizing_mode", "stretch_width")
-    kw.setdefault("toolbar_location", "right")
-    return figure(**kw)
 
 
 class TraceFigure:
@@ -142,39 +86,6 @@ class TraceFigure:
         # Y″ is sent only when shown: a slider move then carries two columns, not three
         self.source.data = {"t": _f32(t), "ax": _f32(ax),
                             "ay": _f32(ay) if show_y else np.full(len(t), np.nan, np.float32)}
-
-
-class RecurrenceFigure:
-    """The recurrence plot as a density image (sample indices i, j, origin bottom-left),
-    shipped as a small palette PNG (:func:`rp_png`)."""
-
-    def __init__(self, size: int = 450, max_px: int = 600):
-        self.max_px = max_px
-        self.source = ColumnDataSource({"url": [], "x": [], "y": [], "w": [], "h": []})
-        self.fig = _fig(height=size, width=size + 30, title="Recurrence plot",
-                        x_range=Range1d(0, 1), y_range=Range1d(0, 1), x_axis_label="i",
-                        y_axis_label="j", sizing_mode="fixed")
-        self.fig.image_url(url="url", x="x", y="y", w="w", h="h", anchor="top_left",
-                           source=self.source)
-        self.fig.add_tools(HoverTool(tooltips=[("i, j", "$x{0}, $y{0}")]))
-        self.n = 0
-        self.png_bytes = 0
-        lean(self.fig)
-
-    def update(self, rp) -> None:
-        if rp is None:
-            self.source.data = {"url": [], "x": [], "y": [], "w": [], "h": []}
-            return
-        img, _ = rp_density(rp, self.max_px)
-        png = rp_png(img)
-        self.png_bytes = len(png)
-        n = rp.n
-        url = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
-        self.source.data = {"url": [url], "x": [0], "y": [n], "w": [n], "h": [n]}
-        if n != self.n:
-            self.fig.x_range.update(start=0, end=n)
-            self.fig.y_range.update(start=0, end=n)
-            self.n = n
 
 
 class PhaseFigure:

@@ -15,8 +15,8 @@ from bokeh.models import Div
 
 from . import captions as cap
 from ._page import NOTE, Page, heading
-from .figures import (DampingFigure, OrbitFigure, PhaseFigure, RecurrenceFigure, SpectrumFigure,
-                      TraceFigure)
+from .figures import DampingFigure, OrbitFigure, PhaseFigure, SpectrumFigure, TraceFigure
+from .rp_figure import RecurrenceFigure
 from .state import AppState
 
 __all__ = ["TraceView", "RecurrenceView", "PointTabs", "RQATable"]
@@ -129,11 +129,18 @@ class PointTabs(_View):
 
 
 class RecurrenceView(_View):
-    """The recurrence plot with its caption (N, ε, RR, DET, LAM), and the tabs beside it."""
+    """The recurrence plot with its caption (N, ε, RR, DET, LAM), and the tabs beside it.
+
+    A zoom or pan redraws the visible window at full resolution once the ranges have been
+    still for :attr:`ZOOM_DEBOUNCE_MS` (a pan sends a range change per mouse move)."""
+
+    ZOOM_DEBOUNCE_MS = 150
 
     def __init__(self, state, page, **params):
         super().__init__(state, page, **params)
         self.figure = RecurrenceFigure()
+        self.figure.on_zoom = self._zoom_later
+        self._zoom_timer = None
         self.caption = Div(text="", styles=NOTE, width=470, height=36)
         self.tabs = PointTabs(state, page)
         # wraps: below ~870 px of main area (windows under ~1270 px: a projector, a laptop)
@@ -150,6 +157,24 @@ class RecurrenceView(_View):
     def show_details(self):
         self.tabs.show_details()
         self.caption.text = cap.rp_text(self.state.rp, self.state.point, self.figure.max_px)
+
+    def _zoom_later(self):
+        """Called with each range change from the browser (on the session's event loop)."""
+        page = self._page
+        if not page.served:
+            self._zoom_now()
+            return
+        if self._zoom_timer is not None:
+            try:
+                page.doc.remove_timeout_callback(self._zoom_timer)
+            except ValueError:      # it has just run
+                pass
+        self._zoom_timer = page.doc.add_timeout_callback(self._zoom_now, self.ZOOM_DEBOUNCE_MS)
+
+    def _zoom_now(self):
+        self._zoom_timer = None
+        with self._page.update():
+            self.figure.show_window()
 
 
 class RQATable(_View):
