@@ -360,6 +360,80 @@ def test_rp_density_of_a_bitset_equals_that_of_its_dense_matrix(n):
     np.testing.assert_array_equal(img_bits, img_dense)
 
 
+def test_sweep_figures_hover_only_on_the_first_law_line():
+    """One tooltip per figure: the bands do not answer the hover, and of the law lines only
+    the first (its tooltip holds every law's value, they share one source)."""
+    from bokeh.models import HoverTool, Line
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    a.state.start_sweep()
+    a.state.wait_for_sweep(120)
+    for mode in ("overlaid", "side by side"):
+        a.state.overlay = mode
+        for fig in a.sweep.grid.figures:
+            hover, = fig.select(type=HoverTool)
+            lines = [r for r in fig.renderers if isinstance(getattr(r, "glyph", None), Line)]
+            assert hover.renderers == lines[:1]
+            laws = [k for k in lines[0].data_source.data if k != "ric"]
+            assert [t[0] for t in hover.tooltips] == ["RIC", *laws]
+
+
+def test_side_by_side_figures_of_a_measure_share_their_ranges():
+    from bearing_app.ui.sweep_view import SweepGrid
+
+    grid = SweepGrid(["DET", "L"], ("constant", "stepped"), mode="side by side")
+    det_c, det_s, l_c, l_s = grid.figures
+    assert det_c.y_range is det_s.y_range and l_c.y_range is l_s.y_range
+    assert det_c.x_range is det_s.x_range and det_c.y_range is not l_c.y_range
+    overlaid = SweepGrid(["DET", "L"], ("constant", "stepped")).figures
+    assert overlaid[0].y_range is not overlaid[1].y_range
+
+
+def test_sweep_grid_keeps_the_buttons_order_whatever_the_toggling_order(app):
+    app.state.measures = ["Trans", "DET", "RR"]
+    app.state.measures = [*app.state.measures, "L"]
+    assert [f.yaxis[0].axis_label for f in app.sweep.grid.figures] == ["RR", "DET", "L", "Trans"]
+    assert [m for m in MEASURES if m in ("RR", "DET", "L", "Trans")] == ["RR", "DET", "L", "Trans"]
+
+
+def test_band_figures_name_the_classes_at_the_top_of_their_bands():
+    from bokeh.models import LabelSet
+
+    from bearing_app.study.classes import CLEARANCE_CLASSES
+    from bearing_app.ui.sweep_view import SweepGrid
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    figs = [*SweepGrid(["DET"], ("constant", "stepped")).figures,
+            a.recurrence.tabs.figure("damping").fig]
+    for fig in figs:
+        labels, = fig.select(type=LabelSet)
+        data = labels.source.data
+        assert data["name"] == [c.name for c in CLEARANCE_CLASSES]
+        assert labels.y_range_name == "bands" and labels.y == 1 and labels.text_baseline == "top"
+        assert (fig.extra_y_ranges["bands"].start, fig.extra_y_ranges["bands"].end) == (0, 1)
+        for c, x in zip(CLEARANCE_CLASSES, data["label_x"]):     # inside its band, and in
+            assert c.lo_um < x < c.hi_um                         # a part no other band covers
+            others = [o for o in CLEARANCE_CLASSES if o is not c]
+            assert not any(o.lo_um <= x <= o.hi_um for o in others), (c.name, x)
+
+
+def test_legends_sit_outside_the_plot_area():
+    from bokeh.models import Legend
+
+    from bearing_app.ui.sweep_view import SweepGrid
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    tabs = a.recurrence.tabs
+    figs = [a.trace.figure.fig, tabs.figure("spectrum").fig, tabs.figure("damping").fig,
+            *SweepGrid(PAPER_NINE, ("constant", "stepped")).figures]
+    for fig in figs:
+        assert not [o for o in fig.center if isinstance(o, Legend)], fig.title.text
+        legend, = [o for o in fig.above if isinstance(o, Legend)]
+        assert legend.orientation == "horizontal"
+    side = SweepGrid(["DET"], ("constant", "stepped"), mode="side by side").figures
+    assert not any(isinstance(o, Legend) for f in side for o in f.above + f.center)
+
+
 def test_law_colours_are_dark_and_of_other_hues_than_the_bands():
     """The curves lie on the class bands: a law colour must not read as a band colour, so it
     is grey or its hue is at least 40° from every band's."""
@@ -536,8 +610,7 @@ def test_phase_portrait_is_in_micrometres_and_millimetres_per_second():
 
 
 def test_sweep_heading_keys_the_bands_by_their_colours():
-    """The bands in the sweep figures carry no labels: the heading names each class, its RIC
-    range and the colour its band is drawn in."""
+    """The heading names each class, its RIC range and the colour its band is drawn in."""
     from bearing_app.ui.figures import CLASS_COLORS, bands_source
 
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
@@ -548,13 +621,35 @@ def test_sweep_heading_keys_the_bands_by_their_colours():
         assert f"solid {color};" in heading and f"{name} ({lo:g}–{hi:g} µm)" in heading
 
 
-def test_spectrum_labels_of_close_marks_sit_in_different_rows():
-    from bearing_app.ui.figures import SpectrumFigure
+def test_spectrum_marks_are_keyed_above_the_plot_and_the_largest_peak_is_named():
+    """FTF ≈ 0.4 × shaft and BPFO/BPFI 1.9 shaft orders apart would overprint as labels at
+    their lines: a legend above the plot keys them instead. The largest peak carries a label
+    with its frequency and the mark it is nearest."""
+    from bokeh.models import Legend
 
-    lab = SpectrumFigure().labels
-    # FTF ≈ 0.4 × shaft and BPFO/BPFI 1.9 shaft orders apart: neighbours, so not one row
-    assert lab["shaft"].y_offset != lab["ftf"].y_offset
-    assert lab["bpfo"].y_offset != lab["bpfi"].y_offset
+    from bearing_app.dynamics.frequencies import characteristic_frequencies_dimless
+    from bearing_app.dynamics.units import scales
+    from bearing_app.ui.figures import SpectrumFigure, nearest_mark
+
+    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    spec = a.recurrence.tabs.figure("spectrum")
+    legend = [o for o in spec.fig.above if isinstance(o, Legend)]
+    assert len(legend) == 1 and not [o for o in spec.fig.center if isinstance(o, Legend)]
+    assert [i.label["value"] for i in legend[0].items] == [
+        "shaft", "FTF ×1–3", "BPFO ×1–3", "BPFI ×1–3"]
+    f, amp = np.asarray(spec.source.data["f"]), np.asarray(spec.source.data["amp"])
+    k = 2 + int(np.argmax(amp[2:]))
+    assert spec.peak.data["f"] == [pytest.approx(f[k])]
+    cf = characteristic_frequencies_dimless(a.state.trajectory.params).scaled(
+        scales().omega0 / 1e3)
+    name, order, fk = nearest_mark(f[k], {n: getattr(cf, n) for n in SpectrumFigure.MARKS}, 12)
+    mark = f"{order}×" if order > 1 else ""
+    mark += "shaft" if name == "shaft" else name.upper()
+    label = spec.peak_label
+    assert label.visible and f"largest peak {f[k]:.3g} kHz" in label.text
+    assert label.text.endswith(f"≈ {mark} = {fk:.3g} kHz")
+    assert label.x == pytest.approx(f[k]) and label.y == pytest.approx(amp[k])
+    assert nearest_mark(0.27, {"shaft": 0.134, "bpfo": 0.41}, 3) == ("shaft", 2, 0.268)
 
 
 def test_figures_carry_no_unused_glyph_copies():

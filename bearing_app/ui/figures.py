@@ -18,10 +18,8 @@ Bokeh save tool (PNG export).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Label, Range1d, Span
+from bokeh.models import ColumnDataSource, DataRange1d, HoverTool, Label, LabelSet, Range1d
 
 from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
@@ -30,17 +28,47 @@ from ..dynamics.units import scales
 from ._bokeh import lean, new_figure as _fig
 from .rp_figure import _RP_PALETTE, RP_COLOR, RecurrenceFigure, rp_density, rp_png  # noqa: F401
 
-__all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "rp_png", "TraceFigure",
-           "RecurrenceFigure", "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure",
-           "bands_source", "lean"]
+__all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "rp_png", "TraceFigure", "RecurrenceFigure",
+           "PhaseFigure", "OrbitFigure", "SpectrumFigure", "DampingFigure", "bands_source",
+           "band_labels", "legend_above", "lean"]
 
 
 def bands_source() -> ColumnDataSource:
-    """The C2/CN/C3/C4 clearance bands (they overlap) for a ``vstrip`` glyph."""
+    """The C2/CN/C3/C4 clearance bands (they overlap) for a ``vstrip`` glyph, and where their
+    names go (``label_x``: the middle of the part of a band no other band covers)."""
+    classes = CLEARANCE_CLASSES
+    label_x = []
+    for k, c in enumerate(classes):
+        lo = max([c.lo_um] + [o.hi_um for o in classes[:k] if o.hi_um < c.hi_um])
+        hi = min([c.hi_um] + [o.lo_um for o in classes[k + 1:] if o.lo_um > c.lo_um])
+        label_x.append(0.5 * (lo + hi) if lo < hi else 0.5 * (c.lo_um + c.hi_um))
     return ColumnDataSource({
-        "x0": [c.lo_um for c in CLEARANCE_CLASSES], "x1": [c.hi_um for c in CLEARANCE_CLASSES],
-        "name": [c.name for c in CLEARANCE_CLASSES],
-        "color": [CLASS_COLORS[c.name] for c in CLEARANCE_CLASSES]})
+        "x0": [c.lo_um for c in classes], "x1": [c.hi_um for c in classes],
+        "name": [c.name for c in classes], "label_x": label_x,
+        "color": [CLASS_COLORS[c.name] for c in classes]})
+
+
+def band_labels(fig, source: ColumnDataSource, font_size: str = "9px") -> LabelSet:
+    """The class names at the top of their bands, whatever the y range: the labels sit in a
+    fixed 0–1 range of their own."""
+    fig.extra_y_ranges = {**fig.extra_y_ranges, "bands": Range1d(0, 1)}
+    labels = LabelSet(x="label_x", y=1, y_range_name="bands", text="name", source=source,
+                      text_color={"field": "color"}, text_font_size=font_size,
+                      text_font_style="bold", text_align="center", text_baseline="top", y_offset=-2,
+                      background_fill_color="white", background_fill_alpha=0.6)
+    fig.add_layout(labels)
+    return labels
+
+
+def legend_above(fig, font_size: str = "10px"):
+    """Move the figure's legend above the plot area, in one row: it never covers data."""
+    legend = fig.legend[0]
+    legend.orientation, legend.location = "horizontal", "top_left"
+    legend.label_text_font_size, legend.glyph_width, legend.glyph_height = font_size, 14, 12
+    legend.padding, legend.margin, legend.spacing = 0, 2, 8
+    legend.label_height, legend.border_line_alpha = 12, 0
+    fig.add_layout(legend, "above")
+    return legend
 
 
 def _f32(a) -> np.ndarray:
@@ -65,8 +93,7 @@ class TraceFigure:
                                 line_width=1.0, legend_label="horizontal Y″", visible=False)
         self.fig.add_tools(HoverTool(renderers=[self.ax], tooltips=[("t", "@t{0.000}"),
                                                                     ("X″", "@ax{0.0000}")]))
-        self.fig.legend.location = "top_right"
-        self.fig.legend.click_policy = "hide"
+        legend_above(self.fig).click_policy = "hide"
         self.units = "SI"
         lean(self.fig)
 
@@ -134,10 +161,28 @@ class OrbitFigure:
                             "x_um": _f32(np.asarray(trajectory.x) * um)}
 
 
+def nearest_mark(f: float, marks: dict, max_order: int) -> tuple[str, int, float]:
+    """The characteristic frequency or harmonic nearest to ``f``: (name, order k, k·f0) over
+    ``marks`` {name: f0} and k = 1 … max_order."""
+    return min(((name, k, k * f0) for name, f0 in marks.items() if f0 > 0
+                for k in range(1, max_order + 1)), key=lambda c: abs(c[2] - f))
+
+
+def peak_text(f: float, amp: float, name: str, k: int, fk: float) -> str:
+    """The largest peak's label: its frequency and amplitude and the mark it is nearest."""
+    mark = name.upper() if name != "shaft" else "shaft"
+    return (f"largest peak {f:.3g} kHz ({amp:.3g} m/s²) ≈ "
+            f"{'' if k == 1 else f'{k}×'}{mark} = {fk:.3g} kHz")
+
+
 class SpectrumFigure:
-    """Amplitude spectrum of X″ (Hann window, kHz, m/s²) with FTF, BPFO, BPFI, shaft marks."""
+    """Amplitude spectrum of X″ (Hann window, kHz, m/s²) with the shaft, FTF, BPFO and BPFI
+    marks (and harmonics), keyed by a legend above the plot so no label sits on another, and
+    the largest peak marked and named after the mark it is nearest."""
 
     MARKS = {"shaft": "#7f7f7f", "ftf": "#8c564b", "bpfo": "#d62728", "bpfi": "#9467bd"}
+    #: Harmonics of the marks considered when naming the largest peak.
+    PEAK_ORDERS = 12
 
     def __init__(self, height: int = 420, harmonics: int = 3):
         self.harmonics = harmonics
@@ -148,27 +193,28 @@ class SpectrumFigure:
         r = self.fig.line("f", "amp", source=self.source, color="#333333", line_width=1)
         self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("f", "@f{0.000} kHz"),
                                                               ("|ẍ|", "@amp{0.0000} m/s²")]))
-        self.spans: dict[str, list[Span]] = {}
-        self.labels: dict[str, Label] = {}
-        for row, (name, color) in enumerate(self.MARKS.items()):
+        self.marks: dict[str, ColumnDataSource] = {}
+        for name, color in self.MARKS.items():
             n = 1 if name == "shaft" else harmonics
-            self.spans[name] = []
-            for _ in range(n):
-                sp = Span(location=math.nan, dimension="height", line_color=color,
-                          line_dash="dotted", line_width=1.3)
-                self.fig.add_layout(sp)
-                self.spans[name].append(sp)
-            # two rows of labels: FTF sits at 0.4× the shaft frequency and BPFI 1.9 shaft
-            # orders above BPFO, so neighbours in one row would overprint each other
-            lab = Label(x=math.nan, y=0, y_units="screen", y_offset=4 + 13 * (row % 2),
-                        x_offset=2, text=name.upper(), text_color=color, text_font_size="10px")
-            self.fig.add_layout(lab)
-            self.labels[name] = lab
+            label = "shaft" if name == "shaft" else f"{name.upper()} ×1–{n}"
+            self.marks[name] = src = ColumnDataSource({"x": []})
+            self.fig.vspan(x="x", source=src, line_color=color, line_dash="dotted",
+                           line_width=1.3, legend_label=label)
+        self.peak = ColumnDataSource({"f": [], "amp": []})
+        self.fig.scatter("f", "amp", source=self.peak, size=10, fill_alpha=0,
+                         line_color="#000000", line_width=1.5)
+        self.peak_label = Label(x=0, y=0, text="", text_font_size="11px", x_offset=8,
+                                text_baseline="middle", background_fill_color="white",
+                                background_fill_alpha=0.8, visible=False)
+        self.fig.add_layout(self.peak_label)
+        legend_above(self.fig)
         lean(self.fig)
 
     def update(self, trajectory) -> None:
         if trajectory is None or trajectory.n_valid < 8:
             self.source.data = {"f": [], "amp": []}
+            self.peak.data = {"f": [], "amp": []}
+            self.peak_label.visible = False
             return
         s = scales()
         a = np.nan_to_num(np.asarray(trajectory.ax, dtype=float))
@@ -178,12 +224,23 @@ class SpectrumFigure:
         f = np.fft.rfftfreq(len(a), d=trajectory.config.dt / s.omega0) / 1e3
         self.source.data = {"f": _f32(f), "amp": _f32(amp)}
         cf = characteristic_frequencies_dimless(trajectory.params).scaled(s.omega0 / 1e3)
-        for name, spans in self.spans.items():
+        for name, src in self.marks.items():
             f0 = getattr(cf, name)
-            for k, sp in enumerate(spans, start=1):
-                sp.location = f0 * k
-            self.labels[name].x = f0
-        self.fig.x_range.update(start=0, end=float(min(f[-1], max(4 * cf.bpfi, 8 * cf.bpfo))))
+            src.data = {"x": [f0 * k for k in range(1, (1 if name == "shaft" else
+                                                         self.harmonics) + 1)]}
+        f_end = float(min(f[-1], max(4 * cf.bpfi, 8 * cf.bpfo)))
+        self.fig.x_range.update(start=0, end=f_end)
+        self._mark_peak(f, amp, {n: getattr(cf, n) for n in self.MARKS}, f_end)
+
+    def _mark_peak(self, f, amp, marks: dict, f_end: float) -> None:
+        # from the third bin: the Hann window leaks what is left of the mean into the first two
+        k = 2 + int(np.argmax(amp[2:])) if len(amp) > 2 else int(np.argmax(amp))
+        fp, ap = float(f[k]), float(amp[k])
+        self.peak.data = {"f": [fp], "amp": [ap]}
+        right = fp > 0.6 * f_end       # near the right edge the text goes to the peak's left
+        self.peak_label.update(x=fp, y=ap, text=peak_text(fp, ap, *nearest_mark(
+            fp, marks, self.PEAK_ORDERS)), text_align="right" if right else "left",
+            x_offset=-8 if right else 8, visible=True)
 
 
 class DampingFigure:
@@ -193,8 +250,10 @@ class DampingFigure:
         self.fig = _fig(height=height, title="Damping vs clearance (paper Fig. 2)",
                         x_axis_label="RIC (µm)", y_axis_label="c̃ (dimensionless)",
                         x_range=Range1d(0, 52))
-        self.fig.vstrip(x0="x0", x1="x1", source=bands_source(), fill_color="color",
+        bands = bands_source()
+        self.fig.vstrip(x0="x0", x1="x1", source=bands, fill_color="color",
                         fill_alpha=0.12, line_alpha=0)
+        band_labels(self.fig, bands, "11px")
         self.const = ColumnDataSource({"ric": [], "c": [], "c_si": []})
         self.var = ColumnDataSource({"ric": [], "c": [], "c_si": []})
         self.point = ColumnDataSource({"ric": [], "c": [], "c_si": []})
@@ -202,11 +261,12 @@ class DampingFigure:
                            line_width=2.5, legend_label="constant")
         self.var_line = self.fig.line("ric", "c", source=self.var, color=LAW_COLORS["stepped"],
                                       line_width=2.5, legend_label="variable")
-        self.fig.scatter("ric", "c", source=self.point, size=11, color="black",
-                         legend_label="this point")
+        # open, so it reads on either law's line
+        self.fig.scatter("ric", "c", source=self.point, size=11, fill_color="white",
+                         line_color="black", line_width=2, legend_label="this point")
         self.fig.add_tools(HoverTool(renderers=[r1, self.var_line], tooltips=[
             ("RIC", "@ric{0.00} µm"), ("c̃", "@c{0.0000}"), ("c", "@c_si{0} N·s/m")]))
-        self.fig.legend.location = "top_right"
+        legend_above(self.fig)
         lean(self.fig)
 
     def update(self, laws, ric_um: float | None, c_now: float | None, rmax: float = 50.0):

@@ -11,8 +11,9 @@ updated in place: ``source.data`` for a new sweep, ``Span.location`` for the mar
 a slider move from touching them at all and makes zoom/pan survive every update
 (``DataRange1d`` follows new data until the user zooms, then stays).
 
-Each figure: the C2/CN/C3/C4 bands as one translucent ``VStrip`` glyph, one line per damping
-law (the hover shows each point's value), a dashed ``Span`` at the current RIC, hover with exact values, PNG save tool.
+Each figure: the C2/CN/C3/C4 bands as one translucent ``VStrip`` glyph named at their tops, one
+line per damping law (the hover shows each point's value), a dashed ``Span`` at the current RIC,
+PNG save tool.
 """
 
 from __future__ import annotations
@@ -25,11 +26,12 @@ import param
 from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
 from bokeh.plotting import figure
 
+from ..recurrence.measures import MEASURES
 from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
 from . import captions as cap
 from ._page import NOTE, Page, heading, text
-from .figures import bands_source, lean
+from .figures import band_labels, bands_source, lean, legend_above
 from .state import AppState
 
 __all__ = ["SweepGrid", "SweepView"]
@@ -38,11 +40,19 @@ _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 
 
 class SweepGrid:
-    """A grid of figures, one per (measure, law group), updated in place."""
+    """A grid of figures, one per (measure, law group), updated in place.
+
+    The figures come in :data:`MEASURES` order (the order of the toggle buttons), whatever the
+    order the measures were chosen in. Side by side, the two figures of a measure share their
+    ranges, so the two laws' values compare by height; overlaid, each figure has its legend
+    above the plot. Only the first law's line answers the hover (its tooltip lists every law's
+    value): one tooltip per figure, none from the bands."""
 
     def __init__(self, measures, laws, mode: str = "overlaid", ric: float | None = None,
-                 result=None, descriptions: dict | None = None):
-        self.measures = tuple(measures)
+                 result=None, descriptions: dict | None = None, height: int = 220):
+        self.measures = tuple(m for m in MEASURES if m in measures) + tuple(
+            m for m in measures if m not in MEASURES)
+        self.height = height
         self.laws = tuple(laws)              # (constant law name, variable law name)
         self.mode = mode
         self.descriptions = descriptions or {}
@@ -51,38 +61,41 @@ class SweepGrid:
         self._spans: list[Span] = []
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
-        for k, meas in enumerate(self.measures):
+        for meas in self.measures:
+            ranges = {"x_range": Range1d(0, 52, bounds=(0, 100)), "y_range": DataRange1d()}
             for g in groups:
-                self.figures.append(self._figure(meas, g, legend=(k == 0)))
+                self.figures.append(self._figure(meas, g, legend=(mode == "overlaid"),
+                                                 **ranges))
         self.update(result)
         self.set_marker(ric)
 
-    def _figure(self, measure: str, laws, legend: bool):
+    def _figure(self, measure: str, laws, legend: bool, x_range, y_range):
         title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
         desc = self.descriptions.get(measure)
         if desc:
             title = f"{title}: {desc}"
-        fig = figure(height=210, sizing_mode="stretch_width", tools=_TOOLS, title=title,
-                     x_range=Range1d(0, 52, bounds=(0, 100)), y_range=DataRange1d(),
-                     x_axis_label="RIC (µm)", y_axis_label=measure, toolbar_location="right")
+        fig = figure(height=self.height, sizing_mode="stretch_width", tools=_TOOLS, title=title,
+                     x_range=x_range, y_range=y_range, x_axis_label="RIC (µm)",
+                     y_axis_label=measure, toolbar_location="right", min_border_right=5,
+                     name=f"sweep:{measure}")
         fig.title.text_font_size = "11px"
         fig.vstrip(x0="x0", x1="x1", source=self._bands, fill_color="color", fill_alpha=0.12,
                    line_alpha=0)
+        band_labels(fig, self._bands)
         src = ColumnDataSource({"ric": [], **{law: [] for law in laws}})
+        lines = []
         for law in laws:
             color = LAW_COLORS.get(law.split("#")[0], "black")
             kw = {"legend_label": law} if legend else {}
-            fig.line("ric", law, source=src, color=color, line_width=1.8, **kw)
-        fig.add_tools(HoverTool(tooltips=[("RIC", "@ric{0.0} µm")] +
-                                [(law, f"@{{{law}}}{{0.0000}}") for law in laws],
-                                mode="vline"))
+            lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
+        fig.add_tools(HoverTool(renderers=lines[:1], mode="vline",
+                                tooltips=[("RIC", "@ric{0.0} µm")] +
+                                [(law, f"@{{{law}}}{{0.0000}}") for law in laws]))
         span = Span(location=math.nan, dimension="height", line_color="black",
                     line_dash="dashed", line_width=1, level="overlay")
         fig.add_layout(span)
         if legend:
-            fig.legend.location = "bottom_right"
-            fig.legend.label_text_font_size = "10px"
-            fig.legend.background_fill_alpha = 0.6
+            legend_above(fig, "9px")
         self._sources.append((measure, src))
         self._spans.append(span)
         return lean(fig)
@@ -113,13 +126,22 @@ class SweepGrid:
         for span in self._spans:
             span.location = loc
 
+    #: Windows narrower than this get at most two columns: at 1024 px (a projector) three
+    #: would leave ~200 px per figure and cut the titles.
+    NARROW_PX = 1280
+
     def panel(self, ncols: int | None = None):
         if not self.figures:
             return pn.pane.Bokeh(Div(text="Choose at least one quantifier.", height=24),
                                  margin=(0, 10))
         ncols = ncols or (3 if self.mode == "overlaid" else 2)
-        return pn.GridBox(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
-                          ncols=ncols, sizing_mode="stretch_width")
+        # a CSS grid whose column count follows the window (a GridBox places each figure in a
+        # fixed cell); side by side, two columns keep each measure's pair in one row
+        css = (f":host {{ display: grid !important; grid-template-columns: repeat({ncols}, "
+               f"minmax(0, 1fr)); }} @media (max-width: {self.NARROW_PX - 1}px) {{ :host {{ "
+               f"grid-template-columns: repeat({min(ncols, 2)}, minmax(0, 1fr)); }} }}")
+        return pn.Column(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+                         sizing_mode="stretch_width", stylesheets=[css])
 
 
 def band_key() -> str:

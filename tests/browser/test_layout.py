@@ -79,6 +79,58 @@ def _inside(box, width, height):
             and box["x"] + box["width"] <= width and box["y"] + box["height"] <= height)
 
 
+@pytest.mark.parametrize("width", [1600, 1024])
+def test_sweep_grid_titles_fit_and_follow_the_buttons_order(sized, server, width):
+    """Three columns on a wide screen, two at 1024 px, every title inside its frame; the
+    figures stay in the buttons' order whatever order the measures are toggled in."""
+    pg = sized(width, 1200)
+    _open(pg, server.url)
+    _wait_sweep(pg)
+    grid = pg.evaluate(GRID_JS)
+    assert [g["measure"] for g in grid] == ["DET", "L", "LAM", "TT", "Vmax", "T2", "RTE",
+                                            "Clust", "Trans"]
+    columns = len({round(g["x"]) for g in grid})
+    assert columns == (3 if width == 1600 else 2)
+    for g in grid:
+        assert g["title_px"] + 5 <= g["frame"], g
+    # toggle DET off and on again (it is then last in the list) and add RR: the buttons' order
+    buttons = pg.locator(".bk-btn-group").filter(has_text="Trans").first
+    shown = "(m) => Bokeh.index.query_one(v => v.model.name === 'sweep:' + m) != null"
+    buttons.get_by_text("DET", exact=True).click()
+    pg.wait_for_function(f"() => !({shown})('DET')", timeout=15_000)
+    buttons.get_by_text("DET", exact=True).click()
+    pg.wait_for_function(f"() => ({shown})('DET')", timeout=15_000)
+    buttons.get_by_text("RR", exact=True).click()
+    pg.wait_for_function(f"() => ({shown})('RR')", timeout=15_000)
+    time.sleep(0.5)              # laid out
+    order = [g["measure"] for g in pg.evaluate(GRID_JS)]
+    assert order == ["RR", "DET", "L", "LAM", "TT", "Vmax", "T2", "RTE", "Clust", "Trans"]
+    assert pg.console_errors == []
+
+
+def test_hovering_a_sweep_figure_shows_one_tooltip(sized, server):
+    pg = sized(1600, 1200)
+    _open(pg, server.url)
+    _wait_sweep(pg)
+    det = pg.evaluate(GRID_JS)[0]
+    # the middle of the frame, inside the CN band (hovered, a band would answer too)
+    pg.evaluate("() => Bokeh.index.query_one(v => v.model.name === 'sweep:DET')"
+                ".el.scrollIntoView({block: 'center'})")
+    time.sleep(0.5)
+    frame = pg.evaluate("""() => { const v = Bokeh.index.query_one(
+        v => v.model.name === 'sweep:DET'); const r = v.el.getBoundingClientRect();
+        const b = v.frame.bbox; return {x: r.x + b.left, y: r.y + b.top, w: b.width,
+        h: b.height}; }""")
+    assert det["measure"] == "DET"
+    pg.mouse.move(frame["x"] + frame["w"] * 0.3, frame["y"] + frame["h"] * 0.5)
+    pg.wait_for_selector(".bk-Tooltip", state="visible", timeout=5_000)
+    time.sleep(0.3)
+    tips = [t for t in pg.locator(".bk-Tooltip").all() if t.is_visible()]
+    assert len(tips) == 1
+    text = tips[0].evaluate("e => (e.shadowRoot ? e.shadowRoot.textContent : '') + e.textContent")
+    assert "RIC" in text and "constant" in text and "stepped" in text and "???" not in text
+
+
 def test_zooming_into_the_rp_draws_the_window_at_full_resolution(sized, server):
     """The overview of N = 1500 is 500 px (3×3-pair blocks); a 200-vector window comes back
     as one pair per 3×3 pixels (600 px), and the full range brings the overview back."""
@@ -103,3 +155,18 @@ def test_zooming_into_the_rp_draws_the_window_at_full_resolution(sized, server):
     wait_for_changes(pg, ["rp"], t1, timeout_ms=10_000)
     assert png_size() == ((500, 500), 0, 1500)
     assert pg.console_errors == []
+
+
+def test_spectrum_names_its_largest_peak(page, server):
+    _open(page, server.url)
+    page.get_by_text("Spectrum", exact=True).click()
+    label = ("() => { const l = [...Bokeh.documents[0].all_models].find(m => m.type === "
+             "'Label' && String(m.text).startsWith('largest peak')); "
+             "return l && l.visible ? l.text : null; }")
+    page.wait_for_function(label, timeout=10_000)
+    assert ") ≈ " in page.evaluate(label) and page.evaluate(label).endswith(" kHz")
+    legends = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                            "'Figure' && m.title && m.title.text.startsWith('Spectrum'))"
+                            ".map(f => [f.above.filter(o => o.type === 'Legend').length, "
+                            "f.center.filter(o => o.type === 'Legend').length])")
+    assert legends == [[1, 0]]
