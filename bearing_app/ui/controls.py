@@ -101,10 +101,12 @@ class Controls(pn.viewable.Viewer):
                     ("Sampling and RQA details", self._sampling_controls),
                     ("Display", self._display_controls)]
         for title, build in sections:
-            holder = pn.Column(sizing_mode="stretch_width")
+            # the notes under the controls are 350 px wide with their margins: the card and its
+            # contents without side margins of their own, so they fit the 370 px sidebar
+            holder = pn.Column(sizing_mode="stretch_width", margin=(5, 0))
             label = Div(text=f"▸ {title}", styles={"font-size": "1rem"})
             card = pn.Card(holder, header=pn.pane.Bokeh(label, margin=(2, 5)), collapsed=True,
-                           sizing_mode="stretch_width", margin=(3, 10))
+                           sizing_mode="stretch_width", margin=(3, 2))
 
             def fill(event, holder=holder, build=build, label=label, title=title):
                 with self._page.update():   # may run on Panel's thread pool: held, it is safe
@@ -130,8 +132,11 @@ class Controls(pn.viewable.Viewer):
             slider_with_input(s, "ecc_um"),
             note(lambda v: cap.ecc_note(v, b.x0_um), s.param.ecc_um),
             text("<b>Waviness</b> (amplitude µm, order)", height=20),
-            pn.Row(number(s, "a_in_um"), number(s, "n_in")),
-            pn.Row(number(s, "a_out_um"), number(s, "n_out")),
+            # short labels: two full ones ("Inner waviness amplitude [µm]") overprint in a row
+            pn.Row(number(s, "a_in_um", label="inner amplitude"),
+                   number(s, "n_in", label="inner order")),
+            pn.Row(number(s, "a_out_um", label="outer amplitude"),
+                   number(s, "n_out", label="outer order")),
         ]
 
     def _sampling_controls(self) -> list:

@@ -157,6 +157,29 @@ def test_zooming_into_the_rp_draws_the_window_at_full_resolution(sized, server):
     assert pg.console_errors == []
 
 
+def test_operating_conditions_stay_inside_their_card_and_labels_apart(sized, server):
+    """Sidebar 370 px: every input of the opened card inside the card, no two labels on top of
+    each other."""
+    pg = sized(1600, 1400)
+    _open(pg, server.url)
+    pg.get_by_text("Operating conditions").click()
+    pg.get_by_text("inner amplitude").first.wait_for(timeout=10_000)
+    time.sleep(0.5)
+    card = pg.locator(".card").filter(has_text="Operating conditions").first.bounding_box()
+    inputs = [b for b in (el.bounding_box() for el in
+                          pg.locator(".card input, .card .noUi-target").all()) if b]
+    assert len(inputs) >= 8
+    for b in inputs:
+        assert card["x"] <= b["x"] and b["x"] + b["width"] <= card["x"] + card["width"], b
+    labels = [b for b in (el.bounding_box() for el in pg.locator(".card label").all()) if b]
+    for k, a in enumerate(labels):
+        for b in labels[k + 1:]:
+            apart = (a["x"] + a["width"] <= b["x"] or b["x"] + b["width"] <= a["x"]
+                     or a["y"] + a["height"] <= b["y"] or b["y"] + b["height"] <= a["y"])
+            assert apart, (a, b)
+        assert a["x"] + a["width"] <= card["x"] + card["width"], a
+
+
 def test_spectrum_names_its_largest_peak(page, server):
     _open(page, server.url)
     page.get_by_text("Spectrum", exact=True).click()
