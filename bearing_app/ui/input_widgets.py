@@ -22,6 +22,8 @@ page says nothing; and Panel's URL sync drops a link's refused values silently (
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import urllib.parse
 
 import panel as pn
@@ -39,17 +41,34 @@ def link(widget, state: AppState, name: str, *, widen: bool = False):
     """``widget.value`` ↔ ``state.<name>``, every widget value through :func:`.inputs.apply`.
     ``widen``: a slider's ``start``/``end`` grow to include a value set beyond them."""
 
+    # Threads now passing a value through this link, either way: the echo of a value is not
+    # sent back. Served with --num-threads the browser's values arrive on several threads, and
+    # by the time an echo came back the state could hold a newer value: the echo set the older
+    # one again, and the slider jumped back under the user's key presses.
+    busy: set[int] = set()
+
+    @contextlib.contextmanager
+    def passing():
+        me = threading.get_ident()
+        busy.add(me)
+        try:
+            yield
+        finally:
+            busy.discard(me)
+
     def to_state(event):
-        if event.new == getattr(state, name):
+        if threading.get_ident() in busy or event.new == getattr(state, name):
             return       # the state's own value coming back
-        inputs.apply(state, {name: event.new})
-        now = getattr(state, name)
-        if widget.value != now:
+        with passing():
+            good = inputs.apply(state, {name: event.new})
+        if name not in good or good[name] != event.new:
             # refused (or rounded): the widget shows the state's value again
-            widget.value = now
+            widget.value = getattr(state, name)
 
     def to_widget(event):
-        if widget.value != event.new:
+        if threading.get_ident() in busy or widget.value == event.new:
+            return
+        with passing():
             if widen:
                 _widen(widget, event.new)
             widget.value = event.new
