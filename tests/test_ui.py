@@ -425,7 +425,7 @@ def test_legends_sit_outside_the_plot_area():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     tabs = a.recurrence.tabs
     figs = [a.trace.figure.fig, tabs.figure("spectrum").fig, tabs.figure("damping").fig,
-            *SweepGrid(PAPER_NINE, ("constant", "stepped")).figures]
+            *SweepGrid(PAPER_NINE, ("constant", "stepped")).figures, a.focus.figure]
     for fig in figs:
         assert not [o for o in fig.center if isinstance(o, Legend)], fig.title.text
         legend, = [o for o in fig.above if isinstance(o, Legend)]
@@ -505,6 +505,25 @@ def test_a_wide_rp_window_is_drawn_in_blocks_of_the_window():
     dens, f = block_density(np.asarray(a.state.rp.matrix), 600, window=(0, 900, 100, 1300))
     assert f == 2
     np.testing.assert_array_equal(pix[::-1], np.round(dens * 255).astype(np.uint8))
+
+
+def test_focus_figure_shows_the_chosen_quantifier_and_follows_the_point(app):
+    focus = app.focus
+    fig = focus.figure
+    assert fig.yaxis[0].axis_label == app.state.focus == "DET"
+    src = _line_source(fig)
+    r, v = app.state.sweep_result.curve("constant", "DET")
+    np.testing.assert_array_equal(src.data["constant"], v)
+    app.state.ric_um = 33.0
+    assert [sp.location for sp in fig.select(type=Span)] == [33.0]
+    app.state.focus = "Trans"
+    assert focus.figure is not fig and focus.pane.object is focus.figure
+    assert focus.figure.yaxis[0].axis_label == "Trans"
+    np.testing.assert_array_equal(_line_source(focus.figure).data["stepped"],
+                                  app.state.sweep_result.curve("stepped", "Trans")[1])
+    assert [sp.location for sp in focus.figure.select(type=Span)] == [33.0]
+    shown = [p.object for p in app.__panel__().main[1].select(pn.pane.Bokeh)]
+    assert any(o is focus.figure for o in shown)             # beside the trace
 
 
 def test_advanced_sections_are_built_when_first_opened():

@@ -25,6 +25,7 @@ from ._page import Page, alert, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .downloads import Downloads
+from .focus_view import FocusView
 from . import notebook
 from .input_widgets import UrlSync
 from .point_views import RecurrenceView, RQATable, TraceView
@@ -113,8 +114,14 @@ class BearingApp(pn.viewable.Viewer):
         # Each item of the main area is laid out on its own, and a text that changes re-lays
         # out its item: the RQA values therefore live apart from the nine sweep figures, which
         # would otherwise be laid out and repainted on every slider move.
-        main = [self.error_box, self.trace, self.recurrence, self.rqa, self.sweep,
-                self.downloads]
+        # The first screen (1600×1000) holds the RIC slider, the trace, the recurrence plot and
+        # one sweep figure with the point's marker (the focus): moving the slider shows all
+        # of them change. Below ~1180 px of window the focus wraps under the trace.
+        self.focus = FocusView(self.state, self.page)
+        top = pn.Row(pn.Column(self.trace, sizing_mode="stretch_width",
+                               styles={"min-width": "520px", "flex": "1 1 520px"}),
+                     self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
+        main = [self.error_box, top, self.recurrence, self.rqa, self.sweep, self.downloads]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(

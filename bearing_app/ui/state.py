@@ -119,6 +119,8 @@ class AppState(param.Parameterized):
                                   label="Quantifiers vs clearance")
     overlay = param.Selector(default="overlaid", objects=["overlaid", "side by side"],
                              label="Constant vs variable")
+    focus = param.Selector(default="DET", objects=list(MEASURES),
+                           label="Quantifier beside the trace")
 
     # --- results (read-only for the user) -------------------------------------------------
     trajectory = param.Parameter(default=None, precedence=-1)

@@ -42,11 +42,12 @@ def test_page_loads_without_console_errors_and_draws_everything(page, server, tm
     tags = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                          "'ColumnDataSource').map(m => Object.keys(m.data).join('|'))")
     assert any(t.startswith("t|ax") for t in tags) and any(t.startswith("url") for t in tags)
-    # nine sweep figures, each with data for both laws, plus four class bands per figure
+    # nine sweep figures and the focus figure beside the trace, each with data for both laws,
+    # plus four class bands per figure
     sweeps = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                            "'ColumnDataSource' && 'ric' in m.data && 'constant' in m.data)"
                            ".map(m => m.data.ric.length)")
-    assert sweeps == [50] * 9
+    assert sweeps == [50] * 10
     bands = page.evaluate("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                           "'ColumnDataSource' && 'x0' in m.data && 'x1' in m.data)"
                           ".map(m => m.data.name.join(','))")

@@ -79,6 +79,34 @@ def _inside(box, width, height):
             and box["x"] + box["width"] <= width and box["y"] + box["height"] <= height)
 
 
+def test_first_screen_holds_the_slider_trace_rp_and_a_sweep_figure(sized, server):
+    """At 1600×1000, without scrolling: the RIC slider, the trace, the recurrence plot and the
+    focus sweep figure with its marker, which follows the slider."""
+    pg = sized(1600, 1000)
+    _open(pg, server.url)
+    _wait_sweep(pg)
+    boxes = {"slider": slider_handle(pg, 0).bounding_box(),
+             "trace": pg.evaluate(FIG_BOX_JS, "Vertical acceleration"),
+             "rp": pg.evaluate(FIG_BOX_JS, "Recurrence plot"),
+             "focus": pg.evaluate(FIG_BOX_JS, "focus")}
+    for name, box in boxes.items():
+        assert _inside(box, 1600, 1000), (name, box)
+    scrolled = pg.evaluate("() => [document.documentElement, ...document.querySelectorAll("
+                           "'#main, .main')].map(e => e.scrollTop)")
+    assert max(scrolled) == 0
+    # the focus figure's marker is at the slider's RIC, and moves with it
+    marker = ("() => [...Bokeh.documents[0].all_models].find(m => m.type === 'Figure' && "
+              "m.name === 'focus').center.find(r => r.type === 'Span').location")
+    assert pg.evaluate(marker) == 15.0
+    bb = boxes["slider"]
+    pg.mouse.move(bb["x"] + bb["width"] / 2, bb["y"] + bb["height"] / 2)
+    pg.mouse.down()
+    pg.mouse.move(bb["x"] + bb["width"] / 2 + 80, bb["y"] + bb["height"] / 2, steps=4)
+    pg.mouse.up()
+    pg.wait_for_function(f"() => ({marker})() > 15.0", timeout=15_000)
+    assert pg.console_errors == []
+
+
 @pytest.mark.parametrize("width", [1600, 1024])
 def test_sweep_grid_titles_fit_and_follow_the_buttons_order(sized, server, width):
     """Three columns on a wide screen, two at 1024 px, every title inside its frame; the

@@ -1,0 +1,81 @@
+"""The focus figure: one chosen quantifier against clearance, in the first screen beside the
+trace, so the RIC slider, the trace, the recurrence plot and where the point sits on a sweep
+curve (the dashed marker) are in view together; the full grid stays further down.
+
+It is one :class:`~.sweep_view.SweepGrid` figure, updated in place like the grid's: new sweep
+data into its source, the marker moved in the second message of an update. Choosing another
+quantifier (or variable law) builds a new figure of ~15 models.
+"""
+
+from __future__ import annotations
+
+import panel as pn
+import param
+
+from . import captions as cap
+from ._page import NOTE, Page, text
+from .state import AppState
+from .sweep_view import SweepGrid
+
+__all__ = ["FocusView"]
+
+
+class FocusView(pn.viewable.Viewer):
+    """The chosen quantifier (:attr:`AppState.focus`) against clearance, both laws overlaid."""
+
+    state = param.ClassSelector(class_=AppState, doc="The state whose sweep is shown")
+
+    #: Width of the view and height of its figure: with the select above it, as tall as the
+    #: trace and its caption beside it.
+    WIDTH, HEIGHT = 430, 258
+
+    def __init__(self, state: AppState, page: Page, **params):
+        super().__init__(state=state, **params)
+        self._page = page
+        self.grid = self._grid()
+        self.pane = page.pane(self.figure, sizing_mode="stretch_width")
+        select = pn.widgets.Select.from_param(state.param.focus, name="", width=90,
+                                              margin=(0, 5, 0, 10))
+        note = text("vs clearance · every quantifier further down", height=24, width=300,
+                    sizing_mode="fixed", styles={**NOTE, "padding-top": "7px"}, margin=(0, 5))
+        self._layout = pn.Column(pn.Row(select, note, height=34), self.pane, width=self.WIDTH,
+                                 height=self.HEIGHT + 40, sizing_mode="fixed")
+        state.param.watch(self._rebuild, ["focus", "variable_law"])
+        state.param.watch(self._on_result, ["sweep_result"])
+        state.param.watch(lambda e: page.later(self._move_marker), ["marker_ric"])
+
+    def __panel__(self):
+        return self._layout
+
+    @property
+    def figure(self):
+        return self.grid.figures[0]
+
+    def _laws(self):
+        s = self.state
+        try:
+            const, var = s.laws()
+            return const.name, var.name
+        except ValueError:
+            return tuple(s.sweep_result.laws) if s.sweep_result is not None else \
+                ("constant", s.variable_law)
+
+    def _grid(self) -> SweepGrid:
+        s = self.state
+        grid = SweepGrid([s.focus], self._laws(), mode="overlaid", ric=s.marker_ric,
+                         result=s.sweep_result, descriptions=cap.MEASURE_INFO,
+                         height=self.HEIGHT)
+        grid.figures[0].name = "focus"
+        return grid
+
+    def _rebuild(self, *events):
+        with self._page.update():
+            self.grid = self._grid()
+            self.pane.object = self.figure
+
+    def _on_result(self, event):
+        with self._page.update():
+            self.grid.update(event.new)
+
+    def _move_marker(self):
+        self.grid.set_marker(self.state.marker_ric)
