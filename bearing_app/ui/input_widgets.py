@@ -61,8 +61,10 @@ def link(widget, state: AppState, name: str, *, widen: bool = False):
             return       # the state's own value coming back
         with passing():
             good = inputs.apply(state, {name: event.new})
-        if name not in good or good[name] != event.new:
-            # refused (or rounded): the widget shows the state's value again
+        if name not in good:
+            # refused: the widget shows the state's value again. A rounded value is not sent
+            # back: 17.500000000000004 from a slider's step shows as 17.5 anyway, and the
+            # browser may have moved on by the time it arrived (the slider would jump back)
             widget.value = getattr(state, name)
 
     def to_widget(event):
