@@ -417,12 +417,12 @@ def test_band_figures_name_the_classes_at_the_top_of_their_bands():
             assert not any(o.lo_um <= x <= o.hi_um for o in others), (c.name, x)
 
 
-def test_legends_sit_outside_the_plot_area():
+def test_legends_sit_outside_the_plot_area(app):
     from bokeh.models import Legend
 
     from bearing_app.ui.sweep_view import SweepGrid
 
-    a = BearingApp(small_state(auto_sweep=False), sync_url=False)
+    a = app
     tabs = a.recurrence.tabs
     figs = [a.trace.figure.fig, tabs.figure("spectrum").fig, tabs.figure("damping").fig,
             *SweepGrid(PAPER_NINE, ("constant", "stepped")).figures, a.focus.figure]
@@ -508,6 +508,10 @@ def test_a_wide_rp_window_is_drawn_in_blocks_of_the_window():
 
 
 def test_focus_figure_shows_the_chosen_quantifier_and_follows_the_point(app):
+    """Built with the first sweep result (a note stands in before), then updated in place."""
+    waiting = BearingApp(small_state(auto_sweep=False), sync_url=False).focus
+    assert waiting.figure is None and "appears when the sweep" in waiting.pane.object.text
+    waiting.state.ric_um = 20.0                               # no figure to move a marker in
     focus = app.focus
     fig = focus.figure
     assert fig.yaxis[0].axis_label == app.state.focus == "DET"

@@ -4,13 +4,14 @@ curve (the dashed marker) are in view together; the full grid stays further down
 
 It is one :class:`~.sweep_view.SweepGrid` figure, updated in place like the grid's: new sweep
 data into its source, the marker moved in the second message of an update. Choosing another
-quantifier (or variable law) builds a new figure of ~15 models.
+quantifier (or variable law) builds a new figure of ~40 models.
 """
 
 from __future__ import annotations
 
 import panel as pn
 import param
+from bokeh.models import Div
 
 from . import captions as cap
 from ._page import NOTE, Page, text
@@ -21,7 +22,11 @@ __all__ = ["FocusView"]
 
 
 class FocusView(pn.viewable.Viewer):
-    """The chosen quantifier (:attr:`AppState.focus`) against clearance, both laws overlaid."""
+    """The chosen quantifier (:attr:`AppState.focus`) against clearance, both laws overlaid.
+
+    Until the first sweep result a note of the figure's size stands in its place, as in the
+    grid below: the empty figure's ~40 models would be built, sent and laid out with every
+    first page for nothing."""
 
     state = param.ClassSelector(class_=AppState, doc="The state whose sweep is shown")
 
@@ -32,8 +37,12 @@ class FocusView(pn.viewable.Viewer):
     def __init__(self, state: AppState, page: Page, **params):
         super().__init__(state=state, **params)
         self._page = page
-        self.grid = self._grid()
-        self.pane = page.pane(self.figure, sizing_mode="stretch_width")
+        self.grid: SweepGrid | None = None
+        self.pane = page.pane(Div(text="The curve appears when the sweep has finished.",
+                                  styles=NOTE, width=self.WIDTH - 20, height=self.HEIGHT),
+                              sizing_mode="stretch_width")
+        if state.sweep_result is not None:
+            self._rebuild()
         select = pn.widgets.Select.from_param(state.param.focus, name="", width=90,
                                               margin=(0, 5, 0, 10))
         note = text("vs clearance · every quantifier further down", height=24, width=300,
@@ -49,7 +58,8 @@ class FocusView(pn.viewable.Viewer):
 
     @property
     def figure(self):
-        return self.grid.figures[0]
+        """The figure shown (None until the first sweep result)."""
+        return None if self.grid is None else self.grid.figures[0]
 
     def _laws(self):
         s = self.state
@@ -57,25 +67,26 @@ class FocusView(pn.viewable.Viewer):
             const, var = s.laws()
             return const.name, var.name
         except ValueError:
-            return tuple(s.sweep_result.laws) if s.sweep_result is not None else \
-                ("constant", s.variable_law)
-
-    def _grid(self) -> SweepGrid:
-        s = self.state
-        grid = SweepGrid([s.focus], self._laws(), mode="overlaid", ric=s.marker_ric,
-                         result=s.sweep_result, descriptions=cap.MEASURE_INFO,
-                         height=self.HEIGHT)
-        grid.figures[0].name = "focus"
-        return grid
+            return tuple(s.sweep_result.laws)
 
     def _rebuild(self, *events):
+        s = self.state
+        if s.sweep_result is None:
+            return
         with self._page.update():
-            self.grid = self._grid()
+            self.grid = SweepGrid([s.focus], self._laws(), mode="overlaid", ric=s.marker_ric,
+                                  result=s.sweep_result, descriptions=cap.MEASURE_INFO,
+                                  height=self.HEIGHT)
+            self.figure.name = "focus"
             self.pane.object = self.figure
 
     def _on_result(self, event):
+        if self.grid is None:
+            self._rebuild()
+            return
         with self._page.update():
             self.grid.update(event.new)
 
     def _move_marker(self):
-        self.grid.set_marker(self.state.marker_ric)
+        if self.grid is not None:
+            self.grid.set_marker(self.state.marker_ric)
