@@ -193,3 +193,21 @@ def test_sweep_status():
     assert cap.sweep_status(False, 1.0, "", 100, 98, ("constant", "stepped")) == (
         "100 points (98 succeeded), laws: constant, stepped; the dashed line marks the "
         "current RIC")
+
+
+def test_pending_changes_name_the_controls_without_units():
+    labels = {"tau": "Delay τ [samples]", "metric": "Norm", "rr": "Target recurrence rate"}
+    changes = {"tau": (5, 6), "metric": ("euclidean", "max"), "rr": (0.05, 0.08)}
+    assert cap.pending_changes(changes, labels) == \
+        "Delay τ = 6, Norm = max, Target recurrence rate = 0.08"
+    assert cap.pending_changes({}, labels) == ""
+
+
+def test_sweep_status_while_the_curves_are_stale():
+    assert cap.sweep_status(True, 0.4, "", 8, 8, ("constant", "stepped"),
+                            pending="Delay τ = 6") == \
+        "recomputing for Delay τ = 6 … 40% — the dimmed curves are for the previous settings"
+    failed = cap.sweep_status(False, 0.0, "bad table", 8, 8, ("constant",), pending="Norm = max")
+    assert "Sweep failed: bad table — the dimmed curves are for the previous settings" in failed
+    # no result yet: nothing is dimmed, nothing is pending
+    assert cap.sweep_status(True, 0.25) == "computing the sweep… 25%"

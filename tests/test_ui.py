@@ -609,8 +609,9 @@ def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
         seen["cancel"] = kw["cancel"]
         return real_sweep(**kw)
 
-    real_sweep = state_mod.sweep
-    monkeypatch.setattr(state_mod, "sweep", spy)
+    from bearing_app.ui import background
+    real_sweep = background.sweep
+    monkeypatch.setattr(background, "sweep", spy)
     # a fresh point (no cache hit), so the sweep is still running when the page closes
     s = small_state(auto_sweep=False, ecc_um=2.0 + random.random() * 1e-3)
     s.start_sweep()

@@ -19,7 +19,7 @@ import threading
 import panel as pn
 from bokeh.models import Div
 
-__all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax"]
+__all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax", "quiet_closed_pages"]
 
 NOTE = {"color": "#555", "font-size": "12px"}
 _ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border-color": "#ffecb5"},
@@ -37,6 +37,9 @@ class Page:
 
     def __init__(self, doc=None):
         self.doc = doc
+        self.closed = False           # the page is gone: nothing is sent any more
+        self.on_close: list = []      # called once when the page is found gone
+        self._seen_connection = False
         self._bokeh_panes: list = []
         self._deferred: list = []
         self._deferred_lock = threading.Lock()
@@ -46,10 +49,42 @@ class Page:
         return self.doc is not None and self.doc.session_context is not None
 
     def dispatch(self, fn):
-        """Run ``fn`` on the session's event loop (results of the sweep thread come here)."""
+        """Run ``fn`` on the session's event loop, the one place Bokeh models may change while
+        a page is served (results of other threads come here); nothing once the page is gone."""
+        if self._gone():
+            return
         if self.served:
-            self.doc.add_next_tick_callback(fn)
+            self.doc.add_next_tick_callback(self._unless_gone(fn))
         else:
+            fn()
+
+    def _unless_gone(self, fn):
+        def run():
+            if not self._gone():
+                fn()
+        return run
+
+    def _gone(self) -> bool:
+        """Closed, or served and its browser tab has disconnected. Bokeh ends a session only
+        ~15–30 s after its tab closed; until then the sweep would run and every update would
+        be written to a closed socket."""
+        if not self.closed and self.served:
+            session = getattr(self.doc.session_context, "_session", None)  # Bokeh's ServerSession
+            n = getattr(session, "connection_count", None)
+            if n:
+                self._seen_connection = True
+            elif n == 0 and self._seen_connection:
+                self.close()
+        return self.closed
+
+    def close(self) -> None:
+        """The page is gone: drop deferred updates, send nothing more, tell :attr:`on_close`."""
+        if self.closed:
+            return
+        self.closed = True
+        with self._deferred_lock:
+            self._deferred = []
+        for fn in self.on_close:
             fn()
 
     def hold(self):
@@ -89,6 +124,8 @@ class Page:
         """Run ``fn`` in the next deferred update: served, all such calls are collected for
         :attr:`DETAIL_DELAY_MS` and sent in one message; in Jupyter or without a page, at once."""
         doc = self.doc
+        if self._gone():
+            return
         if not self.served:
             self.apply([fn])
             return
@@ -105,7 +142,8 @@ class Page:
     def _flush_deferred(self):
         with self._deferred_lock:
             fns, self._deferred = self._deferred, []
-        self.apply(fns)
+        if not self._gone():
+            self.apply(fns)
 
     def apply(self, fns):
         """Run ``fns`` as one update of the page (one message; pushed in Jupyter)."""
@@ -145,6 +183,30 @@ class Page:
             d.owner.param.watch(update, d.name)
         update()
         return pane
+
+
+def quiet_closed_pages() -> None:
+    """Report no traceback for a message that was on its way to a page that closed.
+
+    Panel sends a message's parts as separate socket writes whose futures nobody awaits; when
+    the tab closes in between, each ends as "Task exception was never retrieved" with a
+    ``WebSocketClosedError`` traceback in the server log. A closed page is not an error.
+    Installed once on the server's event loop; every other exception is reported as before."""
+    import asyncio
+
+    from tornado.iostream import StreamClosedError
+    from tornado.websocket import WebSocketClosedError
+
+    loop = asyncio.get_event_loop()
+    if getattr(loop.get_exception_handler(), "_bearing_app", False):
+        return
+
+    def handler(loop, context):
+        if isinstance(context.get("exception"), (WebSocketClosedError, StreamClosedError)):
+            return
+        loop.default_exception_handler(context)
+    handler._bearing_app = True
+    loop.set_exception_handler(handler)
 
 
 def text(html: str, height: int | None = None, styles: dict | None = None, **pane_kw):

@@ -21,7 +21,7 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from ._page import Page, alert, without_mathjax
+from ._page import Page, alert, quiet_closed_pages, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .downloads import Downloads
@@ -68,14 +68,18 @@ class BearingApp(pn.viewable.Viewer):
         self.downloads = Downloads(state)
         self._template = self._build(sync_url)
         self._show_results(details_now=True)
+        if page.served:
+            # a closed tab: no more sends to its socket, and its sweep stops
+            quiet_closed_pages()
+            page.on_close.append(state.close)
+            page.doc.on_session_destroyed(lambda session_context: self.close())
         if start_sweep:
             if page.served:
-                # served: start the sweep once the page is up, so its threads don't compete
-                # with the first render for the two cores; stop it when the page is closed
-                pn.state.onload(state.start_sweep)
-                page.doc.on_session_destroyed(lambda session_context: state.close())
+                # served: start the sweep once the page is up (with the URL's settings), so its
+                # threads don't compete with the first render for the two cores
+                pn.state.onload(self._follow_settings)
             else:
-                state.start_sweep()
+                self._follow_settings()
 
     def __panel__(self):
         return self._template
@@ -84,6 +88,16 @@ class BearingApp(pn.viewable.Viewer):
         # Jupyter: the views without the template, all resources inline (.notebook), so a
         # classroom without internet sees the app
         return notebook.view(self._template)._repr_mimebundle_(include, exclude)
+
+    def _follow_settings(self):
+        """Sweep now, and again after every change of a sweep input (debounced)."""
+        self.state.start_sweep()
+        self.state.auto_sweep = True
+
+    def close(self):
+        """The page is gone: stop its sweep and send it nothing more."""
+        self.page.close()
+        self.state.close()
 
     # --- results → views --------------------------------------------------------------------
     def _on_results(self, *events):

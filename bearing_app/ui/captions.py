@@ -205,12 +205,23 @@ def transient_note(t_transient: float, omega0: float) -> str:
 
 # --- the sweep ----------------------------------------------------------------------------------
 
+def pending_changes(changes: dict, labels: dict) -> str:
+    """``{name: (shown, now)}`` as "Delay τ = 6, Norm = max" (labels without their unit)."""
+    def label(name):
+        return labels.get(name, name).split(" [")[0]
+    return ", ".join(f"{label(n)} = {now if isinstance(now, str) else fmt(now)}"
+                     for n, (_, now) in changes.items())
+
+
 def sweep_status(running: bool, progress: float, error: str = "", n_points: int | None = None,
-                 n_ok: int = 0, laws: Sequence[str] = ()) -> str:
+                 n_ok: int = 0, laws: Sequence[str] = (), pending: str = "") -> str:
     """The line under the sweep's controls: its failure, its progress or what it holds
-    (``n_points`` None: no result yet)."""
+    (``n_points`` None: no result yet; ``pending``: the settings the curves shown lack)."""
+    stale = " — the dimmed curves are for the previous settings" if pending else ""
     if error:
-        return error_text(f"Sweep failed: {error}")
+        return error_text(f"Sweep failed: {error}{stale}")
+    if running and pending:
+        return f"recomputing for {pending} … {progress:.0%}{stale}"
     if running:
         return f"computing the sweep… {progress:.0%}"
     if n_points is None:

@@ -16,19 +16,19 @@ browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, th
 * The RQA size N is the control; the simulation keeps N + (m − 1)τ samples, so no combination
   of τ, m and N can be too short for the embedding.
 * Changing the RIC recomputes only the current point; changing anything else also restarts the
-  clearance sweep in a background thread (the previous one is cancelled). Results computed in a
-  thread are handed to :attr:`dispatch` (the app sets it to the session's event loop).
+  clearance sweep (:mod:`.background`: the running one is cancelled at once, the new one starts
+  when the inputs have been still for :attr:`SWEEP_DEBOUNCE_S`). Until it ends the curves shown
+  are marked :attr:`sweep_stale`, and :meth:`pending_changes` says which settings they lack.
+* Results are published through :attr:`dispatch` (the app sets it to the session's event loop:
+  Bokeh models may only change there), a point only if no newer one was asked for.
 * Every failure ends up as a message in :attr:`error` (point) or :attr:`sweep_error`, never as
   an exception in a callback.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
-import math
 import threading
-import time
 import traceback
 from typing import Callable
 
@@ -42,7 +42,8 @@ from ..recurrence.thresholds import FixedRecurrenceRate
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..study.palette import PAPER_NINE  # the nine measures the paper plots (Figs. 5–8)
 from ..study.presets import DEFAULT, PAPER, Preset
-from ..study.sweep import DEFAULT_GRID_UM, sweep
+from ..study.presets import DEFAULT_GRID_UM
+from .background import SweepRunner
 from ..dynamics.units import OperatingPoint, to_model
 
 __all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
@@ -134,6 +135,10 @@ class AppState(param.Parameterized):
     sweep_progress = param.Number(default=0.0, bounds=(0, 1), precedence=-1)
     sweep_running = param.Boolean(default=False, precedence=-1)
     sweep_error = param.String(default="", precedence=-1)
+    #: The curves shown are of other settings than the controls' (a new sweep is on its way).
+    sweep_stale = param.Boolean(default=False, precedence=-1)
+    #: The controls' values when the sweep shown was started (:meth:`pending_changes`).
+    sweep_settings = param.Dict(default={}, precedence=-1)
 
     #: Controls that change the point but not the sweep.
     POINT_ONLY = ("ric_um", "damping")
@@ -149,6 +154,9 @@ class AppState(param.Parameterized):
     #: Shortest time between two progress updates of the background sweep (the final one,
     #: 100 %, is always sent): ~4 per second instead of one per point (20–30 per second).
     PROGRESS_INTERVAL_S = 0.25
+    #: A sweep starts when the sweep inputs have been still this long (a slider drag or a
+    #: preset changing ten controls starts one sweep, not one per value).
+    SWEEP_DEBOUNCE_S = 0.4
 
     def __init__(self, *, auto_sweep: bool = True, grid_um=DEFAULT_GRID_UM,
                  dispatch: Callable[[Callable[[], None]], None] | None = None,
@@ -162,13 +170,11 @@ class AppState(param.Parameterized):
         #: Context manager around every batch of result updates (the app freezes the bokeh
         #: document there, so the views re-render with one model-graph recomputation).
         self.batch = contextlib.nullcontext
-        self._sweep_lock = threading.Lock()
         self._point_lock = threading.Lock()
         self._compute_lock = threading.Lock()
         self._point_generation = 0
-        self._sweep_cancel: threading.Event | None = None
-        self._sweep_thread: threading.Thread | None = None
-        self._sweep_generation = 0
+        self._runner = SweepRunner(self, debounce_s=self.SWEEP_DEBOUNCE_S, nice=self.SWEEP_NICE,
+                                   progress_interval_s=self.PROGRESS_INTERVAL_S)
         self.param.watch(self._on_point_change, list(self.POINT_ONLY + self.SWEEP_INPUTS))
         self.param.watch(self._on_sweep_change, list(self.SWEEP_INPUTS))
         self.update_point()
@@ -225,7 +231,9 @@ class AppState(param.Parameterized):
         """Simulate the current point and compute its RP and RQA (synchronously, ~20–35 ms here).
 
         Safe when events arrive on several threads (``panel serve --num-threads``): points are
-        computed one at a time and a result is published only if no newer request came in.
+        computed one at a time from a snapshot of the controls, and a result is published (on
+        the page's event loop, through :attr:`dispatch`) only if no newer request came in, so
+        the last value of a burst of slider moves is the one shown, with its own RIC.
         """
         with self._point_lock:
             self._point_generation += 1
@@ -233,38 +241,43 @@ class AppState(param.Parameterized):
         with self._compute_lock:
             if gen != self._point_generation:
                 return  # a newer request is queued behind us; skip this stale one
-            self._update_point()
+            ric = self.ric_um
+            results = self._compute_point()
+        self.dispatch(lambda: self._publish(gen, marker_ric=ric, **results))
 
-    def _update_point(self) -> None:
+    def _compute_point(self) -> dict:
+        """The result parameters of the current point (never raises)."""
         try:
             params = self.model_params()
             sim = self.sim_config()
             settings = self.rqa_settings()
             tr = cached_simulate(params, sim)
             if not tr.success:
-                self._publish(trajectory=tr, rp=None, point=None,
-                              error=f"Simulation failed: {tr.message}")
-                return
+                return dict(trajectory=tr, rp=None, point=None,
+                            error=f"Simulation failed: {tr.message}")
             # one pass: the measures straight from the bit-set, which is also the plot's
             # matrix (rqa_from_matrix would unpack it to N×N and pack it again, ~12 ms)
             res = rqa(tr.ax, settings=settings)
-            self._publish(trajectory=tr, rp=res.recurrence, point=res, error="")
+            return dict(trajectory=tr, rp=res.recurrence, point=res, error="")
         except ValueError as exc:
-            self._publish(trajectory=None, rp=None, point=None, error=str(exc))
+            return dict(trajectory=None, rp=None, point=None, error=str(exc))
         except Exception as exc:  # noqa: BLE001 - never let a callback raise into the server
-            self._publish(trajectory=None, rp=None, point=None,
-                          error=f"Unexpected error ({type(exc).__name__}): {exc}")
             traceback.print_exc()
+            return dict(trajectory=None, rp=None, point=None,
+                        error=f"Unexpected error ({type(exc).__name__}): {exc}")
 
-    def _publish(self, **results) -> None:
-        """Set result parameters together, inside :attr:`batch`."""
+    def _publish(self, gen: int, **results) -> None:
+        """Set result parameters together, inside :attr:`batch`, unless a newer point was
+        asked for since (its own publication follows)."""
+        if gen != self._point_generation:
+            return
         with self.batch():
-            self.param.update(marker_ric=self.ric_um, **results)
+            self.param.update(**results)
 
     # --- the sweep ------------------------------------------------------------------------
     def _on_sweep_change(self, *events):
         if self.auto_sweep:
-            self.start_sweep()
+            self._runner.request()
 
     def sweep_inputs(self):
         base = self.model_params()
@@ -272,73 +285,54 @@ class AppState(param.Parameterized):
                     rqa=self.rqa_settings(), bearing=self.bearing)
 
     def start_sweep(self) -> None:
-        """Cancel any running sweep and start one for the current settings in a thread."""
-        try:
-            inputs = self.sweep_inputs()
-        except ValueError as exc:
-            self.param.update(sweep_error=str(exc), sweep_running=False)
-            return
-        with self._sweep_lock:
-            if self._sweep_cancel is not None:
-                self._sweep_cancel.set()
-            self._sweep_generation += 1
-            gen = self._sweep_generation
-            cancel = threading.Event()
-            self._sweep_cancel = cancel
-        self.param.update(sweep_running=True, sweep_progress=0.0, sweep_error="")
-
-        last = [-math.inf]
-
-        def progress(done, total):
-            # at most every PROGRESS_INTERVAL_S: each update is a message and a re-layout of
-            # the progress bar and status line in every page showing this sweep
-            now = time.monotonic()
-            if gen == self._sweep_generation and (now - last[0] >= self.PROGRESS_INTERVAL_S
-                                                  or done == total):
-                last[0] = now
-                self.dispatch(lambda: self.param.update(sweep_progress=done / total))
-
-        def work():
-            try:
-                res = sweep(**inputs, progress=progress, cancel=cancel,
-                            workers=self.sweep_workers, nice=self.SWEEP_NICE)
-            except cf.CancelledError:
-                return
-            except Exception as exc:  # noqa: BLE001 - reported in the page
-                msg = str(exc) if isinstance(exc, ValueError) else \
-                    f"Unexpected error ({type(exc).__name__}): {exc}"
-                if gen == self._sweep_generation:
-                    self.dispatch(lambda: self._publish_sweep(sweep_error=msg,
-                                                              sweep_running=False))
-                return
-            if gen == self._sweep_generation:
-                self.dispatch(lambda: self._publish_sweep(sweep_result=res, sweep_running=False,
-                                                          sweep_progress=1.0))
-
-        t = threading.Thread(target=work, name=f"sweep-{gen}", daemon=True)
-        self._sweep_thread = t
-        t.start()
+        """Cancel any running sweep and start one for the current settings in a thread (every
+        change of a sweep input does this by itself while :attr:`auto_sweep` is on)."""
+        self._runner.start()
 
     def close(self) -> None:
         """Stop a running sweep and drop its result (the app calls this when its browser
         session ends, so a closed tab does not keep the cores busy)."""
-        with self._sweep_lock:
-            if self._sweep_cancel is not None:
-                self._sweep_cancel.set()
-            self._sweep_generation += 1
+        self._runner.close()
         self.dispatch = lambda fn: None
+
+    def wait_for_sweep(self, timeout: float = 60.0) -> bool:
+        """Block until the latest requested sweep has finished (for tests and notebooks)."""
+        return self._runner.wait(timeout)
+
+    def pending_changes(self) -> dict:
+        """The sweep inputs whose values differ from those of the curves shown:
+        ``{name: (shown, now)}`` (empty while no curves are shown)."""
+        shown = self.sweep_settings
+        if not shown:
+            return {}
+        return {n: (shown.get(n), getattr(self, n)) for n in self.SWEEP_INPUTS
+                if shown.get(n) != getattr(self, n)}
+
+    # the runner's reports (on the page's event loop when served; gen: which sweep)
+    def sweep_pending_changed(self, gen: int) -> None:
+        if self._runner.current(gen):
+            self._publish_sweep(sweep_running=True, sweep_progress=0.0, sweep_error="",
+                                sweep_stale=self.sweep_result is not None)
+
+    def sweep_started(self, gen: int) -> None:
+        self.sweep_pending_changed(gen)
+
+    def sweep_progressed(self, gen: int, fraction: float) -> None:
+        if self._runner.current(gen):
+            self.param.update(sweep_progress=fraction)
+
+    def sweep_finished(self, gen: int, result, settings: dict) -> None:
+        if self._runner.current(gen):
+            self._publish_sweep(sweep_result=result, sweep_settings=settings,
+                                sweep_running=False, sweep_progress=1.0, sweep_stale=False)
+
+    def sweep_failed(self, gen: int, message: str) -> None:
+        if self._runner.current(gen):
+            self._publish_sweep(sweep_error=message, sweep_running=False)
 
     def _publish_sweep(self, **results) -> None:
         with self.batch():
             self.param.update(**results)
-
-    def wait_for_sweep(self, timeout: float = 60.0) -> bool:
-        """Block until the latest sweep has finished (for tests and notebooks)."""
-        t = self._sweep_thread
-        if t is not None:
-            t.join(timeout)
-            return not t.is_alive()
-        return True
 
     # --- presets ----------------------------------------------------------------------------
     def apply_preset(self, name: str) -> None:

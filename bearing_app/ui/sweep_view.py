@@ -59,6 +59,7 @@ class SweepGrid:
         self._bands = bands_source()
         self._sources: list[tuple[str, ColumnDataSource]] = []
         self._spans: list[Span] = []
+        self._lines: list = []          # the law lines' renderers (dimmed while stale)
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
         for meas in self.measures:
@@ -88,6 +89,7 @@ class SweepGrid:
             color = LAW_COLORS.get(law.split("#")[0], "black")
             kw = {"legend_label": law} if legend else {}
             lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
+        self._lines.extend(lines)
         fig.add_tools(HoverTool(renderers=lines[:1], mode="vline",
                                 tooltips=[("RIC", "@ric{0.0} µm")] +
                                 [(law, f"@{{{law}}}{{0.0000}}") for law in laws]))
@@ -120,6 +122,12 @@ class SweepGrid:
                     y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
                 data[law] = y
             src.data = {"ric": ric, **data}
+
+    def set_stale(self, stale: bool) -> None:
+        """Dim the curves while they are of other settings than the controls'."""
+        alpha = 0.25 if stale else 1.0
+        for r in self._lines:
+            r.glyph.line_alpha = alpha
 
     def set_marker(self, ric: float | None) -> None:
         loc = math.nan if ric is None else float(ric)
@@ -170,6 +178,7 @@ class SweepView(pn.viewable.Viewer):
         self.grid: SweepGrid | None = None
         self._grid_panes: list = []
         state.param.watch(self._on_result, ["sweep_result"])
+        state.param.watch(self._on_stale, ["sweep_stale"])
         self._holder = pn.Column(sizing_mode="stretch_width")
         state.param.watch(self._rebuild, ["measures", "overlay", "variable_law"])
         self._rebuild()
@@ -186,7 +195,8 @@ class SweepView(pn.viewable.Viewer):
             visible=s.param.sweep_running)
         status = self._page.watch_text(
             text("", height=20, styles=NOTE), self._status, s.param.sweep_running,
-            s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error)
+            s.param.sweep_progress, s.param.sweep_result, s.param.sweep_error,
+            s.param.sweep_stale)
         return pn.Column(
             heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
                     f"damping{band_key()}", 4),
@@ -203,12 +213,21 @@ class SweepView(pn.viewable.Viewer):
                    styles={"flex-wrap": "wrap"}),
             progress, status, self._holder)
 
-    @staticmethod
-    def _status(running, progress, result, error):
+    def _status(self, running, progress, result, error, stale):
         if result is None:
             return cap.sweep_status(running, progress, error)
+        s = self.state
+        pending = ""
+        if stale:
+            labels = {n: s.param[n].label for n in s.SWEEP_INPUTS}
+            pending = cap.pending_changes(s.pending_changes(), labels) or "new settings"
         return cap.sweep_status(running, progress, error, len(result),
-                                int(np.sum(result.columns["success"])), result.laws)
+                                int(np.sum(result.columns["success"])), result.laws, pending)
+
+    def _on_stale(self, event):
+        if self.grid is not None:
+            with self._page.update():
+                self.grid.set_stale(event.new)
 
     def set_marker(self, ric: float | None) -> None:
         if self.grid is not None:
@@ -237,6 +256,7 @@ class SweepView(pn.viewable.Viewer):
             laws = tuple(s.sweep_result.laws)
         self.grid = SweepGrid(s.measures, laws, mode=s.overlay, ric=s.marker_ric,
                               result=s.sweep_result, descriptions=cap.MEASURE_INFO)
+        self.grid.set_stale(s.sweep_stale)
         grid = self.grid.panel()
         self._grid_panes = [o for o in getattr(grid, "objects", [])
                             if isinstance(o, pn.pane.Bokeh)]
