@@ -16,11 +16,24 @@ from helpers import MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider, slider_handl
 pytestmark = pytest.mark.browser
 
 DONE = "100 points (100 succeeded)"
-# the law lines of the sweep figures: their alpha says whether they are dimmed
-LINE_ALPHAS_JS = ("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
-                  "'GlyphRenderer' && m.glyph.type === 'Line' && 'ric' in m.data_source.data && "
-                  "!('c' in m.data_source.data)).map(m => m.glyph.line_alpha.value ?? "
-                  "m.glyph.line_alpha)")
+# the law lines of the sweep figures on screen (from the rendered views: a rebuilt grid's old
+# models may linger in the document): their alpha says whether they are dimmed
+LINE_ALPHAS_JS = """() => {
+  const out = [], seen = new Set();
+  const visit = (v) => {
+    if (!v || seen.has(v)) return;
+    seen.add(v);
+    for (const rv of (v.renderer_views ? v.renderer_views.values() : [])) {
+      const m = rv.model;
+      if (m.type === 'GlyphRenderer' && m.glyph.type === 'Line' && 'ric' in m.data_source.data
+          && !('c' in m.data_source.data))
+        out.push(m.glyph.line_alpha.value ?? m.glyph.line_alpha);
+    }
+    for (const c of (v.child_views || [])) visit(c);
+  };
+  for (const v of Bokeh.index.roots) visit(v);
+  return out;
+}"""
 
 
 def _open(page, url):
@@ -43,8 +56,8 @@ def _sweep_json(page, tmp_path, name) -> dict:
     return json.loads(path.read_text())
 
 
-def _det(doc, law="stepped"):
-    return [r["DET"] for r in doc["rows"] if r["law"] == law]
+def _det(doc):
+    return [(r["law"], r["ric_um"], r["DET"]) for r in doc["rows"]]
 
 
 def _change_and_check(page, tmp_path, change, expect_status, check_meta):
@@ -52,11 +65,16 @@ def _change_and_check(page, tmp_path, change, expect_status, check_meta):
     done, the curves are bright again and the download carries the new inputs and values."""
     before = _sweep_json(page, tmp_path, "before.json")
     change()
-    page.wait_for_selector(f"text=recomputing for {expect_status}", timeout=10_000)
+    page.wait_for_selector(f"text=/recomputing for .*{re.escape(expect_status)}/",
+                           timeout=10_000)
     alphas = page.evaluate(LINE_ALPHAS_JS)
     assert alphas and all(abs(a - 0.25) < 1e-9 for a in alphas), alphas
     _wait_done(page)
-    page.wait_for_function(f"() => ({LINE_ALPHAS_JS})().every(a => a === 1)", timeout=5_000)
+    try:
+        page.wait_for_function(f"() => ({LINE_ALPHAS_JS})().every(a => a === 1)",
+                               timeout=5_000)
+    except Exception:
+        raise AssertionError(f"still dimmed after the sweep: {page.evaluate(LINE_ALPHAS_JS)}")
     after = _sweep_json(page, tmp_path, "after.json")
     check_meta(before["meta"], after["meta"])
     assert _det(after) != _det(before)
