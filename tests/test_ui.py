@@ -528,6 +528,11 @@ def test_focus_figure_shows_the_chosen_quantifier_and_follows_the_point(app):
     assert [sp.location for sp in focus.figure.select(type=Span)] == [33.0]
     shown = [p.object for p in app.__panel__().main[1].select(pn.pane.Bokeh)]
     assert any(o is focus.figure for o in shown)             # beside the trace
+    lines = [r for r in focus.figure.renderers if r.glyph.__class__.__name__ == "Line"]
+    app.state.sweep_stale = True                             # dimmed with the grid's curves
+    assert [r.glyph.line_alpha for r in lines] == [0.25, 0.25]
+    app.state.sweep_stale = False
+    assert [r.glyph.line_alpha for r in lines] == [1.0, 1.0]
 
 
 def test_advanced_sections_are_built_when_first_opened():

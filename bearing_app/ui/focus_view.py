@@ -3,8 +3,9 @@ trace, so the RIC slider, the trace, the recurrence plot and where the point sit
 curve (the dashed marker) are in view together; the full grid stays further down.
 
 It is one :class:`~.sweep_view.SweepGrid` figure, updated in place like the grid's: new sweep
-data into its source, the marker moved in the second message of an update. Choosing another
-quantifier (or variable law) builds a new figure of ~40 models.
+data into its source, the marker moved in the second message of an update, the curves dimmed
+while they are stale. Choosing another quantifier (or variable law) builds a new figure of ~40
+models.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ class FocusView(pn.viewable.Viewer):
                                  height=self.HEIGHT + 40, sizing_mode="fixed")
         state.param.watch(self._rebuild, ["focus", "variable_law"])
         state.param.watch(self._on_result, ["sweep_result"])
+        state.param.watch(self._on_stale, ["sweep_stale"])
         state.param.watch(lambda e: page.later(self._move_marker), ["marker_ric"])
 
     def __panel__(self):
@@ -78,6 +80,7 @@ class FocusView(pn.viewable.Viewer):
                                   result=s.sweep_result, descriptions=cap.MEASURE_INFO,
                                   height=self.HEIGHT)
             self.figure.name = "focus"
+            self.grid.set_stale(s.sweep_stale)
             self.pane.object = self.figure
 
     def _on_result(self, event):
@@ -86,6 +89,11 @@ class FocusView(pn.viewable.Viewer):
             return
         with self._page.update():
             self.grid.update(event.new)
+
+    def _on_stale(self, event):
+        if self.grid is not None:
+            with self._page.update():
+                self.grid.set_stale(event.new)
 
     def _move_marker(self):
         if self.grid is not None:
