@@ -7,23 +7,9 @@ import time
 import numpy as np
 import pytest
 
-from bearing_app.study.cache import ResultCache
 from bearing_app.ui import background
-from bearing_app.ui.state import AppState
 
-GRID = (5.0, 15.0, 30.0, 42.0)
-
-
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path, monkeypatch):
-    from bearing_app.study import cache
-    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
-
-
-def small_state(**kw):
-    kw.setdefault("n_rp", 300)
-    kw.setdefault("t_transient", 200.0)
-    return AppState(grid_um=GRID, **kw)
+from app_state_helpers import _private_cache, small_state  # noqa: F401 (a fixture)
 
 
 @pytest.fixture

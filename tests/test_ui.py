@@ -12,26 +12,13 @@ import pytest
 from bokeh.models import GlyphRenderer, Span
 
 from bearing_app._version import __version__
-from bearing_app.study.cache import ResultCache
 from bearing_app.recurrence.measures import MEASURES
 from bearing_app.ui import captions
 from bearing_app.ui import state as state_mod
 from bearing_app.ui.app import BearingApp
 from bearing_app.ui.state import PAPER_NINE, PRESETS, AppState, parse_table
 
-GRID = (5.0, 15.0, 30.0, 42.0)
-
-
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path, monkeypatch):
-    from bearing_app.study import cache
-    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
-
-
-def small_state(**kw):
-    kw.setdefault("n_rp", 300)
-    kw.setdefault("t_transient", 200.0)
-    return AppState(grid_um=GRID, **kw)
+from app_state_helpers import GRID, _private_cache, small_state  # noqa: F401 (a fixture)
 
 
 def test_state_computes_a_point_and_its_rqa():
