@@ -21,3 +21,19 @@ def small_state(**kw):
     kw.setdefault("n_rp", 300)
     kw.setdefault("t_transient", 200.0)
     return AppState(grid_um=GRID, **kw)
+
+
+def two_point_state(**kw):
+    """An AppState that never sweeps by itself, over two clearances (the input and page tests)."""
+    return AppState(auto_sweep=False, grid_um=(5.0, 15.0), n_rp=300, t_transient=200.0, **kw)
+
+
+@pytest.fixture
+def app():
+    """A BearingApp of :func:`two_point_state` with every advanced section built."""
+    from bearing_app.ui.app import BearingApp
+
+    a = BearingApp(two_point_state(), sync_url=False)
+    for card in a.controls.advanced_cards:
+        card.collapsed = False
+    return a

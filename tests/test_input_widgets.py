@@ -9,28 +9,11 @@ import param
 import pytest
 from panel.io.location import Location
 
-from bearing_app.study.cache import ResultCache
-from bearing_app.ui.app import BearingApp
 from bearing_app.ui.input_widgets import UrlSync
-from bearing_app.ui.state import AppState
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path, monkeypatch):
-    from bearing_app.study import cache
-    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
-
-
-def small_state(**kw):
-    return AppState(auto_sweep=False, grid_um=(5.0, 15.0), n_rp=300, t_transient=200.0, **kw)
-
-
-@pytest.fixture
-def app():
-    a = BearingApp(small_state(), sync_url=False)
-    for card in a.controls.advanced_cards:          # every section built
-        card.collapsed = False
-    return a
+from app_state_helpers import _private_cache, app  # noqa: F401 (fixtures)
+from app_state_helpers import two_point_state as small_state
 
 
 def _widgets(app) -> dict[str, list]:

@@ -8,9 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import panel as pn
-import pytest
 
-from bearing_app.study.cache import ResultCache
 from bearing_app.ui import captions as cap
 from bearing_app.ui.app import BearingApp
 from bearing_app.ui.state import AppState
@@ -18,22 +16,8 @@ from bearing_app.ui.state import AppState
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "05_app.ipynb"
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path, monkeypatch):
-    from bearing_app.study import cache
-    monkeypatch.setattr(cache, "_default", ResultCache(tmp_path / "cache"))
-
-
-def small_state(**kw):
-    return AppState(auto_sweep=False, grid_um=(5.0, 15.0), n_rp=300, t_transient=200.0, **kw)
-
-
-@pytest.fixture
-def app():
-    a = BearingApp(small_state(), sync_url=False)
-    for card in a.controls.advanced_cards:          # every section built
-        card.collapsed = False
-    return a
+from app_state_helpers import _private_cache, app  # noqa: F401 (fixtures)
+from app_state_helpers import two_point_state as small_state
 
 
 def _controls_with_widgets(app) -> set[str]:
