@@ -117,3 +117,26 @@ def test_close_stops_the_debounced_start(sweeps):
     s.close()
     time.sleep(s.SWEEP_DEBOUNCE_S + 0.3)
     assert len(sweeps) == 1 and s.sweep_result.meta["rqa"]["tau"] == 5
+
+
+def test_a_new_law_renames_the_grid_in_place_and_dims_it_before_its_sweep_reports():
+    """A new variable law renames the figures' lines at once, before the debounced sweep
+    starts: the same figures (no rebuild: seconds in the browser), dimmed meanwhile, the new
+    law a gap until its sweep arrives."""
+    from bearing_app.ui._page import Page
+    from bearing_app.ui.sweep_view import SweepView
+
+    s = small_state(auto_sweep=True)
+    assert s.wait_for_sweep(120)
+    view = SweepView(s, Page())
+    assert {r.glyph.line_alpha for r in view.grid._lines} == {1.0}
+    figures = list(view.grid.figures)
+    deferred = []                                 # served: reports arrive on a later tick
+    s.dispatch = deferred.append
+    s.variable_law = "linear"
+    assert not s.sweep_stale and deferred         # the report of the change is still queued
+    assert view.grid.laws[1] == "linear" and view.grid.figures == figures
+    assert {r.glyph.line_alpha for r in view.grid._lines} == {0.25}
+    data = view.grid._sources[0][1].data
+    assert np.isnan(data["linear"]).all() and not np.isnan(data["constant"]).any()
+    s.close()

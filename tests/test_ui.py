@@ -592,6 +592,27 @@ def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():
     assert len(src.data["ric"]) == 0
 
 
+def test_sweep_grid_renames_a_law_in_lines_legends_tooltips_and_titles():
+    from bearing_app.study.palette import LAW_COLORS
+    from bearing_app.ui.sweep_view import SweepGrid
+
+    for mode in ("overlaid", "side by side"):
+        grid = SweepGrid(["DET", "L"], ("constant", "stepped"), mode=mode)
+        fresh = SweepGrid(["DET", "L"], ("constant", "linear"), mode=mode)
+        grid.set_laws(("constant", "linear"))
+        for fig, ref in zip(grid.figures, fresh.figures):
+            assert fig.title.text == ref.title.text
+            lines = [(r.glyph.y, r.glyph.line_color) for r in fig.renderers if r in grid._lines]
+            assert lines == [(r.glyph.y, r.glyph.line_color) for r in ref.renderers
+                             if r in fresh._lines]
+            assert ("linear", LAW_COLORS["linear"]) in lines or mode == "side by side"
+            assert [i.label for i in (fig.legend[0].items if fig.legend else [])] == \
+                [i.label for i in (ref.legend[0].items if ref.legend else [])]
+        assert [h.tooltips for h in grid._hovers] == [h.tooltips for h in fresh._hovers]
+        assert [sorted(src.data) for _, src in grid._sources] == \
+            [sorted(src.data) for _, src in fresh._sources]
+
+
 def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     import random
 

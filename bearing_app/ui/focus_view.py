@@ -4,8 +4,8 @@ curve (the dashed marker) are in view together; the full grid stays further down
 
 It is one :class:`~.sweep_view.SweepGrid` figure, updated in place like the grid's: new sweep
 data into its source, the marker moved in the second message of an update, the curves dimmed
-while they are stale. Choosing another quantifier (or variable law) builds a new figure of ~40
-models.
+while they are stale. A new variable law renames its lines in place; choosing another quantifier
+builds a new figure of ~40 models.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from bokeh.models import Div
 from . import captions as cap
 from ._page import NOTE, Page, text
 from .state import AppState
-from .sweep_view import SweepGrid
+from .sweep_view import SweepGrid, shown_laws
 
 __all__ = ["FocusView"]
 
@@ -50,7 +50,8 @@ class FocusView(pn.viewable.Viewer):
                     sizing_mode="fixed", styles={**NOTE, "padding-top": "7px"}, margin=(0, 5))
         self._layout = pn.Column(pn.Row(select, note, height=34), self.pane, width=self.WIDTH,
                                  height=self.HEIGHT + 40, sizing_mode="fixed")
-        state.param.watch(self._rebuild, ["focus", "variable_law"])
+        state.param.watch(self._rebuild, ["focus"])
+        state.param.watch(self._on_law, ["variable_law"])
         state.param.watch(self._on_result, ["sweep_result"])
         state.param.watch(self._on_stale, ["sweep_stale"])
         state.param.watch(lambda e: page.later(self._move_marker), ["marker_ric"])
@@ -63,25 +64,23 @@ class FocusView(pn.viewable.Viewer):
         """The figure shown (None until the first sweep result)."""
         return None if self.grid is None else self.grid.figures[0]
 
-    def _laws(self):
-        s = self.state
-        try:
-            const, var = s.laws()
-            return const.name, var.name
-        except ValueError:
-            return tuple(s.sweep_result.laws)
-
     def _rebuild(self, *events):
         s = self.state
         if s.sweep_result is None:
             return
         with self._page.update():
-            self.grid = SweepGrid([s.focus], self._laws(), mode="overlaid", ric=s.marker_ric,
+            self.grid = SweepGrid([s.focus], shown_laws(s), mode="overlaid", ric=s.marker_ric,
                                   result=s.sweep_result, descriptions=cap.MEASURE_INFO,
                                   height=self.HEIGHT)
             self.figure.name = "focus"
-            self.grid.set_stale(s.sweep_stale)
+            self.grid.set_stale(s.sweep_stale or bool(s.pending_changes()))
             self.pane.object = self.figure
+
+    def _on_law(self, event):
+        if self.grid is not None:
+            with self._page.update():
+                self.grid.set_laws(shown_laws(self.state), self.state.sweep_result)
+                self.grid.set_stale(self.state.sweep_stale or bool(self.state.pending_changes()))
 
     def _on_result(self, event):
         if self.grid is None:

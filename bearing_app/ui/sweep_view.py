@@ -23,6 +23,7 @@ import math
 import numpy as np
 import panel as pn
 import param
+from bokeh.core.properties import value
 from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
 from bokeh.plotting import figure
 
@@ -34,7 +35,7 @@ from ._page import NOTE, Page, heading, text
 from .figures import band_labels, bands_source, lean, legend_above
 from .state import AppState
 
-__all__ = ["SweepGrid", "SweepView"]
+__all__ = ["SweepGrid", "SweepView", "shown_laws"]
 
 _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 
@@ -60,6 +61,7 @@ class SweepGrid:
         self._sources: list[tuple[str, ColumnDataSource]] = []
         self._spans: list[Span] = []
         self._lines: list = []          # the law lines' renderers (dimmed while stale)
+        self._hovers: list[HoverTool] = []
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
         for meas in self.measures:
@@ -71,11 +73,8 @@ class SweepGrid:
         self.set_marker(ric)
 
     def _figure(self, measure: str, laws, legend: bool, x_range, y_range):
-        title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
-        desc = self.descriptions.get(measure)
-        if desc:
-            title = f"{title}: {desc}"
-        fig = figure(height=self.height, sizing_mode="stretch_width", tools=_TOOLS, title=title,
+        fig = figure(height=self.height, sizing_mode="stretch_width", tools=_TOOLS,
+                     title=self._title(measure, laws),
                      x_range=x_range, y_range=y_range, x_axis_label="RIC (µm)",
                      y_axis_label=measure, toolbar_location="right", min_border_right=5,
                      name=f"sweep:{measure}")
@@ -90,9 +89,9 @@ class SweepGrid:
             kw = {"legend_label": law} if legend else {}
             lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
         self._lines.extend(lines)
-        fig.add_tools(HoverTool(renderers=lines[:1], mode="vline",
-                                tooltips=[("RIC", "@ric{0.0} µm")] +
-                                [(law, f"@{{{law}}}{{0.0000}}") for law in laws]))
+        hover = HoverTool(renderers=lines[:1], mode="vline", tooltips=_tooltips(laws))
+        fig.add_tools(hover)
+        self._hovers.append(hover)
         span = Span(location=math.nan, dimension="height", line_color="black",
                     line_dash="dashed", line_width=1, level="overlay")
         fig.add_layout(span)
@@ -101,6 +100,11 @@ class SweepGrid:
         self._sources.append((measure, src))
         self._spans.append(span)
         return lean(fig)
+
+    def _title(self, measure: str, laws) -> str:
+        title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
+        desc = self.descriptions.get(measure)
+        return f"{title}: {desc}" if desc else title
 
     def update(self, result) -> None:
         """Show a :class:`~bearing_app.study.sweep.SweepResult` (None: empty curves). A law the
@@ -122,6 +126,26 @@ class SweepGrid:
                     y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
                 data[law] = y
             src.data = {"ric": ric, **data}
+
+    def set_laws(self, laws, result=None) -> None:
+        """Rename the laws in place (a new variable law): columns, lines, colours, legends,
+        tooltips and titles follow, and ``result`` is shown again (a law it does not hold is a
+        gap). Rebuilding the grid instead would cost the browser seconds for ~500 models."""
+        laws = tuple(laws)
+        rename = dict(zip(self.laws, laws))
+        self.laws = laws
+        for (measure, src), fig, hover in zip(self._sources, self.figures, self._hovers):
+            names = [rename[k] for k in src.data if k != "ric"]
+            for r in fig.renderers:
+                if r in self._lines:
+                    r.glyph.y = rename[r.glyph.y]
+                    r.glyph.line_color = LAW_COLORS.get(r.glyph.y.split("#")[0], "black")
+            for item in (fig.legend[0].items if fig.legend else []):
+                item.label = value(rename[item.label.value])
+            hover.tooltips = _tooltips(names)
+            fig.title.text = self._title(measure, names)
+            src.data = {"ric": [], **{law: [] for law in names}}
+        self.update(result)
 
     def set_stale(self, stale: bool) -> None:
         """Dim the curves while they are of other settings than the controls'."""
@@ -152,6 +176,10 @@ class SweepGrid:
                          sizing_mode="stretch_width", stylesheets=[css])
 
 
+def _tooltips(laws) -> list:
+    return [("RIC", "@ric{0.0} µm")] + [(law, f"@{{{law}}}{{0.0000}}") for law in laws]
+
+
 def band_key() -> str:
     """The colour key of the clearance bands drawn in the sweep figures (same colours, the
     swatch a little stronger than the bands' 12 % so it reads on white)."""
@@ -180,7 +208,8 @@ class SweepView(pn.viewable.Viewer):
         state.param.watch(self._on_result, ["sweep_result"])
         state.param.watch(self._on_stale, ["sweep_stale"])
         self._holder = pn.Column(sizing_mode="stretch_width")
-        state.param.watch(self._rebuild, ["measures", "overlay", "variable_law"])
+        state.param.watch(self._rebuild, ["measures", "overlay"])
+        state.param.watch(self._on_law, ["variable_law"])
         self._rebuild()
         self._layout = self._build()
 
@@ -233,6 +262,14 @@ class SweepView(pn.viewable.Viewer):
         if self.grid is not None:
             self.grid.set_marker(ric)
 
+    def _on_law(self, event):
+        if self.grid is None:
+            return
+        with self._page.update():
+            self.grid.set_laws(shown_laws(self.state), self.state.sweep_result)
+            # renamed before the sweep it starts reports back: dim at once
+            self.grid.set_stale(self.state.sweep_stale or bool(self.state.pending_changes()))
+
     def _on_result(self, event):
         if self.grid is None or event.new is None:
             self._rebuild()
@@ -249,16 +286,21 @@ class SweepView(pn.viewable.Viewer):
             self._holder.objects = [text("The curves appear when the sweep has finished.",
                                          height=20, styles=NOTE)]
             return
-        try:
-            const, var = s.laws()
-            laws = (const.name, var.name)
-        except ValueError:
-            laws = tuple(s.sweep_result.laws)
-        self.grid = SweepGrid(s.measures, laws, mode=s.overlay, ric=s.marker_ric,
+        self.grid = SweepGrid(s.measures, shown_laws(s), mode=s.overlay, ric=s.marker_ric,
                               result=s.sweep_result, descriptions=cap.MEASURE_INFO)
-        self.grid.set_stale(s.sweep_stale)
+        self.grid.set_stale(s.sweep_stale or bool(s.pending_changes()))
         grid = self.grid.panel()
         self._grid_panes = [o for o in getattr(grid, "objects", [])
                             if isinstance(o, pn.pane.Bokeh)]
         self._page.track(self._grid_panes)
         self._holder.objects = [grid]
+
+
+def shown_laws(state: AppState) -> tuple[str, str]:
+    """The (constant, variable) law names of the controls (those of the result shown while the
+    controls hold an invalid law)."""
+    try:
+        const, var = state.laws()
+        return const.name, var.name
+    except ValueError:
+        return tuple(state.sweep_result.laws)

@@ -60,21 +60,34 @@ def _det(doc):
     return [(r["law"], r["ric_um"], r["DET"]) for r in doc["rows"]]
 
 
+# every 25 ms: does the status line say "recomputing for <what>", and the lines' alphas
+SAMPLE_JS = """(what) => {
+  window._samples = [];
+  const status = () => [...Bokeh.documents[0].all_models].some(
+    m => typeof m.text === 'string' && m.text.includes('recomputing for')
+         && m.text.includes(what));
+  window._sampler = setInterval(() => window._samples.push(
+    {recomputing: status(), alphas: (%s)()}), 25);
+}""" % LINE_ALPHAS_JS
+
+
 def _change_and_check(page, tmp_path, change, expect_status, check_meta):
-    """Apply ``change``; see the curves dimmed with "recomputing for …"; when the sweep is
-    done, the curves are bright again and the download carries the new inputs and values."""
+    """Apply ``change``; while the status says "recomputing for …" the curves are dimmed
+    (sampled in the page, so a fast sweep cannot slip past); when the sweep is done, the curves
+    are bright again and the download carries the new inputs and values."""
     before = _sweep_json(page, tmp_path, "before.json")
+    page.evaluate(SAMPLE_JS, expect_status)
     change()
-    page.wait_for_selector(f"text=/recomputing for .*{re.escape(expect_status)}/",
-                           timeout=10_000)
-    alphas = page.evaluate(LINE_ALPHAS_JS)
-    assert alphas and all(abs(a - 0.25) < 1e-9 for a in alphas), alphas
+    page.wait_for_function("() => window._samples.some(s => s.recomputing)", timeout=10_000)
     _wait_done(page)
     try:
         page.wait_for_function(f"() => ({LINE_ALPHAS_JS})().every(a => a === 1)",
                                timeout=5_000)
     except Exception:
         raise AssertionError(f"still dimmed after the sweep: {page.evaluate(LINE_ALPHAS_JS)}")
+    samples = page.evaluate("() => { clearInterval(window._sampler); return window._samples; }")
+    during = [s["alphas"] for s in samples if s["recomputing"]]
+    assert during and all(a and all(abs(x - 0.25) < 1e-9 for x in a) for a in during), during
     after = _sweep_json(page, tmp_path, "after.json")
     check_meta(before["meta"], after["meta"])
     assert _det(after) != _det(before)
