@@ -73,6 +73,16 @@ def test_inputs_load_no_panel_and_no_bokeh():
                                   "outside the allowed range [0, 10000] (µm). Kept "
                                   "'1:0.10, 25:0.05, 50:0.01'."),
     ({"ricum": "42"}, "In the link, ricum = 42 is not a setting of this app, so it was ignored."),
+    ({"measures": '["DET","L","DET"]'}, "In the link, Quantifiers vs clearance = "
+                                         "'[\"DET\",\"L\",\"DET\"]' names DET more than once: "
+                                         "each may appear once. Kept DET, L, LAM, TT, Vmax, T2, "
+                                         "RTE, Clust, Trans."),
+    ({"measures": "[" + ",".join(['"DET"'] * 500) + "]"},
+     "In the link, Quantifiers vs clearance = '[\"DET\",\"DET\",\"DET\",\"DET\",\"DET\","
+     "\"DET\",\"DET\",\"DET\",\"DET\",\"DET\"'… is 3001 characters long: at most 2000 are "
+     "taken. Kept DET, L, LAM, TT, Vmax, T2, RTE, Clust, Trans."),
+    ({"table": "1:0.1, " * 400}, "In the link, Table law is 2800 characters long: at most 2000 "
+                                 "are taken. Kept '1:0.10, 25:0.05, 50:0.01'."),
 ])
 def test_a_bad_link_value_is_said_and_kept_out(state, query, message):
     before = state.settings_dict()

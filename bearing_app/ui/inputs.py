@@ -28,6 +28,10 @@ __all__ = ["InputError", "apply", "allowed", "check", "from_text", "to_text", "t
 #: few enough to drop the binary noise of slider steps.
 DIGITS = 12
 
+#: Longest text a control takes (a damping table of 50 points is ~700 characters): a longer
+#: one is refused before it is parsed, so a hostile link cannot make the server work for it.
+MAX_TEXT = 2000
+
 
 class InputError(ValueError):
     """A value a control refuses; the text says what the control allows."""
@@ -100,6 +104,9 @@ def allowed(p: param.Parameter, lo=None, hi=None, why: str = "") -> str:
 
 def from_text(p: param.Parameter, raw: str):
     """A URL's text as the control's value (InputError if it is not of the control's kind)."""
+    if len(raw) > MAX_TEXT:
+        raise InputError(f"{'Table law ' if p.name == 'table' else ''}is {len(raw)} "
+                         f"characters long: at most {MAX_TEXT} are taken")
     text = raw.strip()
     if isinstance(p, param.Boolean):
         if text.lower() in ("true", "false"):
@@ -173,6 +180,9 @@ def check(state: AppState, name: str, value, values: Mapping | None = None, *,
         bad = [v for v in (value if isinstance(value, list) else [value]) if v not in p.objects]
         if bad or not isinstance(value, list):
             raise InputError(f"is not allowed: it must be {allowed(p)}")
+        twice = sorted({v for v in value if value.count(v) > 1})
+        if twice:     # one figure per entry: a link repeating one could make hundreds
+            raise InputError(f"names {', '.join(twice)} more than once: each may appear once")
         return list(value)
     if isinstance(p, param.Selector):
         if value not in p.objects:
@@ -180,6 +190,9 @@ def check(state: AppState, name: str, value, values: Mapping | None = None, *,
         return value
     if isinstance(p, param.Number):
         return _check_number(state, name, value, get if cross else None)
+    if isinstance(value, str) and len(value) > MAX_TEXT:
+        raise InputError(f"{'Table law ' if name == 'table' else ''}is {len(value)} characters "
+                         f"long: at most {MAX_TEXT} are taken")
     if name == "table":
         try:
             parse_table(value)
@@ -260,7 +273,10 @@ def apply(state: AppState, changes: Mapping, *, text: bool = False, link: bool =
 
 
 def _typed(raw, text: bool) -> str:
-    """A refused value as the user gave it: a URL's number as typed, other text quoted."""
+    """A refused value as the user gave it: a URL's number as typed, other text quoted (a
+    long one cut, the message says how long it was)."""
+    if isinstance(raw, str) and len(raw) > 80:
+        return repr(raw[:60]) + "…"
     if text and isinstance(raw, str):
         try:
             float(raw)
