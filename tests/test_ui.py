@@ -479,6 +479,39 @@ def test_zooming_into_the_rp_shows_the_visible_window_pair_by_pair():
     assert (r.reset_start, r.reset_end, r.bounds) == (0, 1500, (0, 1500))
 
 
+def test_the_main_views_are_rendered_before_publication_and_equal_those_rendered_after(
+        monkeypatch):
+    """The trace and the RP of a new point are rendered in the computing thread (the state's
+    ``prepare`` hook); the page's loop only assigns them, and they are the views it would have
+    rendered itself, zoomed window included."""
+    from bearing_app.ui import figures, rp_figure
+
+    calls = []
+    for mod, name in ((rp_figure, "_render"), (figures, "_trace_data")):
+        real = getattr(mod, name)
+        monkeypatch.setattr(mod, name, lambda *a, _r=real, _n=name: calls.append(_n) or _r(*a))
+    a = BearingApp(small_state(auto_sweep=False, n_rp=1500), sync_url=False)
+    fig, trace = a.recurrence.figure, a.trace.figure
+    fig.fig.x_range.update(start=700, end=900)
+    fig.fig.y_range.update(start=100, end=300)
+    deferred = []
+    a.state.dispatch = deferred.append               # served: published on a later tick
+    calls.clear()
+    a.state.ric_um = 40.0
+    assert sorted(calls) == ["_render", "_trace_data"] and len(deferred) == 1
+    deferred.pop()()
+    assert sorted(calls) == ["_render", "_trace_data"]        # nothing rendered on the loop
+    shown = (dict(fig.source.data), {k: np.array(v) for k, v in trace.source.data.items()})
+    a.state.prepare = None                                    # rendered on the loop instead
+    a.state.ric_um = 15.0
+    deferred.pop()()
+    a.state.ric_um = 40.0
+    deferred.pop()()
+    assert fig.source.data == shown[0] and fig.window == (700, 900, 100, 300)
+    for k, v in shown[1].items():
+        np.testing.assert_array_equal(trace.source.data[k], v)
+
+
 def test_a_wide_rp_window_is_drawn_in_blocks_of_the_window():
     from bearing_app.recurrence.matrix import block_density
 

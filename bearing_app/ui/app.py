@@ -58,6 +58,7 @@ class BearingApp(pn.viewable.Viewer):
         page.DETAIL_DELAY_MS = self.DETAIL_DELAY_MS
         state.dispatch = page.dispatch
         state.batch = page.hold
+        state.prepare = self._prepare
         self.trace = TraceView(state, page)
         self.recurrence = RecurrenceView(state, page)
         self.rqa = RQATable(state, page)
@@ -117,6 +118,12 @@ class BearingApp(pn.viewable.Viewer):
                 self._show_details()
         if not details_now:
             self.page.later(self._show_details)
+
+    def _prepare(self, results: dict) -> None:
+        # in the thread that computed the point: the first message's payloads, ready to assign
+        s = self.state
+        self.trace.figure.prerender(results.get("trajectory"), s.units, s.show_y)
+        self.recurrence.figure.prerender(results.get("rp"))
 
     def _show_details(self):
         for view in (self.trace, self.recurrence, self.rqa):

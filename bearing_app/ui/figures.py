@@ -95,6 +95,7 @@ class TraceFigure:
                                                                     ("X″", "@ax{0.0000}")]))
         legend_above(self.fig).click_policy = "hide"
         self.units = "SI"
+        self._ready: tuple | None = None      # ((trajectory, units, show_y), data): prerender
         lean(self.fig)
 
     def update(self, trajectory, units: str = "SI", show_y: bool = False) -> None:
@@ -102,17 +103,30 @@ class TraceFigure:
             self.fig.xaxis.axis_label, self.fig.yaxis.axis_label = self.LABELS[units]
             self.units = units
         self.ay.visible = bool(show_y)
-        if trajectory is None:
-            self.source.data = {"t": [], "ax": [], "ay": []}
-            return
-        s = scales()
-        t = np.asarray(trajectory.t)
-        ax, ay = np.asarray(trajectory.ax), np.asarray(trajectory.ay)
-        if units == "SI":
-            t, ax, ay = t / s.omega0 * 1e3, ax * s.a0, ay * s.a0
-        # Y″ is sent only when shown: a slider move then carries two columns, not three
-        self.source.data = {"t": _f32(t), "ax": _f32(ax),
-                            "ay": _f32(ay) if show_y else np.full(len(t), np.nan, np.float32)}
+        ready, self._ready = self._ready, None
+        key = (trajectory, units, bool(show_y))
+        if ready is not None and ready[0] == key:
+            self.source.data = ready[1]
+        else:
+            self.source.data = _trace_data(*key)
+
+    def prerender(self, trajectory, units: str = "SI", show_y: bool = False) -> None:
+        """Convert ``trajectory`` for :meth:`update` ahead of time, in the thread that computed
+        it (off the page's event loop)."""
+        self._ready = ((trajectory, units, bool(show_y)), _trace_data(trajectory, units, show_y))
+
+
+def _trace_data(trajectory, units: str, show_y: bool) -> dict:
+    if trajectory is None:
+        return {"t": [], "ax": [], "ay": []}
+    s = scales()
+    t = np.asarray(trajectory.t)
+    ax, ay = np.asarray(trajectory.ax), np.asarray(trajectory.ay)
+    if units == "SI":
+        t, ax, ay = t / s.omega0 * 1e3, ax * s.a0, ay * s.a0
+    # Y″ is sent only when shown: a slider move then carries two columns, not three
+    return {"t": _f32(t), "ax": _f32(ax),
+            "ay": _f32(ay) if show_y else np.full(len(t), np.nan, np.float32)}
 
 
 class PhaseFigure:

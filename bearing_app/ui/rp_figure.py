@@ -56,7 +56,8 @@ def rp_png(density: np.ndarray) -> bytes:
                 + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
 
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 3, 0, 0, 0))
-            + chunk(b"PLTE", palette) + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
+            # level 1: 1.3 ms for a 500×500 plot against 4.0 ms at 6, for 26 kB instead of 18
+            + chunk(b"PLTE", palette) + chunk(b"IDAT", zlib.compress(raw.tobytes(), 1))
             + chunk(b"IEND", b""))
 
 
@@ -90,6 +91,7 @@ class RecurrenceFigure:
         #: Block size and pixel repeat of the image shown (f pairs per pixel, k pixels per pair).
         self.block, self.repeat = 1, 1
         self.on_zoom: Callable[[], None] = self.show_window
+        self._ready: tuple | None = None      # (rp, window, view) rendered by prerender
         self._own_change = False
         for rng in (self.fig.x_range, self.fig.y_range):
             rng.on_change("start", self._range_changed)
@@ -137,29 +139,50 @@ class RecurrenceFigure:
         finally:
             self._own_change = False
 
+    def prerender(self, rp) -> None:
+        """Render ``rp`` as :meth:`update` will draw it, ahead of time: called in the thread
+        that computed the point, so the page's event loop only assigns the result (the density,
+        PNG and base64 are ~5–40 ms of a slider move, more on a loaded machine)."""
+        window = self.window if rp is not None and rp.n == self.n else None
+        self._ready = (rp, window, None if rp is None else _render(rp, window, self.max_px))
+
     def _draw(self, window) -> None:
-        rp, n = self.rp, self.rp.n
-        if window is None:
-            img, f = rp_density(rp, self.max_px)
-            x0, y0, w, h = 0, 0, n, n
+        rp = self.rp
+        ready = self._ready
+        if ready is not None and ready[0] is rp and ready[1] == window:
+            view = ready[2]
         else:
-            x0, x1, y0, y1 = window
-            # rows of the image go up the y axis, its columns along x (R is symmetric)
-            img, f = rp_density(rp, self.max_px, (y0, y1, x0, x1))
-            w, h = x1 - x0, y1 - y0
-        k = max(1, self.max_px // max(img.shape)) if window is not None and f == 1 else 1
-        if k > 1:
-            img = np.repeat(np.repeat(img, k, axis=0), k, axis=1)
-        png = rp_png(img)
-        self.png_bytes = len(png)
-        self.window, self.block, self.repeat = window, f, k
-        url = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
-        self.source.data = {"url": [url], "x": [x0], "y": [y0 + h], "w": [w], "h": [h]}
-        title = self.TITLE if window is None else (
-            f"{self.TITLE}: i {x0}–{x1}, j {y0}–{y1}, "
-            + ("every pair" if f == 1 else f"{f}×{f}-pair blocks"))
-        if self.fig.title.text != title:
-            self.fig.title.text = title
+            view = _render(rp, window, self.max_px)
+        self._ready = None
+        self.png_bytes = view["png_bytes"]
+        self.window, self.block, self.repeat = window, view["block"], view["repeat"]
+        self.source.data = view["data"]
+        if self.fig.title.text != view["title"]:
+            self.fig.title.text = view["title"]
+
+
+def _render(rp, window, max_px: int) -> dict:
+    """What :class:`RecurrenceFigure` shows of ``rp`` in ``window`` (None: all of it): the
+    image source's data, title, block size and pixel repeat. No model is touched."""
+    n = rp.n
+    if window is None:
+        img, f = rp_density(rp, max_px)
+        x0, y0, w, h = 0, 0, n, n
+    else:
+        x0, x1, y0, y1 = window
+        # rows of the image go up the y axis, its columns along x (R is symmetric)
+        img, f = rp_density(rp, max_px, (y0, y1, x0, x1))
+        w, h = x1 - x0, y1 - y0
+    k = max(1, max_px // max(img.shape)) if window is not None and f == 1 else 1
+    if k > 1:
+        img = np.repeat(np.repeat(img, k, axis=0), k, axis=1)
+    png = rp_png(img)
+    url = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+    title = RecurrenceFigure.TITLE if window is None else (
+        f"{RecurrenceFigure.TITLE}: i {x0}–{x1}, j {y0}–{y1}, "
+        + ("every pair" if f == 1 else f"{f}×{f}-pair blocks"))
+    return {"data": {"url": [url], "x": [x0], "y": [y0 + h], "w": [w], "h": [h]},
+            "title": title, "block": f, "repeat": k, "png_bytes": len(png)}
 
 
 def _clip(start, end, n: int) -> tuple[int, int]:

@@ -20,7 +20,8 @@ browser and reusable from a notebook (``AppState().param.update(ric_um=42)``, th
   when the inputs have been still for :attr:`SWEEP_DEBOUNCE_S`). Until it ends the curves shown
   are marked :attr:`sweep_stale`, and :meth:`pending_changes` says which settings they lack.
 * Results are published through :attr:`dispatch` (the app sets it to the session's event loop:
-  Bokeh models may only change there), a point only if no newer one was asked for.
+  Bokeh models may only change there), a point only if no newer one was asked for; before
+  that, :attr:`prepare` may render views from them in the computing thread.
 * Every failure ends up as a message in :attr:`error` (point) or :attr:`sweep_error`, never as
   an exception in a callback.
 """
@@ -170,6 +171,9 @@ class AppState(param.Parameterized):
         #: Context manager around every batch of result updates (the app freezes the bokeh
         #: document there, so the views re-render with one model-graph recomputation).
         self.batch = contextlib.nullcontext
+        #: Called with a new point's results in the thread that computed them, before they are
+        #: published: the app renders its heaviest views there, off the page's event loop.
+        self.prepare: Callable[[dict], None] | None = None
         self._point_lock = threading.Lock()
         self._compute_lock = threading.Lock()
         self._point_generation = 0
@@ -243,6 +247,11 @@ class AppState(param.Parameterized):
                 return  # a newer request is queued behind us; skip this stale one
             ric = self.ric_um
             results = self._compute_point()
+            if self.prepare is not None and gen == self._point_generation:
+                try:
+                    self.prepare(results)
+                except Exception:  # noqa: BLE001 - the views render it themselves then
+                    traceback.print_exc()
         self.dispatch(lambda: self._publish(gen, marker_ric=ric, **results))
 
     def _compute_point(self) -> dict:
