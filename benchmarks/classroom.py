@@ -1,0 +1,184 @@
+"""Benchmark: a class opening the app at once — N real Chromium pages against one server.
+
+For each N (default 1 5 10 20 30) a fresh server with an empty result cache is started, N pages
+are opened at the same moment (one browser, one context each), and then each page moves the
+RIC slider a few times, in turn. Printed per N:
+
+* first page: from the server's start until the page shows its first point (trace data),
+  median and worst over the pages;
+* slider: mouse release → new trace data in the page, median and p95 over all moves;
+* sweep finished: until the page's status line says "100 points", median and worst;
+* the server's peak RSS and its CPU seconds; requests that left loopback (refused).
+
+Everything is loopback only and bounded in time (``--timeout`` per N); a page that did not get
+there in time is counted as such, not waited for.
+
+    .venv/bin/python benchmarks/classroom.py [--pages 1 5 10 20 30] [--moves 3] [--timeout 300]
+
+Targets (2 cores): with 20 pages against an empty cache, first page ≤ 2.5× the single-page
+time, slider median ≤ 0.6 s and p95 ≤ 2 s, sweep ≤ 2× the single-page sweep, nothing outside
+loopback; with 30 pages the server stays up and every page becomes usable.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
+
+from helpers import AppServer, MARK_MOUSEUP_JS, drag_slider, launch_chromium  # noqa: E402
+
+LOCAL = re.compile(r"^(https?|wss?)://(localhost|127\.0\.0\.1)(:\d+)?/|^(data|blob|about):")
+_HAS_POINT = ("() => !!(window.Bokeh && Bokeh.documents.length && [...Bokeh.documents[0]"
+              ".all_models].some(m => m.type === 'ColumnDataSource' && 'ax' in m.data && "
+              "m.data.ax.length > 0))")
+_SWEEP_DONE = ("() => !!(window.Bokeh && Bokeh.documents.length && [...Bokeh.documents[0]"
+               ".all_models].some(m => typeof m.text === 'string' && "
+               "m.text.includes('100 points (100 succeeded)')))")
+_WATCH_TRACE = """() => {
+  window.__trace = [];
+  const src = [...Bokeh.documents[0].all_models].find(
+    m => m.type === 'ColumnDataSource' && 'ax' in m.data && 't' in m.data);
+  src.change.connect(() => window.__trace.push(performance.now()));
+}"""
+
+
+def _proc_stats(pid: int) -> tuple[float, float]:
+    """(RSS in MB, CPU seconds) of a process and its children, from /proc."""
+    rss, cpu = 0.0, 0.0
+    tick = os.sysconf("SC_CLK_TCK")
+    pids = [pid]
+    try:
+        pids += [int(p) for p in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        pass
+    for p in pids:
+        try:
+            status = Path(f"/proc/{p}/status").read_text()
+            rss += int(re.search(r"VmRSS:\s+(\d+)", status).group(1)) / 1024
+            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+            cpu += (int(fields[11]) + int(fields[12])) / tick
+        except (OSError, AttributeError):
+            pass
+    return rss, cpu
+
+
+def _poll(pages, js, started_epoch, deadline, times):
+    """Until ``deadline``: for each page not yet in ``times``, its epoch-relative time at which
+    ``js`` first held (seconds since the server's start)."""
+    while len(times) < len(pages) and time.time() < deadline:
+        for i, page in enumerate(pages):
+            if i in times:
+                continue
+            try:
+                if page.evaluate(js):
+                    times[i] = time.time() - started_epoch
+            except Exception:  # noqa: BLE001 - a page still loading
+                pass
+        time.sleep(0.05)
+    return times
+
+
+def run(n: int, moves: int, timeout: float, browser) -> dict:
+    outside: list[str] = []
+    with tempfile.TemporaryDirectory() as cache:
+        srv = AppServer(cache, timeout=120).start()
+        try:
+            contexts, pages = [], []
+            for _ in range(n):
+                ctx = browser.new_context(viewport={"width": 1600, "height": 1000})
+                ctx.route("**/*", lambda r: r.continue_() if LOCAL.match(r.request.url)
+                          else (outside.append(r.request.url), r.abort()))
+                contexts.append(ctx)
+                pages.append(ctx.new_page())
+            for page in pages:                              # all at once: do not wait
+                page.goto(srv.url, wait_until="commit")
+            deadline = time.time() + timeout
+            peak_rss = 0.0
+            first = _poll(pages, _HAS_POINT, srv.started_epoch, deadline, {})
+            lat = []
+            for page in pages:
+                if pages.index(page) not in first:
+                    continue
+                page.evaluate(MARK_MOUSEUP_JS)
+                page.evaluate(_WATCH_TRACE)
+            for k in range(moves):
+                for i, page in enumerate(pages):
+                    if i not in first or time.time() > deadline:
+                        continue
+                    drag_slider(page, 0, 30 if k % 2 == 0 else -25)
+                    up = page.evaluate("() => window.__mouseups.at(-1)")
+                    try:
+                        page.wait_for_function("(up) => window.__trace.some(t => t > up)",
+                                               arg=up, timeout=max(1, deadline - time.time())
+                                               * 1000)
+                        t = page.evaluate("(up) => window.__trace.find(t => t > up)", up)
+                        lat.append((t - up) / 1000)
+                    except Exception:  # noqa: BLE001 - timed out: counted below
+                        lat.append(float("inf"))
+                    peak_rss = max(peak_rss, _proc_stats(srv.proc.pid)[0])
+            sweep = _poll(pages, _SWEEP_DONE, srv.started_epoch, deadline, {})
+            rss, cpu = _proc_stats(srv.proc.pid)
+            alive = srv.proc.poll() is None
+            for ctx in contexts:
+                ctx.close()
+        finally:
+            srv.stop()
+    return {"n": n, "first": first, "lat": lat, "sweep": sweep, "rss": max(rss, peak_rss),
+            "cpu": cpu, "outside": outside, "alive": alive}
+
+
+def _q(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(round(q * (len(xs) - 1))))] if xs else float("nan")
+
+
+def report(r: dict) -> str:
+    n, first, sweep, lat = r["n"], list(r["first"].values()), list(r["sweep"].values()), r["lat"]
+    med = statistics.median
+    return (f"{n:3d} pages | first page {med(first) if first else float('nan'):6.1f} s median, "
+            f"{max(first) if first else float('nan'):6.1f} worst ({len(first)}/{n}) | slider "
+            f"{med(lat) if lat else float('nan'):5.2f} s median, {_q(lat, 0.95):5.2f} p95 | "
+            f"sweep {med(sweep) if sweep else float('nan'):6.1f} s median, "
+            f"{max(sweep) if sweep else float('nan'):6.1f} worst ({len(sweep)}/{n}) | "
+            f"RSS {r['rss']:5.0f} MB, CPU {r['cpu']:6.1f} s | outside loopback "
+            f"{len(r['outside'])} | server {'up' if r['alive'] else 'DOWN'}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--pages", type=int, nargs="+", default=[1, 5, 10, 20, 30])
+    ap.add_argument("--moves", type=int, default=3)
+    ap.add_argument("--timeout", type=float, default=300.0, help="seconds per N")
+    args = ap.parse_args(argv)
+    from playwright.sync_api import sync_playwright
+
+    results = []
+    with sync_playwright() as p:
+        browser = launch_chromium(p)
+        try:
+            for n in args.pages:
+                results.append(run(n, args.moves, args.timeout, browser))
+                print(report(results[-1]), flush=True)
+        finally:
+            browser.close()
+    one = next((r for r in results if r["n"] == 1), None)
+    if one and one["first"] and one["sweep"]:
+        f1, s1 = one["first"][0], one["sweep"][0]
+        for r in results:
+            if r["n"] > 1 and r["first"] and r["sweep"]:
+                print(f"{r['n']:3d} pages / 1 page: first page "
+                      f"{statistics.median(r['first'].values()) / f1:.2f}×, sweep "
+                      f"{statistics.median(r['sweep'].values()) / s1:.2f}×")
+
+
+if __name__ == "__main__":
+    main()
