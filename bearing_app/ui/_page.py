@@ -53,11 +53,9 @@ class Page:
         a page is served (results of other threads come here); nothing once the page is gone."""
         if self._gone():
             return
-        if self.served and not _on_its_loop(self.doc):
+        if self.served:
             self.doc.add_next_tick_callback(self._unless_gone(fn))
         else:
-            # already in this page's locked callback (a control's change on the loop thread):
-            # a detour through the next tick would cost the slider path a turn of the loop
             fn()
 
     def _unless_gone(self, fn):
@@ -185,15 +183,6 @@ class Page:
             d.owner.param.watch(update, d.name)
         update()
         return pane
-
-
-def _on_its_loop(doc) -> bool:
-    """True in a callback that holds ``doc``'s lock on its event loop's thread, where models may
-    change at once (Panel's own test, as in ``pn.state.execute``)."""
-    try:
-        return bool(pn.state._unblocked(doc))
-    except Exception:       # a Panel without this private test: always take the safe detour
-        return False
 
 
 def quiet_closed_pages() -> None:

@@ -28,7 +28,7 @@ def page(browser):
     pg = ctx.new_page()
     pg.console_errors = []
     pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
-    pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
+    pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e} {e.stack[:400]}"))
     yield pg
     ctx.close()
 
