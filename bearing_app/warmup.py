@@ -18,6 +18,7 @@ _STEPS = [
     ("bearing_app.dynamics.damping", "_warm"),
     ("bearing_app.dynamics.integrator", "_warm"),
     ("bearing_app.recurrence.measures", "_warm"),
+    ("bearing_app.recurrence.surrogates", "_warm"),
 ]
 
 #: numba's BLAS probe imports this module (and with it all of scipy.linalg).

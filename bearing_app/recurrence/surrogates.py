@@ -136,3 +136,7 @@ def spectrum_error(x, s) -> float:
     ax = np.abs(fft.rfft(np.asarray(x, dtype=float)))
     a_s = np.abs(fft.rfft(np.asarray(s, dtype=float), axis=-1))
     return float(np.max(np.linalg.norm(a_s - ax, axis=-1)) / math.sqrt(float(np.sum(ax * ax))))
+
+
+def _warm() -> None:
+    iaaft(np.sin(np.arange(64) * 0.3) + 0.01 * np.arange(64), 2, seed=0, max_iter=3)

@@ -40,8 +40,9 @@ from .point import (PointResult, analyse_samples, failed_point, get_point, point
 __all__ = ["WindowsResult", "analyse_windows", "check_windows", "check_surrogates",
            "SURROGATE_MAX_ITER"]
 
-#: iAAFT rounds per surrogate at most (docs/rqa.md §5).
-SURROGATE_MAX_ITER = 1000
+#: iAAFT rounds per surrogate at most in a sweep (docs/rqa.md §5: the spectrum is within ≈ 7 % at
+#: 100 rounds for the impacting bearing, ≈ 5 % at the fixed point after ≈ 500, for 5× the time).
+SURROGATE_MAX_ITER = 100
 
 
 def check_windows(windows, n_samples: int) -> int:

@@ -1,0 +1,191 @@
+"""Benchmark: the sweep with K windows per point, and iAAFT surrogates.
+
+The app's default preset (Δτ = 0.2, n = 1520 samples per window, τ_transient = 1000, the default
+tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cores, JIT warmed.
+
+(a) K = 1 cold (fresh cache directory) — the peer;
+(b) K = 8 cold, no surrogates — target ≤ 4 s on 2 cores; its ratio to (a), against the ideal
+    split: the simulation part grows like (τ_tr + 8·n·Δτ)/(τ_tr + n·Δτ) ≈ 2.6×, the RQA part 8×
+    (both parts are timed on their own, serially, at the 42 µm stepped point);
+(c) K = 8 again, from the in-memory cache; (d) from disk (a new ResultCache) — target ≤ 50 ms;
+(e) K = 8 cold after K = 4 on the same cache (the interior windows reused);
+(f) iAAFT, 19 surrogates of one 1520-sample window (42 µm, stepped), at the sweep's 100 rounds
+    and to the fixed point, against a plain numpy/scipy implementation (one surrogate at a
+    time, a full argsort per round; same random start, same result) — target ≤ 20 ms.
+
+    .venv/bin/python benchmarks/windows.py [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+
+import numpy as np
+from scipy import fft
+
+from bearing_app.dynamics.integrator import simulate
+from bearing_app.dynamics.damping import as_law
+from bearing_app.dynamics.params import Bearing, ModelParams
+from bearing_app.recurrence.measures import rqa
+from bearing_app.recurrence.surrogates import iaaft, spectrum_error
+from bearing_app.study.cache import ResultCache
+from bearing_app.study.presets import DEFAULT, DEFAULT_GRID_UM, DEFAULT_LAWS
+from bearing_app.study.sweep import point_params, sweep
+from bearing_app.study.windows import SURROGATE_MAX_ITER
+from bearing_app.dynamics.units import to_model
+from bearing_app.warmup import warm_up
+
+SIM, RQA = DEFAULT.sim_for(), DEFAULT.rqa
+BASE = to_model(DEFAULT.operating)
+K = 8
+COLD_TARGET_S, CACHE_TARGET_S, IAAFT_TARGET_S = 4.0, 0.050, 0.020
+
+
+def run(cache, windows):
+    t0 = time.perf_counter()
+    res = sweep(DEFAULT_GRID_UM, DEFAULT_LAWS, base=BASE, sim=SIM, rqa=RQA, cache=cache,
+                windows=windows)
+    return time.perf_counter() - t0, res
+
+
+def cold(repeat, windows, tmp_root, before=None):
+    times = []
+    store = None
+    for k in range(repeat):
+        store = ResultCache(tempfile.mkdtemp(prefix=f"w{windows}-{k}-", dir=tmp_root))
+        if before is not None:
+            run(store, before)
+        times.append(run(store, windows)[0])
+    return times, store
+
+
+def best(times, fn=min):
+    return fn(times)
+
+
+def parts():
+    """Serial seconds of the simulation and of the RQA of one point, K = 1 and K = 8."""
+    p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
+    out = {}
+    for k in (1, K):
+        run_cfg = SIM if k == 1 else SIM.replace(n_samples=k * SIM.n_samples)
+        ts, tr = [], None
+        for _ in range(5):
+            t0 = time.perf_counter()
+            tr = simulate(p, run_cfg)
+            ts.append(time.perf_counter() - t0)
+        ax = np.asarray(tr.ax)
+        tq = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for w in range(k):
+                rqa(np.ascontiguousarray(ax[w * SIM.n_samples:(w + 1) * SIM.n_samples]),
+                    settings=RQA)
+            tq.append(time.perf_counter() - t0)
+        out[k] = (min(ts), min(tq))
+    return out
+
+
+def plain_iaaft(x, n_sur, seed, max_iter):
+    """The peer: textbook iAAFT, one surrogate at a time, a full argsort per round."""
+    n = x.size
+    xs, amp = np.sort(x), np.abs(fft.rfft(x))
+    start = np.argsort(np.random.default_rng(seed).random((n_sur, n)), axis=1)
+    out = np.empty((n_sur, n))
+    for i in range(n_sur):
+        order = start[i]
+        s = np.empty(n)
+        s[order] = xs
+        for _ in range(max_iter):
+            spec = fft.rfft(s)
+            spec = amp * np.exp(1j * np.angle(spec))
+            new = np.argsort(fft.irfft(spec, n))
+            s = np.empty(n)
+            s[new] = xs
+            if np.array_equal(new, order):
+                break
+            order = new
+        out[i] = s
+    return out
+
+
+def timed(fn, repeat):
+    ts, res = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = fn()
+        ts.append(time.perf_counter() - t0)
+    return ts, res
+
+
+def bench_iaaft(repeat):
+    p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
+    x = np.asarray(simulate(p, SIM).ax)
+    rows = []
+    for max_iter in (SURROGATE_MAX_ITER, 1000):
+        t_ours, s_ours = timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter), repeat)
+        t_peer, s_peer = timed(lambda: plain_iaaft(x, 19, 1, max_iter), max(1, repeat // 2))
+        rows.append((max_iter, min(t_ours), min(t_peer), spectrum_error(x, s_ours),
+                     bool(np.array_equal(s_ours, s_peer))))
+    return rows
+
+
+def verdict(t, target):
+    limit = f"{target * 1e3:g} ms" if target < 1 else f"{target:g} s"
+    return f"target ≤ {limit}: {'met' if t <= target else 'MISSED'}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="cold runs per variant (default 3)")
+    ap.add_argument("--hits", type=int, default=20, help="cache-hit runs (default 20)")
+    args = ap.parse_args(argv)
+    cores = os.cpu_count() or 1
+    print(f"windows benchmark: {len(DEFAULT_GRID_UM)} × {len(DEFAULT_LAWS)} = "
+          f"{len(DEFAULT_GRID_UM) * len(DEFAULT_LAWS)} points, K = {K}, {cores} cores")
+    print(f"  {SIM}\n  {RQA}")
+    warm_up()
+    iaaft(np.sin(np.arange(100.0)), 2, seed=0, max_iter=2)
+    print(f"  load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    with tempfile.TemporaryDirectory(prefix="bearing-win-") as tmp_root:
+        t1, _ = cold(args.repeat, 1, tmp_root)
+        t8, store = cold(args.repeat, K, tmp_root)
+        t_mem = [run(store, K)[0] for _ in range(args.hits)]
+        t_disk = [run(ResultCache(store.directory), K)[0] for _ in range(args.hits)]
+        t8_after4, _ = cold(args.repeat, K, tmp_root, before=4)
+    t1_none = [run(None, 1)[0] for _ in range(args.repeat)]
+    t8_none = [run(None, K)[0] for _ in range(args.repeat)]
+    sp = parts()
+    print()
+    print(f"(a) K = 1 cold            best {min(t1):.3f} s   median {statistics.median(t1):.3f} s")
+    print(f"(b) K = {K} cold            best {min(t8):.3f} s   median {statistics.median(t8):.3f} s"
+          f"   {verdict(min(t8), COLD_TARGET_S)}")
+    print(f"    without a cache: K = 1 best {min(t1_none):.3f} s, K = {K} best {min(t8_none):.3f} s "
+          f"(ratio {min(t8_none) / min(t1_none):.2f}×; writing the cache costs "
+          f"{min(t1) - min(t1_none):+.2f} s and {min(t8) - min(t8_none):+.2f} s)")
+    print(f"    ratio (b)/(a): best {min(t8) / min(t1):.2f}×, median "
+          f"{statistics.median(t8) / statistics.median(t1):.2f}×")
+    print(f"    one point, serial: simulation {sp[1][0] * 1e3:.1f} → {sp[K][0] * 1e3:.1f} ms "
+          f"({sp[K][0] / sp[1][0]:.2f}×, ideal "
+          f"{(SIM.t_transient + K * SIM.n_samples * SIM.dt) / (SIM.t_transient + SIM.n_samples * SIM.dt):.2f}×), "
+          f"RQA {sp[1][1] * 1e3:.1f} → {sp[K][1] * 1e3:.1f} ms ({sp[K][1] / sp[1][1]:.2f}×, "
+          f"ideal {K}×)")
+    print(f"(c) K = {K} from memory     best {min(t_mem) * 1e3:.2f} ms   "
+          f"{verdict(min(t_mem), CACHE_TARGET_S)}")
+    print(f"(d) K = {K} from disk       best {min(t_disk) * 1e3:.2f} ms   median "
+          f"{statistics.median(t_disk) * 1e3:.2f} ms   {verdict(min(t_disk), CACHE_TARGET_S)}")
+    print(f"(e) K = {K} after K = 4     best {min(t8_after4):.3f} s   (interior windows 0–2 "
+          f"reused; the runs are simulated again)")
+    for max_iter, t_ours, t_peer, err, same in bench_iaaft(max(3, args.repeat)):
+        print(f"(f) iAAFT 19 × 1520, max_iter {max_iter:4d}: {t_ours * 1e3:7.1f} ms vs plain "
+              f"{t_peer * 1e3:7.1f} ms ({t_peer / t_ours:.1f}× faster), spectrum error "
+              f"{err:.3f}, identical to the plain one: {same}   {verdict(t_ours, IAAFT_TARGET_S)}")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
