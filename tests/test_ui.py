@@ -361,7 +361,7 @@ def test_sweep_figures_hover_only_on_the_first_law_line():
             hover, = fig.select(type=HoverTool)
             lines = [r for r in fig.renderers if isinstance(getattr(r, "glyph", None), Line)]
             assert hover.renderers == lines[:1]
-            laws = [k for k in lines[0].data_source.data if k != "ric"]
+            laws = [k for k in lines[0].data_source.data if k != "ric" and "::" not in k]
             assert [t[0] for t in hover.tooltips] == ["RIC", *laws]
 
 

@@ -7,6 +7,11 @@ when the inputs have been still for :attr:`~SweepRunner.debounce_s`, so a slider
 values costs one sweep. Every result, progress step and error reaches the state through its
 ``dispatch`` (the session's event loop when served), and only if no newer sweep was asked for
 in the meantime: a cancelled or superseded sweep never overwrites the curves.
+
+With more than one window or with surrogates, a sweep runs in two passes: first the one-window
+sweep (as fast as ever, and usually cached), published as soon as it is done, then the sweep of
+all windows and surrogates, whose result replaces it with the median lines and their bands. The
+progress bar covers both, each pass weighted by its number of RQAs.
 """
 
 from __future__ import annotations
@@ -103,9 +108,24 @@ class SweepRunner:
                 last[0] = now
                 state.dispatch(lambda: state.sweep_progressed(gen, done / total))
 
+        n_win, n_sur = inputs.get("windows", 1), inputs.get("surrogates", 0)
+        two_pass = n_win > 1 or n_sur > 0
+        share = 1.0 / (1.0 + n_win * (1 + n_sur)) if two_pass else 1.0
+
+        def first(done, total):
+            progress(done * share, total)
+
+        def second(done, total):
+            progress(total * share + done * (1.0 - share), total)
+
         try:
-            res = sweep(**inputs, progress=progress, cancel=cancel,
-                        workers=state.sweep_workers, nice=self.nice)
+            run = dict(progress=first, cancel=cancel, workers=state.sweep_workers, nice=self.nice)
+            if two_pass:
+                curves = sweep(**{**inputs, "windows": 1, "surrogates": 0}, **run)
+                if self.current(gen):
+                    state.dispatch(lambda: state.sweep_curves_ready(gen, curves, settings))
+                run["progress"] = second
+            res = sweep(**inputs, **run)
         except cf.CancelledError:
             return
         except Exception as exc:  # noqa: BLE001 - reported in the page

@@ -228,3 +228,35 @@ def sweep_status(running: bool, progress: float, error: str = "", n_points: int 
         return "no sweep yet"
     return (f"{n_points} points ({n_ok} succeeded), laws: {', '.join(laws)}; "
             "the dashed line marks the current RIC")
+
+
+def eta2_table(result, bands_pending: bool = False, running: bool = False) -> str:
+    """The table "how much of each quantifier is clearance": η² per law (docs/rqa.md §5),
+    the measures sorted by the variable law's η², largest first."""
+    head = ("<div class='eta2-table' style='font-size:0.85rem'><b>How much of each quantifier "
+            "is clearance</b> — η², the share of its variance over all windows that lies "
+            "between clearances (1: all clearance, 0: all window noise)")
+    if result is None or (bands_pending or running) and result.n_windows == 1:
+        wait = "computing the windows…" if bands_pending or running else "no sweep yet"
+        return f"{head}<div class='eta2-status'>{wait}</div></div>"
+    if result.n_windows < 2:
+        return (f"{head}<div class='eta2-status'>undefined with one window per clearance: "
+                "set the windows per point K to 2 or more</div></div>")
+    rows = result.explained_table()
+    laws = result.laws
+    by = {(e.law, e.measure): e for e in rows}
+    order = [e.measure for e in rows if e.law == laws[-1]]
+
+    def cell(e):
+        if not math.isfinite(e.eta2):
+            return "<td title='" + e.note.replace("'", "’") + "'>—</td>"
+        return f"<td title='F = {e.f:.3g}, p = {e.p:.2g}'>{e.eta2:.2f}</td>"
+
+    body = "".join(f"<tr><td>{m}</td>{''.join(cell(by[(law, m)]) for law in laws)}</tr>"
+                   for m in order)
+    header = "".join(f"<th>{law}</th>" for law in laws)
+    sur = (f", {result.n_surrogates} surrogates per window (grey band)"
+           if result.n_surrogates else "")
+    return (f"{head}<div class='eta2-status'>{result.n_windows} windows per point{sur}; "
+            "hover a value for F and p</div><table class='eta2-values' style='border-collapse:"
+            f"collapse'><tr><th>measure</th>{header}</tr>{body}</table></div>")

@@ -43,7 +43,7 @@ from ..recurrence.thresholds import FixedRecurrenceRate
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..study.palette import PAPER_NINE  # the nine measures the paper plots (Figs. 5–8)
 from ..study.presets import DEFAULT, PAPER, Preset
-from ..study.presets import DEFAULT_GRID_UM
+from ..study.presets import DEFAULT_GRID_UM, WINDOWS_SPEC
 from .background import SweepRunner
 from ..dynamics.units import OperatingPoint, to_model
 
@@ -124,6 +124,11 @@ class AppState(param.Parameterized):
     focus = param.Selector(default="DET", objects=list(MEASURES),
                            label="Quantifier beside the trace")
 
+    # --- the sweep's spread: windows and surrogates (docs/rqa.md §5) -----------------------
+    windows = _int(WINDOWS_SPEC, 1, (1, 32), "Windows per point K")
+    surrogates = param.Selector(default=0, objects={"off": 0, "19": 19, "39": 39},
+                                label="Surrogates per window")
+
     # --- results (read-only for the user) -------------------------------------------------
     trajectory = param.Parameter(default=None, precedence=-1)
     rp = param.Parameter(default=None, precedence=-1)
@@ -140,13 +145,18 @@ class AppState(param.Parameterized):
     sweep_stale = param.Boolean(default=False, precedence=-1)
     #: The controls' values when the sweep shown was started (:meth:`pending_changes`).
     sweep_settings = param.Dict(default={}, precedence=-1)
+    #: The result shown is the one-window sweep; the windows' (and surrogates') bands follow.
+    sweep_bands_pending = param.Boolean(default=False, precedence=-1)
 
     #: Controls that change the point but not the sweep.
     POINT_ONLY = ("ric_um", "damping")
     #: Controls that change both the point and the sweep.
     SWEEP_INPUTS = ("variable_law", "c_constant", "table", "tau", "m", "rr", "n_rp", "metric",
                     "theiler", "convention", "speed_rpm", "load_n", "load_y_n", "ecc_um",
-                    "a_in_um", "n_in", "a_out_um", "n_out", "dt", "t_transient")
+                    "a_in_um", "n_in", "a_out_um", "n_out", "dt", "t_transient", "windows",
+                    "surrogates")
+    #: Sweep inputs that leave the current point as it is (only the sweep's bands change).
+    BAND_INPUTS = ("windows", "surrogates")
 
     #: The background sweep's threads run this much nicer than the server (Linux), so they take
     #: only what the browser and the slider's own point leave of the CPU: on 2 cores, a sweep
@@ -179,7 +189,9 @@ class AppState(param.Parameterized):
         self._point_generation = 0
         self._runner = SweepRunner(self, debounce_s=self.SWEEP_DEBOUNCE_S, nice=self.SWEEP_NICE,
                                    progress_interval_s=self.PROGRESS_INTERVAL_S)
-        self.param.watch(self._on_point_change, list(self.POINT_ONLY + self.SWEEP_INPUTS))
+        self.param.watch(self._on_point_change,
+                         [n for n in self.POINT_ONLY + self.SWEEP_INPUTS
+                          if n not in self.BAND_INPUTS])
         self.param.watch(self._on_sweep_change, list(self.SWEEP_INPUTS))
         self.update_point()
         if auto_sweep:
@@ -291,7 +303,8 @@ class AppState(param.Parameterized):
     def sweep_inputs(self):
         base = self.model_params()
         return dict(ric_um=self.grid_um, laws=self.laws(), base=base, sim=self.sim_config(),
-                    rqa=self.rqa_settings(), bearing=self.bearing)
+                    rqa=self.rqa_settings(), bearing=self.bearing, windows=self.windows,
+                    surrogates=self.surrogates)
 
     def start_sweep(self) -> None:
         """Cancel any running sweep and start one for the current settings in a thread (every
@@ -333,11 +346,19 @@ class AppState(param.Parameterized):
     def sweep_finished(self, gen: int, result, settings: dict) -> None:
         if self._runner.current(gen):
             self._publish_sweep(sweep_result=result, sweep_settings=settings,
-                                sweep_running=False, sweep_progress=1.0, sweep_stale=False)
+                                sweep_running=False, sweep_progress=1.0, sweep_stale=False,
+                                sweep_bands_pending=False)
+
+    def sweep_curves_ready(self, gen: int, result, settings: dict) -> None:
+        """The one-window curves of a sweep whose windows' bands are still computing."""
+        if self._runner.current(gen):
+            self._publish_sweep(sweep_result=result, sweep_settings=settings,
+                                sweep_stale=False, sweep_bands_pending=True)
 
     def sweep_failed(self, gen: int, message: str) -> None:
         if self._runner.current(gen):
-            self._publish_sweep(sweep_error=message, sweep_running=False)
+            self._publish_sweep(sweep_error=message, sweep_running=False,
+                                sweep_bands_pending=False)
 
     def _publish_sweep(self, **results) -> None:
         with self.batch():

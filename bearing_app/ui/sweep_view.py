@@ -13,7 +13,11 @@ a slider move from touching them at all and makes zoom/pan survive every update
 
 Each figure: the C2/CN/C3/C4 bands as one translucent ``VStrip`` glyph named at their tops, one
 line per damping law (the hover shows each point's value), a dashed ``Span`` at the current RIC,
-PNG save tool.
+PNG save tool. With K > 1 windows per point the line is the median over the windows and a band
+in the law's colour spans their 10–90 % quantiles; with surrogates a grey band spans the
+surrogates' 5–95 % quantiles (docs/rqa.md §5). The bands are ``VArea`` glyphs on the figure's one
+source (columns ``{law}{suffix}``), so they too are updated and renamed in place; their legend
+entries show only while they hold data.
 """
 
 from __future__ import annotations
@@ -32,12 +36,22 @@ from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
 from . import captions as cap
 from ._page import NOTE, Page, heading, text
+from .input_widgets import slider_with_input
 from .figures import band_labels, bands_source, lean, legend_above
 from .state import AppState
 
 __all__ = ["SweepGrid", "SweepView", "shown_laws"]
 
 _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+#: Column suffixes of the bands: (summary column, source column suffix) for the windows' 10–90 %
+#: and the surrogates' 5–95 % quantiles.
+_BANDS = {"win": ("_q10", "_q90", "::lo", "::hi"), "sur": ("_surr_q05", "_surr_q95", "::slo",
+                                                          "::shi")}
+_SUR_COLOR = "#7f7f7f"
+
+
+def _band_columns(law: str) -> list[str]:
+    return [law + sfx for lo, hi, *sfxs in _BANDS.values() for sfx in sfxs]
 
 
 class SweepGrid:
@@ -62,6 +76,8 @@ class SweepGrid:
         self._spans: list[Span] = []
         self._lines: list = []          # the law lines' renderers (dimmed while stale)
         self._hovers: list[HoverTool] = []
+        self._band_renderers: list = []      # (VArea renderer, "win" | "sur")
+        self._band_items: list = []          # (LegendItem, "win" | "sur")
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
         for meas in self.measures:
@@ -82,12 +98,21 @@ class SweepGrid:
         fig.vstrip(x0="x0", x1="x1", source=self._bands, fill_color="color", fill_alpha=0.12,
                    line_alpha=0)
         band_labels(fig, self._bands)
-        src = ColumnDataSource({"ric": [], **{law: [] for law in laws}})
+        src = ColumnDataSource(self._empty(laws))
         lines = []
         for law in laws:
             color = LAW_COLORS.get(law.split("#")[0], "black")
+            sur = fig.varea("ric", law + "::slo", law + "::shi", source=src, color=_SUR_COLOR,
+                            fill_alpha=0.18, name="band:sur")
+            win = fig.varea("ric", law + "::lo", law + "::hi", source=src, color=color,
+                            fill_alpha=0.22, name="band:win")
+            self._band_renderers.extend([(win, "win"), (sur, "sur")])
             kw = {"legend_label": law} if legend else {}
             lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
+            if legend:
+                self._band_legend(fig, win, f"{law} 10–90 % of windows", "win")
+        if legend:
+            self._band_legend(fig, sur, "surrogates 5–95 %", "sur")
         self._lines.extend(lines)
         hover = HoverTool(renderers=lines[:1], mode="vline", tooltips=_tooltips(laws))
         fig.add_tools(hover)
@@ -101,6 +126,20 @@ class SweepGrid:
         self._spans.append(span)
         return lean(fig)
 
+    @staticmethod
+    def _empty(laws) -> dict:
+        return {"ric": [], **{law: [] for law in laws},
+                **{c: [] for law in laws for c in _band_columns(law)}}
+
+    def _band_legend(self, fig, renderer, label: str, kind: str) -> None:
+        from bokeh.models import Legend, LegendItem
+
+        item = LegendItem(label=label, renderers=[renderer], visible=False)
+        if not fig.legend:
+            fig.add_layout(Legend(items=[]))
+        fig.legend[0].items.append(item)
+        self._band_items.append((item, kind))
+
     def _title(self, measure: str, laws) -> str:
         title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
         desc = self.descriptions.get(measure)
@@ -109,23 +148,28 @@ class SweepGrid:
     def update(self, result) -> None:
         """Show a :class:`~bearing_app.study.sweep.SweepResult` (None: empty curves). A law the
         result does not hold is drawn as a gap; the clearances are those of the laws it holds."""
+        summary = _band_data(result, self.measures)
         for measure, src in self._sources:
-            laws = [k for k in src.data if k != "ric"]
+            laws = [k for k in src.data if k != "ric" and "::" not in k]
             present = [] if result is None else [law for law in laws if law in result.laws]
             if not present:
-                src.data = {"ric": [], **{law: [] for law in laws}}
+                src.data = self._empty(laws)
                 continue
             curves = {law: result.curve(law, measure) for law in present}
             ric = np.unique(np.concatenate([np.asarray(r, dtype=float)
                                             for r, _ in curves.values()]))
             data = {}
             for law in laws:
-                y = np.full(len(ric), np.nan)
-                if law in curves:
-                    r, v = curves[law]
-                    y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
-                data[law] = y
+                data[law] = _on_grid(ric, curves.get(law))
+                for kind, (lo, hi, slo, shi) in _BANDS.items():
+                    band = summary.get(law, {}).get(kind)
+                    data[law + slo] = _on_grid(ric, None if band is None else band[measure][0])
+                    data[law + shi] = _on_grid(ric, None if band is None else band[measure][1])
             src.data = {"ric": ric, **data}
+        shown = {"win": result is not None and result.n_windows > 1,
+                 "sur": result is not None and result.n_surrogates > 0}
+        for item, kind in self._band_items:
+            item.visible = shown[kind]
 
     def set_laws(self, laws, result=None) -> None:
         """Rename the laws in place (a new variable law): columns, lines, colours, legends,
@@ -135,16 +179,24 @@ class SweepGrid:
         rename = dict(zip(self.laws, laws))
         self.laws = laws
         for (measure, src), fig, hover in zip(self._sources, self.figures, self._hovers):
-            names = [rename[k] for k in src.data if k != "ric"]
+            names = [rename[k] for k in src.data if k in rename]
             for r in fig.renderers:
                 if r in self._lines:
                     r.glyph.y = rename[r.glyph.y]
                     r.glyph.line_color = LAW_COLORS.get(r.glyph.y.split("#")[0], "black")
+                elif getattr(r, "name", "") == "band:win":
+                    r.glyph.y1, r.glyph.y2 = (_renamed(r.glyph.y1, rename),
+                                              _renamed(r.glyph.y2, rename))
+                    r.glyph.fill_color = LAW_COLORS.get(r.glyph.y1.split("::")[0].split("#")[0],
+                                                        "black")
+                elif getattr(r, "name", "") == "band:sur":
+                    r.glyph.y1, r.glyph.y2 = (_renamed(r.glyph.y1, rename),
+                                              _renamed(r.glyph.y2, rename))
             for item in (fig.legend[0].items if fig.legend else []):
-                item.label = value(rename[item.label.value])
+                item.label = value(_renamed_label(item.label.value, rename))
             hover.tooltips = _tooltips(names)
             fig.title.text = self._title(measure, names)
-            src.data = {"ric": [], **{law: [] for law in names}}
+            src.data = self._empty(names)
         self.update(result)
 
     def set_stale(self, stale: bool) -> None:
@@ -174,6 +226,47 @@ class SweepGrid:
                f"grid-template-columns: repeat({min(ncols, 2)}, minmax(0, 1fr)); }} }}")
         return pn.Column(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                          sizing_mode="stretch_width", stylesheets=[css])
+
+
+def _on_grid(ric: np.ndarray, curve) -> np.ndarray:
+    """Values of a (RIC, values) curve on the grid ``ric``; NaN where it has none."""
+    y = np.full(len(ric), np.nan)
+    if curve is not None:
+        r, v = curve
+        y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
+    return y
+
+
+def _band_data(result, measures) -> dict:
+    """``{law: {"win"/"sur": {measure: ((ric, lo), (ric, hi))}}}`` of a result's summary."""
+    if result is None or (result.n_windows == 1 and result.n_surrogates == 0):
+        return {}
+    summ = result.summary()
+    laws = np.asarray(summ["law"])
+    out: dict = {}
+    for law in result.laws:
+        sel = laws == law
+        ric = np.asarray(summ["ric_um"])[sel]
+        for kind, (lo, hi, _, _) in _BANDS.items():
+            if kind == "win" and result.n_windows == 1 or kind == "sur" and \
+                    not result.n_surrogates:
+                continue
+            out.setdefault(law, {})[kind] = {
+                m: ((ric, summ[m + lo][sel]), (ric, summ[m + hi][sel]))
+                for m in measures if m + lo in summ}
+    return out
+
+
+def _renamed(column: str, rename: dict) -> str:
+    law, _, suffix = column.partition("::")
+    return f"{rename.get(law, law)}::{suffix}"
+
+
+def _renamed_label(label: str, rename: dict) -> str:
+    for old, new in rename.items():
+        if label == old or label.startswith(old + " "):
+            return new + label[len(old):]
+    return label
 
 
 def _tooltips(laws) -> list:
@@ -240,7 +333,24 @@ class SweepView(pn.viewable.Viewer):
                                                           variant="outline", width=260,
                                                           height=36, sizing_mode="fixed"),
                    styles={"flex-wrap": "wrap"}),
-            progress, status, self._holder)
+            progress, status, self._holder, self._spread_controls())
+
+    def _spread_controls(self):
+        """Under the grid: the windows per point and the surrogates, beside them the η² table."""
+        s = self.state
+        surrogates = pn.Column(
+            text(s.param.surrogates.label, height=20),
+            pn.widgets.RadioButtonGroup.from_param(s.param.surrogates, name="", variant="outline",
+                                                   width=200, height=34, sizing_mode="fixed"))
+        note = text("K consecutive windows of one run per clearance: the line is their median, "
+                    "the band their 10–90 % range; the surrogates' band (grey) is what the "
+                    "value distribution and the spectrum alone give (docs/rqa.md §5).",
+                    styles=NOTE)
+        table = self._page.watch_text(text(""), cap.eta2_table,
+                                      s.param.sweep_result, s.param.sweep_bands_pending,
+                                      s.param.sweep_running)
+        return pn.Row(pn.Column(slider_with_input(s, "windows"), surrogates, note, width=340),
+                      table, sizing_mode="stretch_width")
 
     def _status(self, running, progress, result, error, stale):
         if result is None:
