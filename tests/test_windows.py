@@ -160,3 +160,11 @@ def test_bad_window_input_names_the_parameter_and_writes_nothing(kw, fragment, t
         sweep(GRID, sim=SIM, rqa=RQA, cache=store, **kw)
     assert fragment in str(e.value)
     assert not (tmp_path / "c").exists() or not any((tmp_path / "c").rglob("*.npz"))
+
+
+def test_a_measure_fixed_by_the_method_has_no_eta2(store):
+    res = sweep(GRID, sim=SIM, rqa=RQA, windows=3, cache=store)
+    assert np.all(res.windows["RR"] == res.windows["RR"][0])      # fixed recurrence rate
+    e = res.explained("RR", "stepped")
+    assert np.isnan(e.eta2) and "same value in every window" in e.note
+    assert res.explained_table()[len(MEASURES) - 1].measure == "RR"     # NaN sorts last

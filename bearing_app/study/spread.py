@@ -110,7 +110,9 @@ def explained(windows: Mapping[str, np.ndarray], measure: str, law: str,
     allv = np.concatenate(groups)
     grand = allv.mean()
     ss_total = float(np.sum((allv - grand) ** 2))
-    if ss_total == 0.0:
+    # the same value everywhere (RR under a fixed recurrence rate): the sums of squares are
+    # rounding noise around a mean that is not exactly that value
+    if np.all(allv == allv[0]) or ss_total <= allv.size * (1e-12 * abs(grand)) ** 2:
         return Explained(measure, law, nan, nan, nan, len(groups), n_obs,
                          "undefined: the measure has the same value in every window")
     ss_between = float(sum(g.size * (g.mean() - grand) ** 2 for g in groups))
