@@ -16,7 +16,7 @@ from bearing_app.dynamics.units import OperatingPoint
 from bearing_app.recurrence.settings import RQASettings
 from bearing_app.recurrence.thresholds import FixedRecurrenceRate
 from bearing_app.study.cache import ResultCache
-from bearing_app.study.presets import Preset
+from bearing_app.study.presets import WINDOWS_SPEC, Preset
 from bearing_app.ui import inputs
 from bearing_app.ui.state import AppState
 
@@ -176,7 +176,7 @@ CORE = {"ric_um": _OP["ric_um"], "speed_rpm": _OP["speed_rpm"], "load_n": _OP["l
         "n_in": _OP["n_in"], "a_out_um": _OP["a_out_um"], "n_out": _OP["n_out"],
         "c_constant": _MODEL["c"], "dt": _SIM["dt"], "t_transient": _SIM["t_transient"],
         "tau": _RQA["tau"], "m": _RQA["m"], "rr": field_specs(FixedRecurrenceRate)["rate"],
-        "n_rp": field_specs(Preset)["n_rp"]}
+        "n_rp": field_specs(Preset)["n_rp"], "windows": WINDOWS_SPEC}
 
 
 def test_every_number_control_takes_the_cores_range():

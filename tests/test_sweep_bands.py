@@ -33,7 +33,7 @@ def test_one_window_curves_come_first_then_the_bands_in_the_same_figures(sweeps)
     published = []
     s.param.watch(lambda e: published.append((e.new.n_windows, s.sweep_bands_pending)),
                   "sweep_result")
-    s.param.update(windows=4, surrogates=19)
+    s.param.update(windows=4, surrogates="19")
     assert s.wait_for_sweep(300)
     # the one-window sweep (cached) first, while the bands compute, then the K-window sweep
     assert sweeps[-2:] == [(1, 0), (4, 19)]

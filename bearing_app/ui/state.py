@@ -126,7 +126,8 @@ class AppState(param.Parameterized):
 
     # --- the sweep's spread: windows and surrogates (docs/rqa.md §5) -----------------------
     windows = _int(WINDOWS_SPEC, 1, (1, 32), "Windows per point K")
-    surrogates = param.Selector(default=0, objects={"off": 0, "19": 19, "39": 39},
+    # 19 and 39 surrogates: the 5–95 % band of a two-sided test at 10 % and 5 %
+    surrogates = param.Selector(default="off", objects=["off", "19", "39"],
                                 label="Surrogates per window")
 
     # --- results (read-only for the user) -------------------------------------------------
@@ -304,7 +305,7 @@ class AppState(param.Parameterized):
         base = self.model_params()
         return dict(ric_um=self.grid_um, laws=self.laws(), base=base, sim=self.sim_config(),
                     rqa=self.rqa_settings(), bearing=self.bearing, windows=self.windows,
-                    surrogates=self.surrogates)
+                    surrogates=0 if self.surrogates == "off" else int(self.surrogates))
 
     def start_sweep(self) -> None:
         """Cancel any running sweep and start one for the current settings in a thread (every

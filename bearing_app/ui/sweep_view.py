@@ -37,23 +37,15 @@ from ..study.palette import CLASS_COLORS, LAW_COLORS
 from . import captions as cap
 from ._page import NOTE, Page, heading, text
 from .input_widgets import slider_with_input
+from .sweep_bands import (BANDS as _BANDS, SUR_COLOR as _SUR_COLOR, band_columns as _band_columns,
+                          band_data as _band_data, on_grid as _on_grid, renamed as _renamed,
+                          renamed_label as _renamed_label)
 from .figures import band_labels, bands_source, lean, legend_above
 from .state import AppState
 
 __all__ = ["SweepGrid", "SweepView", "shown_laws"]
 
 _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
-#: Column suffixes of the bands: (summary column, source column suffix) for the windows' 10–90 %
-#: and the surrogates' 5–95 % quantiles.
-_BANDS = {"win": ("_q10", "_q90", "::lo", "::hi"), "sur": ("_surr_q05", "_surr_q95", "::slo",
-                                                          "::shi")}
-_SUR_COLOR = "#7f7f7f"
-
-
-def _band_columns(law: str) -> list[str]:
-    return [law + sfx for lo, hi, *sfxs in _BANDS.values() for sfx in sfxs]
-
-
 class SweepGrid:
     """A grid of figures, one per (measure, law group), updated in place.
 
@@ -226,47 +218,6 @@ class SweepGrid:
                f"grid-template-columns: repeat({min(ncols, 2)}, minmax(0, 1fr)); }} }}")
         return pn.Column(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                          sizing_mode="stretch_width", stylesheets=[css])
-
-
-def _on_grid(ric: np.ndarray, curve) -> np.ndarray:
-    """Values of a (RIC, values) curve on the grid ``ric``; NaN where it has none."""
-    y = np.full(len(ric), np.nan)
-    if curve is not None:
-        r, v = curve
-        y[np.searchsorted(ric, np.asarray(r, dtype=float))] = np.asarray(v, dtype=float)
-    return y
-
-
-def _band_data(result, measures) -> dict:
-    """``{law: {"win"/"sur": {measure: ((ric, lo), (ric, hi))}}}`` of a result's summary."""
-    if result is None or (result.n_windows == 1 and result.n_surrogates == 0):
-        return {}
-    summ = result.summary()
-    laws = np.asarray(summ["law"])
-    out: dict = {}
-    for law in result.laws:
-        sel = laws == law
-        ric = np.asarray(summ["ric_um"])[sel]
-        for kind, (lo, hi, _, _) in _BANDS.items():
-            if kind == "win" and result.n_windows == 1 or kind == "sur" and \
-                    not result.n_surrogates:
-                continue
-            out.setdefault(law, {})[kind] = {
-                m: ((ric, summ[m + lo][sel]), (ric, summ[m + hi][sel]))
-                for m in measures if m + lo in summ}
-    return out
-
-
-def _renamed(column: str, rename: dict) -> str:
-    law, _, suffix = column.partition("::")
-    return f"{rename.get(law, law)}::{suffix}"
-
-
-def _renamed_label(label: str, rename: dict) -> str:
-    for old, new in rename.items():
-        if label == old or label.startswith(old + " "):
-            return new + label[len(old):]
-    return label
 
 
 def _tooltips(laws) -> list:
