@@ -108,8 +108,12 @@ def test_more_windows_reuse_the_interior_windows_of_fewer(store, monkeypatch):
     for m in MEASURES:                      # … and are the same numbers in the longer run
         assert all(_same(a, b) for a, b in zip(small.windows[m][:2], big.windows[m][:2]))
     calls.clear()
-    sweep(GRID[:1], laws="stepped", sim=SIM, rqa=RQA, windows=5, cache=ResultCache(None))
+    fresh = sweep(GRID[:1], laws="stepped", sim=SIM, rqa=RQA, windows=5, cache=ResultCache(None))
     assert len(calls) == 5
+    # why the reuse is sound: computed afresh, the interior windows of the shorter run are the
+    # longer run's bit for bit (only the run's last step, shortened onto its end, differs)
+    for m in MEASURES:
+        assert all(_same(a, b) for a, b in zip(small.windows[m][:2], fresh.windows[m][:2]))
 
 
 def test_surrogate_band_is_numpy_over_the_surrogates_and_reproducible(store):
