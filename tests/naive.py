@@ -17,13 +17,14 @@ from scipy.integrate import solve_ivp
 
 
 def model_rhs(t, s, p):
-    """d/dτ (X, Y, X′, Y′) with per-ball trig exactly as printed in docs/model.md §3."""
+    """d/dτ (X, Y, X′, Y′) with per-ball trig exactly as printed in docs/model.md §3
+    (clearance ric + ric_rate·τ)."""
     X, Y, VX, VY = s
     wc = 0.5 * p.omega * (1.0 - p.gamma)
     fx_c = fy_c = 0.0
     for i in range(1, p.z + 1):
         psi = 2.0 * math.pi * (i - 1) / p.z + wc * t
-        delta = (X * math.cos(psi) + Y * math.sin(psi) - p.ric
+        delta = (X * math.cos(psi) + Y * math.sin(psi) - (p.ric + p.ric_rate * t)
                  - p.a_in * math.sin(p.n_in * (psi - p.omega * t))
                  - p.a_out * math.sin(p.n_out * psi))
         q = max(delta, 0.0) ** 1.5
@@ -50,7 +51,7 @@ def contact_count(p, t, X, Y):
     n = 0
     for i in range(1, p.z + 1):
         psi = 2.0 * math.pi * (i - 1) / p.z + wc * t
-        delta = (X * math.cos(psi) + Y * math.sin(psi) - p.ric
+        delta = (X * math.cos(psi) + Y * math.sin(psi) - (p.ric + p.ric_rate * t)
                  - p.a_in * math.sin(p.n_in * (psi - p.omega * t))
                  - p.a_out * math.sin(p.n_out * psi))
         n += delta > 0.0

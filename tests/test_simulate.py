@@ -17,7 +17,7 @@ import pytest
 import bearing_app as ba
 import naive
 from bearing_app.dynamics.frequencies import characteristic_frequencies_dimless
-from bearing_app.dynamics.model import P_C, ball_table, pack
+from bearing_app.dynamics.model import P_C, ball_table, contact_deflections, pack
 from bearing_app.dynamics.integrator import STATUS_DIVERGED, STATUS_MAX_STEPS, _run
 
 # Parameter sets for the reference comparison: each has contact and, except the first, loss of
@@ -28,6 +28,8 @@ CASES = {
     "waviness": (ba.ModelParams(a_in=0.05, n_in=9, a_out=0.03, n_out=10), 30.0),
     "y-load": (ba.ModelParams(fx=0.05, fy=0.05, ric=1.2), 30.0),
     "fast-large-ric": (ba.ModelParams(omega=2.0, ric=2.1, fx=0.05), 30.0),
+    # a drifting clearance: ric(τ) = 0.7 + 0.01·τ, 1.0 to 1.1 over the window
+    "ric-ramp": (ba.ModelParams(ric=0.7, ric_rate=0.01, fx=0.02, omega=0.4), 30.0),
 }
 N_REF = 1000
 
@@ -250,3 +252,32 @@ def test_trace_table_has_both_units():
     np.testing.assert_allclose(t["ax_m_s2"], np.asarray(tr.ax) * s.a0, rtol=1e-15)
     np.testing.assert_allclose(t["t_s"], np.asarray(tr.t) / s.omega0, rtol=1e-15)
     np.testing.assert_allclose(t["x_um"], np.asarray(tr.x) * 20.0, rtol=1e-15)
+
+
+def test_fixed_clearance_takes_the_ramp_free_path_bit_for_bit():
+    """A ramp too small to move ric by one ulp goes through the ramp's arithmetic and must give
+    the fixed-clearance run bit for bit: the ramp adds nothing but ric_rate·τ."""
+    p = ba.ModelParams(ric=2.1)
+    cfg = ba.SimConfig(dt=0.2, n_samples=500, t_transient=200.0)
+    a, b = ba.simulate(p, cfg), ba.simulate(p.replace(ric_rate=1e-300), cfg)
+    for k, v in a.arrays().items():
+        np.testing.assert_array_equal(v, b.arrays()[k])
+    assert (a.n_rhs, a.n_steps) == (b.n_rhs, b.n_steps)
+
+
+def test_ramp_moves_the_contact_deflections_with_time():
+    p = ba.ModelParams(ric=1.0, ric_rate=0.002)
+    d0 = contact_deflections(p, 0.0, 0.5, 0.0)
+    d1 = contact_deflections(p, 100.0, 0.5, 0.0)
+    # ψ moves with time too; the mean over the balls of X cos ψ is 0 for Z = 8 at X only
+    assert np.mean(d0) - np.mean(d1) == pytest.approx(0.2, abs=1e-12)
+
+
+def test_ramp_in_engineering_units():
+    s = ba.scales()
+    op = ba.OperatingPoint(ric_um=20.0, ric_rate_um_s=10.0)
+    p = ba.to_model(op)
+    assert p.ric_rate == pytest.approx(10.0 / (20.0 * s.omega0), rel=1e-14)
+    assert ba.to_physical(p).ric_rate_um_s == pytest.approx(10.0, rel=1e-12)
+    with pytest.raises(ValueError, match="ric_rate"):
+        ba.ModelParams(ric_rate=0.02)

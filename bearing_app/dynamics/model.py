@@ -1,9 +1,10 @@
 """The right-hand side of the dimensionless 2-DOF model (docs/model.md §3), and nothing else.
 
-    δ̃_i = X cos ψ_i + Y sin ψ_i − ric − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
+    δ̃_i = X cos ψ_i + Y sin ψ_i − ric(τ) − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
     ψ_i  = 2π(i − 1)/Z + ω̃_c τ,         ω̃_c = (ω̃/2)(1 − γ)
     X″  = fx + ecc ω̃² cos(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) cos ψ_i − c̃ X′
     Y″  = fy + ecc ω̃² sin(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) sin ψ_i − c̃ Y′
+    ric(τ) = ric + ric_rate·τ   (a drifting clearance; ric_rate = 0 by default)
 
 The kernel :func:`_accel` returns (X″, Y″, number of balls in contact). It calls no trig per ball:
 with θ = ω̃_c τ, cos ψ_i and sin ψ_i follow from cos θ, sin θ and the fixed ball offsets
@@ -33,8 +34,9 @@ from .params import ModelParams
 __all__ = ["pack", "ball_table", "accel", "contact_deflections"]
 
 # Layout of the packed parameter array.
-P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT = range(11)
-N_PACKED = 11
+(P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT,
+ P_RIC_RATE) = range(12)
+N_PACKED = 12
 
 
 def pack(params: ModelParams) -> np.ndarray:
@@ -43,6 +45,7 @@ def pack(params: ModelParams) -> np.ndarray:
     p[P_FX], p[P_FY], p[P_ECC], p[P_RIC], p[P_C] = params.fx, params.fy, params.ecc, params.ric, params.c
     p[P_OMEGA], p[P_OMEGA_C] = params.omega, params.cage_speed
     p[P_A_IN], p[P_N_IN], p[P_A_OUT], p[P_N_OUT] = params.a_in, params.n_in, params.a_out, params.n_out
+    p[P_RIC_RATE] = params.ric_rate
     return p
 
 
@@ -57,8 +60,9 @@ def ball_table(params: ModelParams) -> np.ndarray:
 
 
 #: The phases of one instant, as cos/sin pairs: cage angle θ = ω̃_c τ, shaft angle ω̃τ,
-#: inner-race waviness phase n_in(θ − ω̃τ), outer-race waviness phase n_out θ.
-Phases = types.UniTuple(float64, 8)
+#: inner-race waviness phase n_in(θ − ω̃τ), outer-race waviness phase n_out θ; then the
+#: instant τ itself (the clearance ramp needs it; nothing else reads it).
+Phases = types.UniTuple(float64, 9)
 
 
 @numba.njit(Phases(float64, float64[::1]), cache=True, nogil=True)
@@ -74,7 +78,7 @@ def _phases(t, p):
     if p[P_A_OUT] != 0.0:
         ph = p[P_N_OUT] * th
         co, so = math.cos(ph), math.sin(ph)
-    return math.cos(th), math.sin(th), math.cos(wt), math.sin(wt), ci, si, co, so
+    return math.cos(th), math.sin(th), math.cos(wt), math.sin(wt), ci, si, co, so, t
 
 
 # Reciprocals of the Taylor denominators (multiplications, not a chain of divisions).
@@ -96,7 +100,7 @@ def _cos_sin_small(a):
 def _advance(ph, dt, p):
     """The phases ``dt`` later than ``ph``, by the angle-addition formulas (no libm call for
     the small angles of one integration step). Each phase turns at a constant rate."""
-    ct, st, cw, sw, ci, si, co, so = ph
+    ct, st, cw, sw, ci, si, co, so, t = ph
     wc, w = p[P_OMEGA_C], p[P_OMEGA]
     c1, s1 = _cos_sin_small(wc * dt)
     c2, s2 = _cos_sin_small(w * dt)
@@ -108,7 +112,7 @@ def _advance(ph, dt, p):
     if p[P_A_OUT] != 0.0:
         c4, s4 = _cos_sin_small(p[P_N_OUT] * wc * dt)
         co, so = co * c4 - so * s4, so * c4 + co * s4
-    return ct, st, cw, sw, ci, si, co, so
+    return ct, st, cw, sw, ci, si, co, so, t + dt
 
 
 @numba.njit(types.Tuple((float64, float64, int64))(
@@ -116,9 +120,11 @@ def _advance(ph, dt, p):
     cache=True, nogil=True)
 def _forces(x, y, vx, vy, p, balls, ph):
     """(X″, Y″, balls in contact) for the state (x, y, vx, vy) at the instant of phases ``ph``."""
-    ct, st, cw, sw, ci, si, co, so = ph
+    ct, st, cw, sw, ci, si, co, so, t = ph
     a_in, a_out = p[P_A_IN], p[P_A_OUT]
     ric = p[P_RIC]
+    if p[P_RIC_RATE] != 0.0:      # skipped at a fixed clearance: bit-identical to no ramp
+        ric += p[P_RIC_RATE] * t
     fx_c = 0.0
     fy_c = 0.0
     n_contact = 0
@@ -181,6 +187,6 @@ def accel(params: ModelParams, t, x, y, vx, vy):
 def contact_deflections(params: ModelParams, t: float, x: float, y: float) -> np.ndarray:
     """δ̃_i of every ball at one instant (not clipped), for teaching plots of the contact law."""
     psi = 2.0 * np.pi * np.arange(params.z) / params.z + params.cage_speed * t
-    return (x * np.cos(psi) + y * np.sin(psi) - params.ric
+    return (x * np.cos(psi) + y * np.sin(psi) - (params.ric + params.ric_rate * t)
             - params.a_in * np.sin(params.n_in * (psi - params.omega * t))
             - params.a_out * np.sin(params.n_out * psi))

@@ -101,6 +101,10 @@ class ModelParams(_Params):
     # ecc = 0.1 = 2 µm: the paper's Table I.
     ecc: float = _f(0.1, 0.0, 5.0, "", "eccentricity ecc = e/x0")
     ric: float = _f(0.75, 0.0, 5.0, "", "radial internal clearance ric = RIC/x0")
+    # A clearance drifting during a run (thermal growth or wear): ric(τ) = ric + ric_rate·τ,
+    # from the start at rest (docs/model.md §3). ±0.01 per time unit ↔ ±444 µm/s for the 6309,
+    # far beyond any thermal drift; a ramp that closes the clearance is a preload, allowed.
+    ric_rate: float = _f(0.0, -0.01, 0.01, "", "clearance ramp ric_rate = d ric/dτ")
     c: float = _f(0.01, 0.0, 5.0, "", "damping c̃ = c/(m·ω0)")
     # Waviness off (a = 0): the paper gives no amplitudes; 0.2–1 µm of order 9 (= Z + 1, the
     # order that moves the shaft radially, kept as the default order) on either race weakened

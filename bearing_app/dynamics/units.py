@@ -111,6 +111,8 @@ class OperatingPoint(_Params):
     load_y_n: float = _img("fy", _S.f0, "N", "horizontal force W_y")
     ecc_um: float = _img("ecc", _X0, "µm", "eccentricity e")
     ric_um: float = _img("ric", _X0, "µm", "radial internal clearance RIC")
+    ric_rate_um_s: float = _img("ric_rate", _X0 * _S.omega0, "µm/s",
+                                "clearance ramp dRIC/dt (from the start at rest)")
     damping_ns_m: float = _img("c", _S.c0, "N·s/m", "viscous damping c")
     a_in_um: float = _img("a_in", _X0, "µm", "inner-race waviness amplitude")
     n_in: int = _f(ModelParams().n_in, 0, 200, "", "inner-race waviness order", integer=True)
@@ -135,7 +137,8 @@ def to_model(op: OperatingPoint, bearing: Bearing = _DEFAULT_BEARING, *, damping
         z=bearing.z, gamma=bearing.gamma,
         omega=op.speed_rpm * (2.0 * math.pi / 60.0) / s.omega0,
         fx=op.load_x_n / s.f0, fy=op.load_y_n / s.f0,
-        ecc=op.ecc_um / bearing.x0_um, ric=op.ric_um / bearing.x0_um, c=c,
+        ecc=op.ecc_um / bearing.x0_um, ric=op.ric_um / bearing.x0_um,
+        ric_rate=op.ric_rate_um_s / (bearing.x0_um * s.omega0), c=c,
         a_in=op.a_in_um / bearing.x0_um, n_in=op.n_in,
         a_out=op.a_out_um / bearing.x0_um, n_out=op.n_out)
 
@@ -155,6 +158,7 @@ def to_physical(params: ModelParams, bearing: Bearing = _DEFAULT_BEARING) -> Ope
         speed_rpm=params.omega * s.omega0 * 60.0 / (2.0 * math.pi),
         load_x_n=params.fx * s.f0, load_y_n=params.fy * s.f0,
         ecc_um=params.ecc * bearing.x0_um, ric_um=params.ric * bearing.x0_um,
+        ric_rate_um_s=params.ric_rate * bearing.x0_um * s.omega0,
         damping_ns_m=params.c * s.c0,
         a_in_um=params.a_in * bearing.x0_um, n_in=params.n_in,
         a_out_um=params.a_out * bearing.x0_um, n_out=params.n_out)
