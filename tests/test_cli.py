@@ -687,7 +687,8 @@ def _bad_files(d: Path) -> dict[str, Path]:
     text("nan.csv", "ax\n" + "\n".join(map(repr, x[:10])) + "\nnan\n" + "\n".join(map(repr, x[10:])))
     text("blank_cell.csv", "t,ax\n" + "".join(f"{i},{v!r}\n" for i, v in enumerate(x[:50]))
          + "50,\n")
-    text("no_header.csv", "\n".join(map(repr, x)) + "\n")
+    # two columns of numbers and no names (one column needs no header and is read)
+    text("no_header.csv", "".join(f"{i},{v!r}\n" for i, v in enumerate(x)))
     text("ragged.csv", "t,ax\n0,1.0\n1\n")
     text("words.csv", "ax\n0.1\nabc\n")
     files["binary.csv"] = d / "binary.csv"

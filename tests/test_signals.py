@@ -14,7 +14,7 @@ def test_npy_is_read_as_float64(tmp_path):
     assert x.dtype == np.float64
     np.testing.assert_array_equal(x, [0.0, 1.0, 2.0, 3.0, 4.0])
     assert info == {"file": str(path), "format": "npy", "column": None, "start": 0,
-                    "n_samples": 5, "file_samples": 5}
+                    "n_samples": 5, "file_samples": 5, "fs_hz": None}
 
 
 def test_npy_accepts_a_path_object(tmp_path):
@@ -31,7 +31,7 @@ def test_csv_with_header_takes_ax_by_default_and_any_column_by_name(tmp_path):
     x, info = read_signal(str(path))
     np.testing.assert_array_equal(x, [1.5, 2.5, -3.0])
     assert info == {"file": str(path), "format": "csv", "column": "ax", "start": 0,
-                    "n_samples": 3, "file_samples": 3}
+                    "n_samples": 3, "file_samples": 3, "fs_hz": None}
     y, info = read_signal(str(path), column="ay")
     np.testing.assert_array_equal(y, [10.0, 20.0, 30.0])
     assert info["column"] == "ay"

@@ -6,7 +6,8 @@
 ``sweep``                 the clearance sweep, SweepResult and its CSV/JSON exports
 ``cache``                 memory LRU over atomic, pickle-free ``.npz`` files
 ``exports``               the file formats of one point: trace CSV, RQA JSON
-``signals``               reading a measured signal from a .npy or CSV file
+``signals``               reading a measured signal from a .npy, .wav or CSV file
+``signal_checks``         is it a usable record: fs, NaN, constant, clipped, long enough
 ``claims``                the statistics behind the notebooks' verdicts on the paper's claims
 ``presets``               the app's default operating point, the paper's settings, the default
                           clearance grid and laws (numba-free)

@@ -1,4 +1,4 @@
-"""Signal files: a 1-D float series from a ``.npy`` array or a CSV with a header line.
+"""Signal files: a 1-D float series from a ``.npy`` array, a ``.wav`` file or a CSV.
 
 One reader for every front end (``bearing-app rqa --signal``, the Python API, the app), so a
 file is accepted or refused the same way everywhere. Every refusal is a :class:`SignalError`
@@ -13,7 +13,15 @@ it read afterwards (:meth:`SignalFile.read`):
   :data:`MAX_CSV_BYTES` is refused before reading (``.npy`` is the format for long records).
   The delimiter is the one of ``,`` ``;`` tab that splits the header line into the most
   fields; with ``;`` or tab, a decimal comma (``0,25``) is read as a decimal point, as
-  spreadsheets in many locales write it. A UTF-8 byte-order mark is ignored.
+  spreadsheets in many locales write it. A UTF-8 byte-order mark is ignored. A file of one
+  column may have no header. A time column in seconds (:data:`TIME_COLUMNS`) gives the
+  sampling rate: (n − 1)/(t_last − t_first), after checking that time increases without gaps;
+* ``.wav`` — scipy.io.wavfile, memory-mapped (PCM or float, not compressed); the sampling rate
+  is the file's. Integer PCM is scaled to ±1 full scale; a file of several channels needs
+  ``column`` = the channel's number (0, 1, …).
+
+:func:`load_signal` adds what an analysis needs beyond a readable file (the sampling rate and a
+signal that is not constant or clipped), :mod:`bearing_app.study.signal_checks`.
 """
 
 from __future__ import annotations
@@ -27,8 +35,8 @@ import numpy as np
 
 from .._fields import FieldSpec
 
-__all__ = ["read_signal", "open_signal", "SignalFile", "SignalError", "MAX_CSV_BYTES",
-           "START", "LENGTH"]
+__all__ = ["read_signal", "open_signal", "load_signal", "SignalFile", "SignalError",
+           "MAX_CSV_BYTES", "START", "LENGTH", "TIME_COLUMNS"]
 
 #: Largest CSV file read. Parsing costs ~1 µs and keeps 8 bytes a line, so 100 MB (≈ 5
 #: million one-column rows) take ~5 s and ~40 MB; longer records belong in a .npy file.
@@ -39,6 +47,9 @@ START = FieldSpec(0, math.inf, "samples", "first sample of the window", integer=
 LENGTH = FieldSpec(1, math.inf, "samples", "samples in the window", integer=True)
 
 _DELIMITERS = (",", ";", "\t")
+
+#: Header names (any case) of a CSV column of time in seconds; the first found gives fs.
+TIME_COLUMNS = ("t_s", "time_s", "time", "time [s]", "t [s]", "time (s)", "t (s)")
 
 
 class SignalError(ValueError):
@@ -57,10 +68,11 @@ class SignalError(ValueError):
 class SignalFile:
     """An opened signal file: its length and format known, its samples read by window."""
 
-    def __init__(self, path: str, fmt: str, column, data, where):
+    def __init__(self, path: str, fmt: str, column, data, where, fs_hz=None):
         self.path, self.format, self.column = path, fmt, column
-        self._data = data        # a read-only memmap (.npy) or the column's float64 values
+        self._data = data        # a read-only memmap (.npy, .wav) or the column's float64 values
         self._where = where      # sample index -> "index i" / "line n", for messages
+        self.fs_hz = fs_hz       # from the file (.wav, a CSV time column), else None
 
     @property
     def n_samples(self) -> int:
@@ -93,8 +105,11 @@ class SignalFile:
             raise SignalError(f"{self.path!r}{col} contains {what} ({bad.size} of {x.size} "
                               f"samples, first at {self._where(start + int(bad[0]))}); every "
                               "sample must be a finite number")
+        if self.format == "wav" and self._data.dtype.kind in "iu":
+            x = _pcm_to_float(x, self._data.dtype)
         info = {"file": self.path, "format": self.format, "column": self.column,
-                "start": start, "n_samples": int(x.size), "file_samples": self.n_samples}
+                "start": start, "n_samples": int(x.size), "file_samples": self.n_samples,
+                "fs_hz": self.fs_hz}
         return x, info
 
 
@@ -102,12 +117,14 @@ def read_signal(path, column: str | None = None, *, start: int = 0, length: int 
     """A 1-D float signal from a ``.npy`` file or a CSV with a header line.
 
     CSV: lines starting with ``#`` and blank lines are skipped; the first remaining line is the
-    header; ``column`` names the column (default ``ax`` if present, else the first column whose
-    cells are all numbers). ``start`` and ``length`` select a window of samples (default: all).
-    Returns ``(x, info)``, ``x`` float64 and ``info`` a dict with the ``file``, ``format``
-    ("npy" or "csv"), ``column`` (None for .npy), ``start``, ``n_samples`` (of the window) and
-    ``file_samples``. Raises :class:`SignalError` (a ValueError) with the file and the line for
-    unreadable, empty or NaN-containing input, and for a window outside the file.
+    header (a file of one column needs none); ``column`` names the column (default ``ax`` if
+    present, else the first numeric column that is not time). WAV: ``column`` is the channel.
+    ``start`` and ``length`` select a window of samples (default: all). Returns ``(x, info)``,
+    ``x`` float64 and ``info`` a dict with the ``file``, ``format`` ("npy", "csv" or "wav"),
+    ``column`` (None for .npy), ``start``, ``n_samples`` (of the window), ``file_samples`` and
+    ``fs_hz`` (the file's sampling rate or None). Raises :class:`SignalError` (a ValueError)
+    with the file and the line for unreadable, empty or NaN-containing input, and for a window
+    outside the file.
     """
     return open_signal(path, column).read(start, length)
 
@@ -116,6 +133,8 @@ def open_signal(path, column: str | None = None) -> SignalFile:
     """Open a signal file (see :func:`read_signal`) without reading its samples (.npy) or
     keeping more than the chosen column (CSV)."""
     path = os.fspath(path)
+    if path.lower().endswith(".wav"):
+        return _nonempty(_open_wav(path, column))
     if path.lower().endswith(".npy"):
         if column is not None:
             raise SignalError("column applies to CSV signals; a .npy signal is one 1-D array",
@@ -123,6 +142,58 @@ def open_signal(path, column: str | None = None) -> SignalFile:
         data = _open_npy(path)
         return _nonempty(SignalFile(path, "npy", None, data, lambda i: f"index {i}"))
     return _nonempty(_open_csv(path, column))
+
+
+def load_signal(path, column: str | None = None, *, fs_hz: float | None = None,
+                start: int = 0, length: int | None = None, min_samples: int = 2):
+    """``(x, fs_hz, info)``: :func:`read_signal`, the sampling rate, and the checks of
+    :func:`bearing_app.study.signal_checks.check_signal` (not constant, not clipped, at least
+    ``min_samples`` samples). ``fs_hz`` is needed unless the file has one (.wav, a CSV time
+    column); given for such a file it must agree with it within 0.1 %."""
+    from .signal_checks import check_signal, resolve_fs
+    sig = open_signal(path, column)
+    fs = resolve_fs(fs_hz, sig.fs_hz, sig.path)
+    x, info = sig.read(start, length)
+    check_signal(x, f"{sig.path!r}" + (f" column {sig.column!r}" if sig.column else ""),
+                 min_samples=min_samples)
+    info["fs_hz"] = fs
+    return x, fs, info
+
+
+def _pcm_to_float(x: np.ndarray, dtype) -> np.ndarray:
+    """Integer PCM → ±1 full scale (8-bit WAV is unsigned, centred on 128)."""
+    if dtype == np.uint8:
+        return (x - 128.0) / 128.0
+    return x / float(2 ** (8 * np.dtype(dtype).itemsize - 1))
+
+
+def _open_wav(path: str, column) -> SignalFile:
+    from scipy.io import wavfile
+    try:
+        rate, data = wavfile.read(path, mmap=True)
+    except OSError as exc:
+        raise SignalError(f"cannot read {path!r}: {exc.strerror or exc}") from None
+    except (ValueError, EOFError, TypeError) as exc:
+        raise SignalError(f"{path!r} is not a readable WAV file ({exc}); PCM or float WAV "
+                          "without compression is read") from None
+    if data.ndim == 2:
+        n_ch = data.shape[1]
+        if column is None:
+            raise SignalError(f"{path!r} has {n_ch} channels; choose one with column = 0 to "
+                              f"{n_ch - 1}", "column")
+        try:
+            ch = int(column)
+        except (TypeError, ValueError):
+            ch = -1
+        if not 0 <= ch < n_ch:
+            raise SignalError(f"column = {column!r} is not a channel of {path!r} (0 to "
+                              f"{n_ch - 1})", "column")
+        data, column = data[:, ch], str(ch)
+    elif column is not None and str(column) != "0":
+        raise SignalError(f"column = {column!r}: {path!r} has one channel (0)", "column")
+    if data.dtype.kind not in "iuf":
+        raise SignalError(f"{path!r} holds {data.dtype} samples; PCM or float WAV is read")
+    return SignalFile(path, "wav", column, data, lambda i: f"index {i}", fs_hz=float(rate))
 
 
 def _nonempty(sig: SignalFile) -> SignalFile:
@@ -200,18 +271,21 @@ def _head(path: str):
     k = max(range(len(split)), key=lambda j: len(split[j]))       # the first on a tie: comma
     delimiter, header = _DELIMITERS[k], split[k]
     if all(_number(h, delimiter != ",") is not None for h in header):
+        if len(header) == 1:
+            return delimiter, None         # one column of numbers: no header needed
         raise SignalError(f"{path!r} has no header line (line {no} is numbers); start the "
                           "CSV with column names such as 'ax'")
     return delimiter, header
 
 
-def _rows(path: str, delimiter: str, width: int):
-    """``(line number, row)`` of each data row (after the header), its number of fields
-    checked against the header's ``width``."""
+def _rows(path: str, delimiter: str, width: int, header: bool = True):
+    """``(line number, row)`` of each data row (after the header, if there is one), its number
+    of fields checked against the header's ``width``."""
     where = [0]
 
     def data_lines(lines):
-        next(lines)                        # the header
+        if header:
+            next(lines)
         for no, line in lines:
             where[0] = no
             yield line
@@ -237,24 +311,61 @@ def _delimiter_hint(delimiter: str, width: int, row) -> str:
 def _open_csv(path: str, column: str | None) -> SignalFile:
     try:
         delimiter, header = _head(path)
+        named = header is not None
+        header = header if named else ["0"]
         comma = delimiter != ","
-        k = _pick_column(path, delimiter, header, column)
-        values = array.array("d")      # 8 bytes a row, whatever the file's other columns
-        for no, row in _rows(path, delimiter, len(header)):
-            cell = row[k].strip()
-            v = math.nan if cell == "" else _number(cell, comma)
-            if v is None:
-                raise SignalError(f"{path!r} line {no}, column {header[k]!r}: {cell!r} is not "
-                                  "a number")
-            values.append(v)
+        k = _pick_column(path, delimiter, header, column) if named else _only_column(path, column)
+        kt = next((j for j, h in enumerate(header) if h.lower() in TIME_COLUMNS and j != k), None)
+        values, times = array.array("d"), array.array("d")  # 8 bytes a row and column kept
+        for no, row in _rows(path, delimiter, len(header), named):
+            values.append(_cell(path, no, header[k], row[k], comma))
+            if kt is not None:
+                times.append(_cell(path, no, header[kt], row[kt], comma))
     except UnicodeDecodeError:
         raise SignalError(f"{path!r} is not a UTF-8 text (CSV) file; NumPy arrays must be "
                           "saved as .npy") from None
     if not values:
         raise SignalError(f"{path!r} has a header but contains no samples")
     data = np.frombuffer(values, dtype=np.float64)
-    return SignalFile(path, "csv", header[k], data,
-                      lambda i: f"line {_line_of(path, delimiter, len(header), i)}")
+    fs = None if kt is None else _fs_from_time(path, header[kt], np.frombuffer(times))
+    return SignalFile(path, "csv", header[k] if named else None, data,
+                      lambda i: f"line {_line_of(path, delimiter, len(header), i, named)}", fs)
+
+
+def _cell(path, no, name, cell, comma) -> float:
+    cell = cell.strip()
+    v = math.nan if cell == "" else _number(cell, comma)
+    if v is None:
+        raise SignalError(f"{path!r} line {no}, column {name!r}: {cell!r} is not a number")
+    return v
+
+
+def _only_column(path: str, column) -> int:
+    if column not in (None, "0"):
+        raise SignalError(f"column = {column!r}: {path!r} has one column without a header",
+                          "column")
+    return 0
+
+
+def _fs_from_time(path: str, name: str, t: np.ndarray) -> float | None:
+    """Sampling rate from a time column: (n − 1)/(t_last − t_first), time increasing with no
+    gap (a step above 1.5 times the mean; rounding of printed times stays far below)."""
+    if t.size < 2:
+        return None
+    dt = np.diff(t)
+    if not np.all(np.isfinite(t)):
+        raise SignalError(f"{path!r} column {name!r} (time) has empty or non-numeric cells")
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise SignalError(f"{path!r} column {name!r} (time) does not increase at row {i + 1}: "
+                          f"{t[i]:g} s then {t[i + 1]:g} s")
+    mean = (t[-1] - t[0]) / (t.size - 1)
+    if np.max(dt) > 1.5 * mean:
+        i = int(np.argmax(dt))
+        raise SignalError(f"{path!r} column {name!r} (time) has a gap of {dt[i]:g} s at row "
+                          f"{i + 1}, {dt[i] / mean:.3g} times the mean step: a signal sampled "
+                          "at a constant rate is needed")
+    return float(1.0 / mean)
 
 
 def _pick_column(path: str, delimiter: str, header: list[str], column: str | None) -> int:
@@ -272,12 +383,13 @@ def _pick_column(path: str, delimiter: str, header: list[str], column: str | Non
                 numeric[j] = False
     if not any(numeric):
         raise SignalError(f"{path!r} has no numeric column (columns: {', '.join(header)})")
-    return numeric.index(True)
+    signal = [ok and h.lower() not in TIME_COLUMNS for ok, h in zip(numeric, header)]
+    return signal.index(True) if any(signal) else numeric.index(True)
 
 
-def _line_of(path: str, delimiter: str, width: int, i: int) -> int:
+def _line_of(path: str, delimiter: str, width: int, i: int, header: bool = True) -> int:
     """The line number of data row ``i``, found again on demand (only a message needs it)."""
-    for k, (no, _) in enumerate(_rows(path, delimiter, width)):
+    for k, (no, _) in enumerate(_rows(path, delimiter, width, header)):
         if k == i:
             return no
     raise IndexError(i)   # not reached: the file was read with row i
