@@ -12,6 +12,7 @@
 ``presets``               the app's default operating point, the paper's settings, the default
                           clearance grid and laws (numba-free)
 ``classes``               the clearance classes C2, CN, C3, C4 of the 6309
+``bearings``              a small table of deep-groove bearings and ISO 5753-1's classes by bore
 ``palette``               colours and labels of classes, laws and measures (app and figures)
 ========================  ===================================================================
 """
