@@ -34,6 +34,9 @@ _MODULES = {
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
     "study.sweep": ("sweep", "SweepResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
+    "study.mystery": ("mystery_signal", "MysterySignal"),
+    "study.bearings": ("BEARINGS", "BearingType", "iso_clearance_classes"),
+    "study.signals": ("load_signal",),
 }
 
 #: public name -> module that defines it
