@@ -1,0 +1,193 @@
+"""The result of :func:`bearing_app.study.diagnose.diagnose`: the posterior over RIC and what
+follows from it (docs/diagnose.md §4–5), with a one-paragraph summary and a JSON export.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._io import atomic_write_text, json_text
+from .._version import __version__
+
+__all__ = ["Diagnosis", "posterior_summary", "CREDIBLE"]
+
+#: Mass of the credible interval (central: 5 % of the posterior on either side).
+CREDIBLE = 0.90
+
+
+def posterior_summary(grid: np.ndarray, ll: np.ndarray, prior: np.ndarray) -> dict:
+    """Posterior, MAP and central credible interval from log-likelihoods on a grid: the
+    interval runs from the cell of the grid clearance where the posterior's cumulative mass
+    reaches 5 % to the cell where it reaches 95 %, a cell reaching half-way to the neighbours."""
+    top = np.max(ll)
+    if not np.isfinite(top):
+        return {"posterior": np.zeros_like(grid), "map_um": math.nan,
+                "interval_um": (math.nan, math.nan)}
+    w = prior * np.exp(ll - top)
+    post = w / w.sum()
+    cdf = np.cumsum(post)
+    tail = (1.0 - CREDIBLE) / 2
+    i_lo = min(int(np.searchsorted(cdf, tail)), grid.size - 1)
+    i_hi = min(int(np.searchsorted(cdf, 1.0 - tail)), grid.size - 1)
+    # each grid clearance stands for the cell half-way to its neighbours (the grid's ends stay)
+    edges = np.concatenate(([grid[0]], 0.5 * (grid[1:] + grid[:-1]), [grid[-1]]))
+    return {"posterior": post, "map_um": float(grid[int(np.argmax(post))]),
+            "interval_um": (float(edges[i_lo]), float(edges[i_hi + 1]))}
+
+
+def _fit_p(d2_best: np.ndarray, n_measures: int) -> float:
+    """χ² p-value of the summed squared Mahalanobis distances at the best clearance."""
+    from scipy.stats import chi2
+    if d2_best.size == 0 or not np.all(np.isfinite(d2_best)):
+        return 0.0
+    return float(chi2.sf(float(np.sum(d2_best)), d2_best.size * n_measures))
+
+
+def _kl_bits(p: np.ndarray, q: np.ndarray) -> float:
+    m = p > 0
+    with np.errstate(divide="ignore"):
+        return float(np.sum(p[m] * (np.log2(p[m]) - np.log2(np.maximum(q[m], 1e-300)))))
+
+
+@dataclass(frozen=True, eq=False)
+class Diagnosis:
+    """Posterior over the grid of clearances and its summaries.
+
+    ``class_probability`` is the posterior mass of each class's RIC range; the classes overlap,
+    so these need not add up to 1. ``measure_bits[name]`` is how far (Kullback–Leibler, bits)
+    the posterior moves when that quantifier is left out: the measures that carried the
+    decision have the largest values. ``in_range`` is False when the windows are farther from
+    the best clearance's density than its own windows would be (χ² test, ``fit_p`` below
+    ``p_threshold``); then no clearance is claimed and :meth:`summary` gives no class.
+    """
+
+    inputs: dict
+    grid_um: np.ndarray = field(repr=False)
+    posterior: np.ndarray = field(repr=False)
+    log_likelihood: np.ndarray = field(repr=False)
+    map_um: float
+    interval_um: tuple[float, float]
+    class_probability: dict
+    measure_bits: dict
+    in_range: bool
+    fit_p: float
+    p_threshold: float
+    n_windows: int
+    n_dropped: int
+    window_s: float
+    windows: dict = field(repr=False)
+    trend: list = field(repr=False)
+    classes: tuple = field(repr=False)
+    notes: tuple = ()
+
+    @classmethod
+    def from_scores(cls, density, yq, prior, inputs, classes, *, window_rows, window_index,
+                    n_dropped, block, window_s, p_in_range) -> "Diagnosis":
+        grid = density.ref.grid_um
+        yz = density.standardise(yq)
+        notes = [f"{n} is constant over the reference and was left out" for n in density.dropped]
+        ll, d2 = density.score(yz)
+        best = posterior_summary(grid, ll, prior)
+        d = len(density.names)
+        if yz.shape[0] == 0:
+            notes.append("no window of the record could be analysed")
+        i_best = int(np.argmax(ll)) if np.any(np.isfinite(ll)) else 0
+        fit_p = _fit_p(d2[i_best] if yz.shape[0] else np.zeros(0), d)
+        post = best["posterior"]
+        probs = {c.name: float(np.sum(post[(grid >= c.lo_um) & (grid <= c.hi_um)]))
+                 for c in classes}
+        bits = {}
+        for j, name in enumerate(density.names):
+            if d == 1:
+                bits[name] = math.nan
+                continue
+            ll_j, _ = density.score(yz, [c for c in range(d) if c != j])
+            bits[name] = _kl_bits(post, posterior_summary(grid, ll_j, prior)["posterior"])
+        trend = _trend(density, yz, prior, window_index, block, window_s, p_in_range)
+        return cls(inputs=inputs, grid_um=grid, posterior=post, log_likelihood=ll,
+                   map_um=best["map_um"], interval_um=best["interval_um"],
+                   class_probability=probs, measure_bits=bits,
+                   in_range=bool(yz.shape[0] > 0 and fit_p >= p_in_range), fit_p=fit_p,
+                   p_threshold=p_in_range, n_windows=int(yz.shape[0]), n_dropped=n_dropped,
+                   window_s=window_s, windows=window_rows, trend=trend, classes=tuple(classes),
+                   notes=tuple(notes))
+
+    def measures_by_weight(self) -> list[tuple[str, float]]:
+        return sorted(((k, v) for k, v in self.measure_bits.items() if math.isfinite(v)),
+                      key=lambda kv: -kv[1])
+
+    def summary(self) -> str:
+        """One paragraph: the record, the answer (or why there is none), and how sure it is."""
+        i = self.inputs
+        lo, hi = self.grid_um[0], self.grid_um[-1]
+        head = (f"The record ({i['n_samples'] / i['fs_hz']:.3g} s, {self.n_windows} windows of "
+                f"{1e3 * self.window_s:.3g} ms, {i['speed_rpm']:.6g} rpm, {i['load_n']:.4g} N, "
+                f"bearing {i['bearing']}, {i['law']['name']} damping)")
+        if not self.in_range:
+            return (f"{head} resembles no simulated clearance between {lo:g} and {hi:g} µm: even "
+                    f"at the closest, {self.map_um:g} µm, its windows lie farther from the "
+                    f"simulated ones than those lie from each other (χ² test p = "
+                    f"{self.fit_p:.2g} < {self.p_threshold:g}). No clearance class is given; check "
+                    "the speed, the load, the units and the bearing, or the record is not the "
+                    "kind of vibration this model makes." + self._notes())
+        top = ", ".join(f"{k} ({v:.2g} bits)" for k, v in self.measures_by_weight()[:3])
+        cls = ", ".join(f"{c.name} ({c.lo_um:g}–{c.hi_um:g} µm) {100 * self.class_probability[c.name]:.0f} %"
+                        for c in self.classes)
+        return (f"{head} resembles the simulated bearing at RIC {self.map_um:g} µm (most probable "
+                f"on a grid of {lo:g}–{hi:g} µm; 90 % credible interval {self.interval_um[0]:g}–"
+                f"{self.interval_um[1]:g} µm). Class probabilities: {cls} (the classes overlap, "
+                f"so these need not add up to 100 %). The measures that carried the decision: "
+                f"{top}. The windows fit the simulated ones as well as those fit each other "
+                f"(χ² test p = {self.fit_p:.2g} ≥ {self.p_threshold:g}); the posterior is "
+                "conditional on the model, the given speed, load and damping law." + self._notes())
+
+    def _notes(self) -> str:
+        extra = list(self.notes)
+        if self.n_dropped:
+            extra.append(f"{self.n_dropped} window(s) could not be analysed and were left out")
+        return "" if not extra else " Notes: " + "; ".join(extra) + "."
+
+    def to_dict(self) -> dict:
+        return {"version": __version__, "inputs": self.inputs,
+                "result": {"in_range": self.in_range, "fit_p": self.fit_p,
+                           "p_threshold": self.p_threshold,
+                           "map_um": self.map_um if self.in_range else None,
+                           "closest_um": self.map_um,
+                           "interval_um": list(self.interval_um) if self.in_range else None,
+                           "class_probability": self.class_probability if self.in_range else None,
+                           "measure_bits": self.measure_bits, "n_windows": self.n_windows,
+                           "n_dropped": self.n_dropped, "window_s": self.window_s,
+                           "notes": list(self.notes), "summary": self.summary()},
+                "grid_um": self.grid_um.tolist(), "posterior": self.posterior.tolist(),
+                "windows": {k: np.asarray(v).tolist() for k, v in self.windows.items()},
+                "trend": self.trend}
+
+    def to_json(self, path=None) -> str:
+        """JSON with every input, the result, the posterior and each window's quantifiers."""
+        text = json_text(self.to_dict())
+        if path is not None:
+            atomic_write_text(path, text)
+        return text
+
+
+def _trend(density, yz, prior, window_index, block, window_s, p_in_range) -> list:
+    """Per block of ``block`` consecutive windows: its own MAP, interval and fit, with times."""
+    n = yz.shape[0]
+    if n < 2 * block:
+        return []
+    out = []
+    grid = density.ref.grid_um
+    for b in range(n // block):
+        sl = slice(b * block, (b + 1) * block)
+        ll, d2 = density.score(yz[sl])
+        s = posterior_summary(grid, ll, prior)
+        i_best = int(np.argmax(ll))
+        p = _fit_p(d2[i_best], len(density.names))
+        idx = window_index[sl]
+        out.append({"t_start_s": float(idx[0] * window_s), "t_end_s": float((idx[-1] + 1) * window_s),
+                    "map_um": s["map_um"], "interval_um": list(s["interval_um"]),
+                    "fit_p": p, "in_range": bool(p >= p_in_range)})
+    return out
