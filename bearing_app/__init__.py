@@ -35,6 +35,8 @@ _MODULES = {
     "study.sweep": ("sweep", "SweepResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
     "study.mystery": ("mystery_signal", "MysterySignal"),
+    "study.diagnose": ("diagnose",),
+    "study.diagnosis": ("Diagnosis",),
     "study.bearings": ("BEARINGS", "BearingType", "iso_clearance_classes"),
     "study.signals": ("load_signal",),
 }

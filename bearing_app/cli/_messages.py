@@ -16,7 +16,7 @@ __all__ = ["in_option_terms"]
 _MODEL_OPTIONS = {"omega": "--speed-rpm", "fx": "--load-x-n", "fy": "--load-y-n",
                   "ecc": "--ecc-um", "ric": "--ric-um", "c": "--damping-ns-m or --damping-law",
                   "a_in": "--a-in-um", "n_in": "--n-in", "a_out": "--a-out-um",
-                  "n_out": "--n-out"}
+                  "n_out": "--n-out", "ric_rate": "--ric-rate-um-s"}
 
 
 def _model_field(match: re.Match) -> str:

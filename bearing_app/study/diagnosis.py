@@ -38,12 +38,20 @@ def posterior_summary(grid: np.ndarray, ll: np.ndarray, prior: np.ndarray) -> di
             "interval_um": (float(edges[i_lo]), float(edges[i_hi + 1]))}
 
 
-def _fit_p(d2_best: np.ndarray, n_measures: int) -> float:
-    """χ² p-value of the summed squared Mahalanobis distances at the best clearance."""
+def _fit_p(q_mean: float, q_scatter: float, n_windows: int, n_measures: int) -> float:
+    """p-value of the fit at the best clearance: twice the smaller of two tests (Bonferroni),
+    the record's mean (χ², d degrees of freedom, upper tail) and its windows' scatter about
+    that mean (χ², d(W − 1), both tails: a record far more regular than the simulated windows,
+    such as a pure tone, fits no clearance either)."""
     from scipy.stats import chi2
-    if d2_best.size == 0 or not np.all(np.isfinite(d2_best)):
+    if n_windows == 0 or not (math.isfinite(q_mean) and math.isfinite(q_scatter)):
         return 0.0
-    return float(chi2.sf(float(np.sum(d2_best)), d2_best.size * n_measures))
+    p = float(chi2.sf(q_mean, n_measures))
+    dof = (n_windows - 1) * n_measures
+    if dof > 0:
+        p_s = 2.0 * min(float(chi2.sf(q_scatter, dof)), float(chi2.cdf(q_scatter, dof)))
+        p = min(p, p_s)
+    return min(1.0, 2.0 * p)
 
 
 def _kl_bits(p: np.ndarray, q: np.ndarray) -> float:
@@ -89,13 +97,13 @@ class Diagnosis:
         grid = density.ref.grid_um
         yz = density.standardise(yq)
         notes = [f"{n} is constant over the reference and was left out" for n in density.dropped]
-        ll, d2 = density.score(yz)
+        ll, q_m, q_s = density.score(yz)
         best = posterior_summary(grid, ll, prior)
         d = len(density.names)
         if yz.shape[0] == 0:
             notes.append("no window of the record could be analysed")
         i_best = int(np.argmax(ll)) if np.any(np.isfinite(ll)) else 0
-        fit_p = _fit_p(d2[i_best] if yz.shape[0] else np.zeros(0), d)
+        fit_p = _fit_p(float(q_m[i_best]), float(q_s[i_best]), yz.shape[0], d)
         post = best["posterior"]
         probs = {c.name: float(np.sum(post[(grid >= c.lo_um) & (grid <= c.hi_um)]))
                  for c in classes}
@@ -104,7 +112,7 @@ class Diagnosis:
             if d == 1:
                 bits[name] = math.nan
                 continue
-            ll_j, _ = density.score(yz, [c for c in range(d) if c != j])
+            ll_j = density.score(yz, [c for c in range(d) if c != j])[0]
             bits[name] = _kl_bits(post, posterior_summary(grid, ll_j, prior)["posterior"])
         trend = _trend(density, yz, prior, window_index, block, window_s, p_in_range)
         return cls(inputs=inputs, grid_um=grid, posterior=post, log_likelihood=ll,
@@ -182,10 +190,10 @@ def _trend(density, yz, prior, window_index, block, window_s, p_in_range) -> lis
     grid = density.ref.grid_um
     for b in range(n // block):
         sl = slice(b * block, (b + 1) * block)
-        ll, d2 = density.score(yz[sl])
+        ll, q_m, q_s = density.score(yz[sl])
         s = posterior_summary(grid, ll, prior)
         i_best = int(np.argmax(ll))
-        p = _fit_p(d2[i_best], len(density.names))
+        p = _fit_p(float(q_m[i_best]), float(q_s[i_best]), block, len(density.names))
         idx = window_index[sl]
         out.append({"t_start_s": float(idx[0] * window_s), "t_end_s": float((idx[-1] + 1) * window_s),
                     "map_um": s["map_um"], "interval_um": list(s["interval_um"]),

@@ -73,10 +73,11 @@ class MysterySignal:
 
 def mystery_signal(seed: int, *, duration_s: float = 1.0, fs_hz: float = 25600.0,
                    noise: float | None = None, law: str | None = None, ric_um: float | None = None,
-                   speed_rpm: float | None = None, ric_rate_um_s: float = 0.0) -> MysterySignal:
+                   speed_rpm: float | None = None, load_n: float | None = None,
+                   ric_rate_um_s: float = 0.0) -> MysterySignal:
     """A simulated record at a hidden clearance (see the module's description).
 
-    ``noise`` (fraction of the RMS), ``law``, ``ric_um`` and ``speed_rpm`` override what the
+    ``noise`` (fraction of the RMS), ``law``, ``ric_um``, ``speed_rpm`` and ``load_n`` override what the
     seed draws (a benchmark sweeping one of them); ``ric_rate_um_s`` lets the clearance drift
     during the record (0: fixed). Everything else comes from ``seed`` alone.
     """
@@ -93,7 +94,7 @@ def mystery_signal(seed: int, *, duration_s: float = 1.0, fs_hz: float = 25600.0
         else check_real("noise", noise, 0.0, 1.0),
         "t_transient": draw["t_transient"], "ric_rate_um_s": float(ric_rate_um_s), "seed": seed}
     speed = round(draw["speed_rpm"], -1) if speed_rpm is None else float(speed_rpm)
-    load = float(round(draw["load_n"]))
+    load = float(round(draw["load_n"])) if load_n is None else float(load_n)
     bearing = Bearing()
     op = OperatingPoint(speed_rpm=speed, load_x_n=load, ric_um=truth["ric_um"],
                         ric_rate_um_s=truth["ric_rate_um_s"])

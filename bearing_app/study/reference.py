@@ -3,13 +3,20 @@
 * :func:`build_reference` — :func:`bearing_app.study.sweep.sweep` with ``windows = K`` over the
   clearance grid at one bearing, speed, load and damping law: K consecutive RQA windows per
   clearance from one run after one transient, cached like every sweep.
-* :class:`Density` — the likelihood of a record's windows at each grid clearance. Quantifiers
-  are standardised by the ensemble's mean and standard deviation over all its windows; at
-  clearance r the windows are modelled as independent draws of a Gaussian with mean μ(r), the
-  mean of the K reference windows at r, and covariance (1 + 1/K)·Σ(r), where Σ(r) is the
-  within-clearance covariance pooled over the grid clearances within ±:data:`POOL_UM` of r and
-  shrunk by :data:`SHRINK` towards its diagonal (K windows alone cannot estimate a covariance of
-  seven measures); the factor 1 + 1/K carries the uncertainty of μ(r) itself.
+* :class:`Density` — the likelihood of a record's windows at each grid clearance, a
+  hierarchical Gaussian in quantifier space standardised by the ensemble's mean and standard
+  deviation. A record is one run: its W windows scatter about the run's own mean with the
+  within-run covariance Σ_w(r), and a run's mean differs from the next run's (another
+  transient, another stretch of the motion) with a between-run variance B(r). So
+
+      ȳ ~ N(μ(r), B(r) + Σ_w(r)·(1/W + 1/K)),   y_w − ȳ ~ scatter of covariance Σ_w(r)
+
+  where μ(r) is a local straight line through the reference's run means within ±:data:`POOL_UM`,
+  B(r) (diagonal) the variance of those run means about the line beyond Σ_w/K, and Σ_w(r) the
+  within-run covariance pooled over the same neighbourhood and shrunk by :data:`SHRINK` towards
+  its diagonal (K windows alone cannot estimate a covariance of seven measures). More windows
+  sharpen the record's mean but never below the run-to-run spread B: the posterior does not
+  collapse onto one grid clearance because a record is long.
 """
 
 from __future__ import annotations
@@ -18,10 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._fields import FieldSpec
 from ..recurrence.measures import MEASURES
 
 __all__ = ["DEFAULT_MEASURES", "DEFAULT_WINDOWS", "POOL_UM", "SHRINK", "Reference", "Density",
-           "build_reference", "check_measures", "QUANTIFIERS"]
+           "build_reference", "check_measures", "QUANTIFIERS", "WINDOWS"]
 
 #: Quantifiers a diagnosis may compare: the RQA measures and the window's RMS and peak (m/s²).
 QUANTIFIERS = (*MEASURES, "rms_m_s2", "peak_m_s2")
@@ -29,7 +37,9 @@ QUANTIFIERS = (*MEASURES, "rms_m_s2", "peak_m_s2")
 #: to their spread over clearance (docs/diagnose.md §2); DET, L, ENTR, LAM move by 1–16 times
 #: that spread, RR is fixed by the threshold.
 DEFAULT_MEASURES = ("TT", "Vmax", "T1", "RTE", "Clust", "Trans", "rms_m_s2")
-#: Windows per clearance in the reference.
+#: Windows per clearance in the reference: at least 2 (a scatter needs two), at most 64
+#: (one run of 64 windows is ≈ 9 s of simulated time; the reference's cost grows with K).
+WINDOWS = FieldSpec(2, 64, "windows", "reference windows per clearance K", integer=True)
 DEFAULT_WINDOWS = 8
 #: Half-width (µm) of the neighbourhood whose within-clearance scatter is pooled.
 POOL_UM = 2.5
@@ -80,57 +90,98 @@ def build_reference(grid, law, base, sim, settings, bearing, k: int, names, *, c
 
 
 class Density:
-    """The Gaussian density of the module's description, for every grid clearance."""
+    """The hierarchical Gaussian density of the module's description, per grid clearance."""
 
     def __init__(self, ref: Reference):
         self.ref = ref
         flat = ref.values.reshape(-1, ref.values.shape[2])
-        self.center = np.nanmean(flat, axis=0)
+        center = np.nanmean(flat, axis=0)
         sd = np.nanstd(flat, axis=0)
         self.dropped = tuple(n for n, v in zip(ref.names, sd) if not v > 0)
         keep = np.array([v > 0 for v in sd])
         self.names = tuple(n for n, kp in zip(ref.names, keep) if kp)
-        self.center, self.scale = self.center[keep], sd[keep]
+        self.center, self.scale = center[keep], sd[keep]
         z = (ref.values[:, :, keep] - self.center) / self.scale
-        counts = np.sum(np.all(np.isfinite(z), axis=2), axis=1)
+        finite = np.all(np.isfinite(z), axis=2)
+        self.counts = np.sum(finite, axis=1)
         with np.errstate(invalid="ignore"):
-            self.mean = np.nanmean(np.where(np.isfinite(z), z, np.nan), axis=1)
-        self.valid = counts >= 2
-        self.cov = self._covariances(z, counts)
+            self.run_mean = np.nanmean(np.where(finite[:, :, None], z, np.nan), axis=1)
+        self.valid = self.counts >= 2
+        self.within = self._within(z, finite)
+        self.mean, self.between = self._local_fit()
 
-    def _covariances(self, z, counts) -> np.ndarray:
-        g, _, d = z.shape
-        dev = z - self.mean[:, None, :]
-        dev = np.where(np.all(np.isfinite(dev), axis=2)[:, :, None], dev, 0.0)
-        scatter = np.einsum("gki,gkj->gij", dev, dev)
+    def _near(self, i: int) -> np.ndarray:
         grid = self.ref.grid_um
+        return (np.abs(grid - grid[i]) <= POOL_UM + 1e-9) & self.valid
+
+    def _within(self, z, finite) -> np.ndarray:
+        """Σ_w(r): the within-run scatter pooled over the neighbourhood, shrunk, floored."""
+        g, _, d = z.shape
+        dev = np.where(finite[:, :, None], z - self.run_mean[:, None, :], 0.0)
+        scatter = np.einsum("gki,gkj->gij", dev, dev)
         out = np.empty((g, d, d))
         for i in range(g):
-            near = np.abs(grid - grid[i]) <= POOL_UM + 1e-9
-            dof = max(int(np.sum(counts[near]) - np.sum(near & (counts > 0))), 1)
+            near = self._near(i)
+            dof = max(int(np.sum(self.counts[near]) - np.sum(near)), 1)
             s = scatter[near].sum(axis=0) / dof
             s = (1 - SHRINK) * s + SHRINK * np.diag(np.diag(s))
             s[np.diag_indices(d)] = np.maximum(np.diag(s), _VAR_FLOOR)
-            out[i] = s * (1.0 + 1.0 / max(int(counts[i]), 1))
+            out[i] = s
         return out
+
+    def _local_fit(self) -> tuple[np.ndarray, np.ndarray]:
+        """μ(r), the local straight line through the run means within ±POOL_UM, and the
+        diagonal B(r): the variance of the run means about that line beyond what the K windows
+        of a run explain (Σ_w/K), i.e. how much one run differs from the next."""
+        grid = self.ref.grid_um
+        g, d = self.run_mean.shape
+        mean, between = np.full((g, d), np.nan), np.zeros((g, d))
+        for i in np.flatnonzero(self.valid):
+            near = np.flatnonzero(self._near(i))
+            x = grid[near] - grid[i]
+            m = self.run_mean[near]
+            if near.size >= 3:
+                a = np.column_stack([np.ones_like(x), x])
+                coef, *_ = np.linalg.lstsq(a, m, rcond=None)
+                resid = m - a @ coef
+                mean[i] = coef[0]
+                var = np.sum(resid ** 2, axis=0) / (near.size - 2)
+                k = np.mean(self.counts[near])
+                between[i] = np.maximum(var - np.diag(self.within[i]) / k, 0.0)
+            else:
+                mean[i] = self.run_mean[i]
+        return mean, between
 
     def standardise(self, y: np.ndarray) -> np.ndarray:
         """Record windows (rows; columns in :attr:`names` order) in standardised units."""
         return (y - self.center) / self.scale
 
-    def score(self, yz: np.ndarray, cols=None) -> tuple[np.ndarray, np.ndarray]:
-        """``(log-likelihood per grid clearance, squared Mahalanobis distances (G, W))`` of the
-        standardised windows ``yz``, on the quantifier columns ``cols`` (default all)."""
+    def score(self, yz: np.ndarray, cols=None):
+        """``(log-likelihood, q_mean, q_scatter)`` per grid clearance of the standardised
+        windows ``yz`` (on the quantifier columns ``cols``, default all). Under the density
+        q_mean is χ² with d degrees of freedom (the record's mean) and q_scatter χ² with
+        d(W − 1) (its windows about their mean)."""
         cols = np.arange(yz.shape[1]) if cols is None else np.asarray(cols)
-        g, w = self.mean.shape[0], yz.shape[0]
-        ll = np.full(g, -np.inf)
-        d2 = np.full((g, w), np.inf)
+        g, w, d = self.mean.shape[0], yz.shape[0], len(cols)
+        ll, q_m, q_s = np.full(g, -np.inf), np.full(g, np.inf), np.full(g, np.inf)
+        if w == 0:
+            return ll, q_m, q_s
+        y = yz[:, cols]
+        ybar = y.mean(axis=0)
+        dev = y - ybar
         for i in np.flatnonzero(self.valid):
-            cov = self.cov[i][np.ix_(cols, cols)]
-            e = yz[:, cols] - self.mean[i, cols]
-            chol = np.linalg.cholesky(cov)
-            sol = np.linalg.solve(chol, e.T)
-            d2[i] = np.sum(sol * sol, axis=0)
-            logdet = 2.0 * np.sum(np.log(np.diag(chol)))
-            ll[i] = -0.5 * (np.sum(d2[i]) + w * (logdet + len(cols) * np.log(2 * np.pi)))
-        return ll, d2
+            sw = self.within[i][np.ix_(cols, cols)]
+            sm = sw * (1.0 / w + 1.0 / self.counts[i]) + np.diag(self.between[i, cols])
+            q_mean, logdet_m = _quad(sm, (ybar - self.mean[i, cols])[:, None])
+            q_dev, logdet_w = _quad(sw, dev.T)
+            ll[i] = -0.5 * (q_mean + logdet_m + (w - 1) * logdet_w + q_dev
+                            + w * d * np.log(2 * np.pi) + d * np.log(w))
+            q_m[i], q_s[i] = q_mean, q_dev
+        return ll, q_m, q_s
+
+
+def _quad(cov: np.ndarray, e: np.ndarray) -> tuple[float, float]:
+    """(Σ_columns eᵀ cov⁻¹ e, log det cov) through a Cholesky factor."""
+    chol = np.linalg.cholesky(cov)
+    sol = np.linalg.solve(chol, e)
+    return float(np.sum(sol * sol)), 2.0 * float(np.sum(np.log(np.diag(chol))))
