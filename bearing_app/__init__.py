@@ -32,6 +32,7 @@ _MODULES = {
     "recurrence.matrix": ("recurrence_matrix", "RecurrenceMatrix"),
     "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
+    "recurrence.surrogates": ("iaaft",),
     "study.sweep": ("sweep", "SweepResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
 }

@@ -324,3 +324,54 @@ def rqa_pair_values(x, m, tau, metric, kmin):
         else:
             s = np.maximum(s, d)
     return i, j, s
+
+
+# ----------------------------------------------------------------------------------------------
+# One-way ANOVA (the share of variance between clearances), two passes, straight from the
+# definitions: the grand mean first, then the sums of squares.
+# ----------------------------------------------------------------------------------------------
+
+
+def eta_squared(groups):
+    """(η², F) of a one-way ANOVA: η² = SS_between / SS_total, F = (SS_b/(k−1)) / (SS_w/(N−k))."""
+    values = [float(v) for g in groups for v in g]
+    n, k = len(values), len(groups)
+    grand = math.fsum(values) / n
+    ss_total = math.fsum((v - grand) ** 2 for v in values)
+    ss_between = 0.0
+    ss_within = 0.0
+    for g in groups:
+        mean = math.fsum(float(v) for v in g) / len(g)
+        ss_between += len(g) * (mean - grand) ** 2
+        ss_within += math.fsum((float(v) - mean) ** 2 for v in g)
+    f = (ss_between / (k - 1)) / (ss_within / (n - k))
+    return ss_between / ss_total, f
+
+
+# ----------------------------------------------------------------------------------------------
+# iAAFT surrogates (Schreiber & Schmitz 1996), one surrogate at a time, full argsort each round.
+# ----------------------------------------------------------------------------------------------
+
+
+def iaaft(x, n_surrogates, seed, max_iter):
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    xs, amp = np.sort(x), np.abs(np.fft.rfft(x))
+    rng = np.random.default_rng(seed)
+    start = np.argsort(rng.random((n_surrogates, n)), axis=1)
+    out = np.empty((n_surrogates, n))
+    for i in range(n_surrogates):
+        order = start[i]
+        s = np.empty(n)
+        s[order] = xs
+        for _ in range(max_iter):
+            spec = np.fft.rfft(s)
+            spec = amp * np.exp(1j * np.angle(spec))
+            new = np.argsort(np.fft.irfft(spec, n))
+            s = np.empty(n)
+            s[new] = xs
+            if np.array_equal(new, order):
+                break
+            order = new
+        out[i] = s
+    return out

@@ -63,13 +63,13 @@ def test_nice_lowers_the_worker_threads_priority_only(monkeypatch, workers):
     sweep_mod = sys.modules["bearing_app.study.sweep"]
     prio = lambda: os.getpriority(os.PRIO_PROCESS, threading.get_native_id())  # noqa: E731
     caller, seen = prio(), []
-    real = sweep_mod.analyse_point
+    real = sweep_mod.analyse_windows
 
     def spy(*a, **kw):
         seen.append((threading.get_native_id(), prio()))
         return real(*a, **kw)
 
-    monkeypatch.setattr(sweep_mod, "analyse_point", spy)
+    monkeypatch.setattr(sweep_mod, "analyse_windows", spy)
     res = sweep(GRID[:2], sim=SIM, rqa=RQA, cache=None, workers=workers, nice=3)
     assert len(res) == 4 and all(res.columns["success"])
     assert len(seen) == 4 and {p for _, p in seen} == {min(19, caller + 3)}

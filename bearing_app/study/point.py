@@ -24,7 +24,8 @@ from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..dynamics.integrator import Trajectory, simulate
 from ..dynamics.units import scales
 
-__all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache"]
+__all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache",
+           "analyse_samples", "failed_point", "point_inputs", "get_point", "put_point"]
 
 #: Signal statistics reported next to the measures.
 STAT_COLUMNS = ("rms", "peak", "rms_m_s2", "peak_m_s2", "contact_loss")
@@ -89,21 +90,55 @@ def _compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
     # The point result is what gets cached; its trajectory is not (a sweep would write 100
     # trajectories of ~100 kB that nothing reads back).
     tr = simulate(params, sim)
-    a0 = scales(bearing).a0
     if not tr.success:
-        stats = {k: math.nan for k in STAT_COLUMNS}
-        return PointResult(_nan_measures(), math.nan, stats, False,
-                           f"simulation failed: {tr.message}", params)
-    ax = np.asarray(tr.ax)
+        return failed_point(params, f"simulation failed: {tr.message}")
+    return analyse_samples(np.asarray(tr.ax), np.asarray(tr.contacts), params, settings, bearing)
+
+
+def failed_point(params: ModelParams, message: str) -> PointResult:
+    """The result of a point whose samples could not be computed: NaN everywhere."""
+    return PointResult(_nan_measures(), math.nan, {k: math.nan for k in STAT_COLUMNS}, False,
+                       message, params)
+
+
+def analyse_samples(ax: np.ndarray, contacts: np.ndarray, params: ModelParams,
+                    settings: RQASettings, bearing: Bearing) -> PointResult:
+    """RQA and statistics of samples of X″ (and the matching contact counts)."""
+    a0 = scales(bearing).a0
     rms, peak = float(np.sqrt(np.mean(ax * ax))), float(np.max(np.abs(ax)))
     stats = {"rms": rms, "peak": peak, "rms_m_s2": rms * a0, "peak_m_s2": peak * a0,
-             "contact_loss": tr.contact_loss_fraction}
+             "contact_loss": float(np.mean(contacts == 0))}
     try:
         res = rqa(ax, settings=settings)
     except ValueError as exc:
         return PointResult(_nan_measures(), math.nan, stats, False, f"RQA failed: {exc}", params)
     return PointResult({k: float(res[k]) for k in MEASURES}, float(res.eps), stats, True, "ok",
                        params)
+
+
+def point_inputs(params: ModelParams, sim: SimConfig, settings: RQASettings,
+                 bearing: Bearing) -> dict:
+    """The cache inputs of one point (kind ``"point"``)."""
+    return {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
+
+
+def get_point(store: ResultCache, kind: str, inputs: dict, params: ModelParams):
+    """A cached PointResult, or None."""
+    entry = store.get(kind, inputs)
+    if entry is None:
+        return None
+    a = entry.arrays
+    return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
+                       {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
+                       str(entry.meta.get("message", "")), params)
+
+
+def put_point(store: ResultCache, kind: str, inputs: dict, res: PointResult) -> None:
+    store.put(kind, inputs,
+              {**{k: np.float64(v) for k, v in res.measures.items()},
+               "eps": np.float64(res.eps), **{k: np.float64(v) for k, v in res.stats.items()},
+               "success": np.bool_(res.success)},
+              {"message": res.message})
 
 
 def analyse_point(params: ModelParams, sim: SimConfig | None = None,
@@ -115,19 +150,12 @@ def analyse_point(params: ModelParams, sim: SimConfig | None = None,
     bearing = Bearing() if bearing is None else bearing
     settings.check_length(sim.n_samples)
     store = resolve_cache(cache)
-    inputs = {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
+    inputs = point_inputs(params, sim, settings, bearing)
     if store is not None:
-        entry = store.get("point", inputs)
-        if entry is not None:
-            a = entry.arrays
-            return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
-                               {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
-                               str(entry.meta.get("message", "")), params)
+        hit = get_point(store, "point", inputs, params)
+        if hit is not None:
+            return hit
     res = _compute_point(params, sim, settings, bearing)
     if store is not None:
-        store.put("point", inputs,
-                  {**{k: np.float64(v) for k, v in res.measures.items()},
-                   "eps": np.float64(res.eps), **{k: np.float64(v) for k, v in res.stats.items()},
-                   "success": np.bool_(res.success)},
-                  {"message": res.message})
+        put_point(store, "point", inputs, res)
     return res

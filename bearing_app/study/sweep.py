@@ -6,26 +6,33 @@ does the rest. Points run in parallel on threads (the simulator and RQA kernels 
 GIL), results come back in grid order whatever order they finish in, and a point that fails is a
 row with ``success=False`` and NaN measures — never an aborted sweep.
 
-The whole sweep is cached (kind ``"sweep"``) and so is each point (kind ``"point"``), so a new
-grid or law set reuses every point it shares with earlier sweeps.
+With ``windows = K`` each point is one run analysed in K consecutive windows, and with
+``surrogates = S`` each window also gets the RQA of S iAAFT surrogates
+(:mod:`bearing_app.study.windows`); the result carries the per-window table, its summary and
+the η² of each measure (:mod:`bearing_app.study.sweep_result`, :mod:`bearing_app.study.spread`).
+
+The whole sweep is cached (kind ``"sweep"``, keyed by every input, K, S and the seed included)
+and so is each window of each point (kinds ``"point"`` and ``"window"``), so a new grid, law set
+or a larger K reuses every window it shares with earlier sweeps.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
-import io
 import os
 import sys
 import threading
-from dataclasses import dataclass
-from typing import Callable, Iterable, Mapping
+import warnings
+from typing import Callable, Iterable
 
 import numpy as np
 
-from .._io import atomic_write_text, json_text, plain
 from .._validation import check_finite_array, check_int
 from .._version import __version__
-from .point import STAT_COLUMNS, analyse_point, resolve_cache
+from ..recurrence.surrogates import check_seed
+from .point import STAT_COLUMNS, resolve_cache
+from .sweep_result import COLUMNS, SURROGATE_COLUMNS, WINDOW_COLUMNS, SweepResult
+from .windows import analyse_windows, check_surrogates, check_windows
 from ..dynamics.damping import DampingLaw, as_law
 from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
 from ..recurrence.measures import MEASURES, RQASettings
@@ -33,9 +40,10 @@ from ..dynamics.units import scales
 from .presets import DEFAULT_GRID_UM, DEFAULT_LAWS
 
 __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS", "point_params",
-           "check_grid"]
+           "check_grid", "WINDOW_COLUMNS", "SURROGATE_COLUMNS"]
 
-COLUMNS = ("law", "ric_um", "c", "c_ns_m", *MEASURES, "eps", *STAT_COLUMNS, "success", "message")
+# the per-window and surrogate tables share the sweep's cache entry under these prefixes
+_WIN, _SUR = "windows__", "surrogates__"
 
 
 def check_grid(ric_um, bearing: Bearing | None = None) -> np.ndarray:
@@ -81,56 +89,6 @@ def point_params(base: ModelParams, ric_um: float, law: DampingLaw, bearing: Bea
     return base.replace(ric=ric_um / bearing.x0_um, c=law.c(ric_um))
 
 
-@dataclass(frozen=True, eq=False)
-class SweepResult:
-    """A tidy table, one row per (law, RIC), columns :data:`COLUMNS`, plus the inputs."""
-
-    columns: Mapping[str, np.ndarray]
-    meta: Mapping
-
-    def __len__(self) -> int:
-        return len(self.columns["ric_um"])
-
-    @property
-    def laws(self) -> tuple[str, ...]:
-        return tuple(dict.fromkeys(str(x) for x in self.columns["law"]))
-
-    def curve(self, law: str, measure: str) -> tuple[np.ndarray, np.ndarray]:
-        """(RIC in µm, values) of one measure for one law."""
-        if measure not in self.columns:
-            raise ValueError(f"measure = {measure!r} is not one of {', '.join(COLUMNS[4:-2])}")
-        sel = self.columns["law"] == law
-        if not np.any(sel):
-            raise ValueError(f"law = {law!r} is not in this sweep ({', '.join(self.laws)})")
-        return self.columns["ric_um"][sel], self.columns[measure][sel]
-
-    def rows(self) -> list[dict]:
-        keys = list(self.columns)
-        return [{k: plain(self.columns[k][i]) for k in keys} for i in range(len(self))]
-
-    def to_pandas(self):
-        import pandas as pd
-        return pd.DataFrame({k: np.asarray(v) for k, v in self.columns.items()})
-
-    def to_json(self, path=None) -> str:
-        """JSON with ``meta`` (all inputs, the package version) and ``rows``; NaN as null."""
-        text = json_text({"meta": dict(self.meta), "rows": self.rows()})
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
-
-    def to_csv(self, path=None) -> str:
-        """CSV with the inputs as ``# {json}`` comment lines first (pandas: ``comment='#'``)."""
-        buf = io.StringIO()
-        buf.write(f"# bearing_app {__version__} clearance sweep\n")
-        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
-        self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
-        text = buf.getvalue()
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
-
-
 def _be_nicer(nice: int) -> None:
     """Make the calling (worker) thread ``nice`` steps nicer, capped at 19. On Linux a thread
     is a task with its own niceness; elsewhere ``setpriority`` would change the whole process,
@@ -148,7 +106,8 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
           sim: SimConfig | None = None, rqa: RQASettings | None = None, *,
           bearing: Bearing | None = None, progress: Callable[[int, int], None] | None = None,
           workers: int | None = None, cache="default",
-          cancel: threading.Event | None = None, nice: int = 0) -> SweepResult:
+          cancel: threading.Event | None = None, nice: int = 0, windows: int = 1,
+          surrogates: int = 0, seed: int = 0) -> SweepResult:
     """RQA of the vertical acceleration at each (law, RIC).
 
     Parameters
@@ -167,6 +126,10 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
         takes only the CPU that interactive work leaves (the app's sweep uses 10). Linux only,
         where each thread has its own niceness; elsewhere it is ignored. With ``workers=1``
         the points run on one worker thread, so the calling thread keeps its priority.
+    windows : K ≥ 1 consecutive windows of ``sim.n_samples`` samples per point, after one
+        transient (K·n_samples within SimConfig.n_samples' range); 1 is one window, as before
+    surrogates : S ≥ 0 iAAFT surrogates per window, analysed like the window (0: none)
+    seed : integer in [0, 2**63 − 1], the surrogates' seed (same seed, same surrogates)
     """
     bearing = Bearing() if bearing is None else bearing
     grid = check_grid(list(ric_um) if not isinstance(ric_um, np.ndarray) else ric_um, bearing)
@@ -181,35 +144,47 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     if workers < 1:
         raise ValueError(f"workers = {workers} is outside the allowed range [1, inf)")
     nice = check_int("nice", nice, 0, 19)
+    n_win = check_windows(windows, sim.n_samples)
+    n_sur = check_surrogates(surrogates)
+    seed = check_seed(seed)
     store = resolve_cache(cache)
 
     # ric and c of the base are replaced at every point: keep them out of the key and the export
     base_inputs = {k: v for k, v in base.to_dict().items() if k not in ("ric", "c")}
     meta = {"version": __version__, "ric_um": [float(r) for r in grid],
             "laws": [law.to_dict() for law in law_objs], "base": base_inputs,
-            "sim": sim.to_dict(), "rqa": rqa.to_dict(), "bearing": bearing.to_dict()}
+            "sim": sim.to_dict(), "rqa": rqa.to_dict(), "bearing": bearing.to_dict(),
+            "windows": n_win, "surrogates": n_sur, "seed": seed}
     if store is not None:
         entry = store.get("sweep", meta)
         if entry is not None:
             if progress is not None:
                 progress(len(law_objs) * len(grid), len(law_objs) * len(grid))
-            return SweepResult(entry.arrays, meta)
+            return _result(dict(entry.arrays), meta)
 
     jobs = [(law, float(r)) for law in law_objs for r in grid]
 
     def run(i):
         law, r = jobs[i]
-        return analyse_point(point_params(base, r, law, bearing), sim, rqa, bearing=bearing,
-                             cache=store)
+        return analyse_windows(point_params(base, r, law, bearing), sim, rqa, windows=n_win,
+                               surrogates=n_sur, seed=seed, bearing=bearing, cache=store)
 
     results = _run_all(run, len(jobs), workers, nice, progress, cancel)
-    cols = _columns(jobs, results, law_objs, bearing)
+    flat = _tables(jobs, results, law_objs, bearing, n_win, n_sur)
     if store is not None:
-        cols = dict(store.put("sweep", meta, cols).arrays)
+        flat = dict(store.put("sweep", meta, flat).arrays)
     else:
-        for a in cols.values():
+        for a in flat.values():
             a.setflags(write=False)
-    return SweepResult(cols, meta)
+    return _result(flat, meta)
+
+
+def _result(flat: dict, meta: dict) -> SweepResult:
+    """A SweepResult from the flat dict of arrays the cache stores."""
+    cols = {k: flat[k] for k in COLUMNS}
+    win = {k: flat[_WIN + k] for k in WINDOW_COLUMNS} if _WIN + "law" in flat else None
+    sur = {k: flat[_SUR + k] for k in SURROGATE_COLUMNS} if _SUR + "law" in flat else None
+    return SweepResult(cols, meta, win, sur)
 
 
 def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list:
@@ -244,19 +219,56 @@ def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list
     return results
 
 
-def _columns(jobs, results, law_objs, bearing) -> dict[str, np.ndarray]:
-    """The sweep's table (:data:`COLUMNS`), one row per (law, RIC) job."""
-    cols: dict[str, np.ndarray] = {
-        "law": np.array([_law_label(law, law_objs) for law, _ in jobs]),
-        "ric_um": np.array([r for _, r in jobs]),
-        "c": np.array([res.params.c for res in results]),
-    }
-    cols["c_ns_m"] = cols["c"] * scales(bearing).c0
+def _tables(jobs, results, law_objs, bearing, n_win: int, n_sur: int) -> dict[str, np.ndarray]:
+    """The points' table (:data:`COLUMNS`) and, for K > 1 or S > 0, the windows' and
+    surrogates' tables under their prefixes, as one flat dict."""
+    labels = [_law_label(law, law_objs) for law, _ in jobs]
+    rics = [r for _, r in jobs]
+    c = np.array([res.params.c for res in results])
+    wins = [w for res in results for w in res.windows]
+    win = {"law": np.repeat(np.array(labels), n_win), "ric_um": np.repeat(np.array(rics), n_win),
+           "window": np.tile(np.arange(n_win, dtype=np.int64), len(jobs)),
+           "c": np.repeat(c, n_win)}
+    win["c_ns_m"] = win["c"] * scales(bearing).c0
     for k in MEASURES:
-        cols[k] = np.array([res.measures[k] for res in results], dtype=float)
-    cols["eps"] = np.array([res.eps for res in results], dtype=float)
+        win[k] = np.array([w.measures[k] for w in wins], dtype=float)
+    win["eps"] = np.array([w.eps for w in wins], dtype=float)
     for k in STAT_COLUMNS:
-        cols[k] = np.array([res.stats[k] for res in results], dtype=float)
-    cols["success"] = np.array([res.success for res in results], dtype=bool)
-    cols["message"] = np.array([res.message for res in results])
+        win[k] = np.array([w.stats[k] for w in wins], dtype=float)
+    win["success"] = np.array([w.success for w in wins], dtype=bool)
+    win["message"] = np.array([w.message for w in wins])
+    if n_win == 1 and n_sur == 0:
+        return {k: win[k] for k in COLUMNS}
+    flat = _median_points(win, labels, rics, c, bearing, n_win)
+    flat.update({_WIN + k: win[k] for k in WINDOW_COLUMNS})
+    flat.update({_SUR + k: v for k, v in _surrogate_table(labels, rics, results, n_win,
+                                                           n_sur).items()})
+    return flat
+
+
+def _median_points(win, labels, rics, c, bearing, n_win: int) -> dict[str, np.ndarray]:
+    """Per point: the median over its windows of each measure, ε and statistic."""
+    cols = {"law": np.array(labels), "ric_um": np.array(rics), "c": c,
+            "c_ns_m": c * scales(bearing).c0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)      # a point with no finite window
+        for k in (*MEASURES, "eps", *STAT_COLUMNS):
+            cols[k] = np.nanmedian(win[k].reshape(len(labels), n_win), axis=1)
+    ok = win["success"].reshape(len(labels), n_win)
+    cols["success"] = np.all(ok, axis=1)
+    msgs = win["message"].reshape(len(labels), n_win)
+    cols["message"] = np.array([row[~o][0] if not o.all() else "ok" for row, o in zip(msgs, ok)])
     return cols
+
+
+def _surrogate_table(labels, rics, results, n_win: int, n_sur: int) -> dict[str, np.ndarray]:
+    n_pts, per = len(labels), n_win * n_sur
+    out = {"law": np.repeat(np.array(labels), per), "ric_um": np.repeat(np.array(rics), per),
+           "window": np.tile(np.repeat(np.arange(n_win, dtype=np.int64), n_sur), n_pts),
+           "surrogate": np.tile(np.arange(n_sur, dtype=np.int64), n_pts * n_win)}
+    meas = np.concatenate([r.surrogate_measures.reshape(per, len(MEASURES)) for r in results]) \
+        if n_pts else np.zeros((0, len(MEASURES)))
+    for j, k in enumerate(MEASURES):
+        out[k] = np.ascontiguousarray(meas[:, j])
+    out["eps"] = np.concatenate([r.surrogate_eps.reshape(per) for r in results])
+    return out
