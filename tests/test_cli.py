@@ -883,3 +883,43 @@ def test_script_bad_input_and_help(out, cache_dir):
     assert list(out.iterdir()) == []
     proc = _run(["rqa", "--help"], cache_dir)
     assert proc.returncode == 0 and "--signal FILE" in proc.stdout
+
+
+# ----------------------------------------------------------------------------------------------
+# sweep --windows --surrogates
+# ----------------------------------------------------------------------------------------------
+
+
+def test_sweep_windows_and_surrogates_equal_the_api_and_write_every_table(out, capsys):
+    path = out / "w.csv"
+    assert main(["sweep", "--ric", "5,30", "--laws", "stepped", *SMALL, "--m", "3", "--tau", "4",
+                 "--windows", "3", "--surrogates", "2", "--seed", "4", "-o", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "2/2" in err and "3 windows each" in err and "η² (share that is clearance), stepped" in err
+    ref = sweep([5.0, 30.0], "stepped", sim=SIM, rqa=RQASettings(m=3, tau=4), windows=3,
+                surrogates=2, seed=4, cache=None)
+    assert sorted(p.name for p in out.iterdir()) == ["w.csv", "w.summary.csv",
+                                                      "w.surrogates.csv", "w.windows.csv"]
+    win = pd.read_csv(out / "w.windows.csv", comment="#")
+    assert len(win) == 6 and list(win.window) == [0, 1, 2, 0, 1, 2]
+    np.testing.assert_allclose(win.DET, ref.windows["DET"], rtol=1e-11)
+    summ = pd.read_csv(out / "w.summary.csv", comment="#")
+    np.testing.assert_allclose(summ.LAM_q90, ref.summary()["LAM_q90"], rtol=1e-11)
+    sur = pd.read_csv(out / "w.surrogates.csv", comment="#")
+    np.testing.assert_allclose(sur.DET, ref.surrogates["DET"], rtol=1e-11)
+    meta = json.loads((out / "w.windows.csv").read_text().splitlines()[1][2:])
+    assert (meta["windows"], meta["surrogates"], meta["seed"]) == (3, 2, 4)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--windows", "0"], "--windows = 0 is outside the allowed range [1, 10000]"),
+    (["--windows", "1.5"], "'1.5' is not an integer; allowed range [1, 10000]"),
+    (["--windows", "4000"], "--windows = 4000 is outside the allowed range [1, 3333] (with "
+                            "--n-samples 300)"),
+    (["--surrogates", "-1"], "--surrogates = -1 is outside the allowed range [0, 10000]"),
+    (["--seed", "x"], "'x' is not an integer; allowed range [0, 9.22337e+18]"),
+])
+def test_bad_windows_and_surrogates_exit_2_and_write_nothing(argv, fragment, out, capsys):
+    assert main(["sweep", "--ric", "5", *SMALL, *argv, "-o", str(out / "x.csv")]) == 2
+    assert fragment in capsys.readouterr().err
+    assert not any(out.iterdir())

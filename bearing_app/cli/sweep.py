@@ -81,9 +81,31 @@ def add_parser(sub) -> None:
     r.add_argument("--workers", type=number_type("workers", workers), default=None, metavar="N",
                    help=f"threads, range {spec_range(workers)}, default all cores "
                         f"({os.cpu_count() or 1})")
+    _add_window_args(p)
     add_cache(r)
     r.add_argument("--quiet", action="store_true", help="no progress bar or summary on stderr")
     p.set_defaults(func=run)
+
+
+def _add_window_args(p) -> None:
+    from ..recurrence.settings import SURROGATE_SPECS
+    from ..study.presets import WINDOWS_SPEC
+
+    g = p.add_argument_group("windows and surrogates (docs/rqa.md §5)")
+    sur, seed = SURROGATE_SPECS["n_surrogates"], SURROGATE_SPECS["seed"]
+    g.add_argument("--windows", type=number_type("--windows", WINDOWS_SPEC), default=1,
+                   metavar="K",
+                   help=f"{WINDOWS_SPEC.label}: consecutive windows of --n-samples after one "
+                        f"transient, range {spec_range(WINDOWS_SPEC)} with K × n-samples within "
+                        f"--n-samples' range, default 1. K > 1 adds the summary over windows and "
+                        f"the η² table; a CSV output gets them as NAME.summary.csv and "
+                        f"NAME.windows.csv beside it")
+    g.add_argument("--surrogates", type=number_type("--surrogates", sur), default=0,
+                   metavar="S",
+                   help=f"{sur.label} (iAAFT), range {spec_range(sur)}, default 0 (none); "
+                        f"19 gives a 5–95 %% band (NAME.surrogates.csv beside a CSV output)")
+    g.add_argument("--seed", type=number_type("--seed", seed), default=0, metavar="INT",
+                   help=f"{seed.label}, range {spec_range(seed)}, default 0")
 
 
 def _parse_laws(text: str) -> tuple[str, ...]:
@@ -208,25 +230,64 @@ def run(args) -> int:
                   f"--n-samples {config.n_samples}",
                   lambda most: f"give at most --n-samples {most} (each point is one RQA)")
     laws = _laws(args)
+    _check_windows(args, config)
     bar = None if args.quiet else _ProgressBar(sys.stderr)
     t0 = time.perf_counter()
     try:
         res = sweep(grid, laws, base, config, settings, workers=args.workers,
-                    cache=open_cache(args), progress=bar)
+                    cache=open_cache(args), progress=bar, windows=args.windows,
+                    surrogates=args.surrogates, seed=args.seed)
     finally:
         if bar is not None:
             bar.close()
     seconds = time.perf_counter() - t0
-    if ext == ".json":
-        res.to_json(args.output)
-    elif ext == ".csv":
-        res.to_csv(args.output)
-    else:
-        sys.stdout.write(res.to_csv())
-        sys.stdout.flush()
+    written = _write(res, args.output, ext)
     if not args.quiet:
         failed = int((~res.columns["success"]).sum())
-        where = "" if args.output == "-" else f"; wrote {args.output}"
-        print(f"sweep: {len(res)} points ({len(res.laws)} law(s) × {len(grid)} clearances), "
-              f"{failed} failed, {seconds:.2f} s{where}", file=sys.stderr)
+        where = "" if not written else f"; wrote {', '.join(written)}"
+        windows = "" if args.windows == 1 else f", {args.windows} windows each"
+        print(f"sweep: {len(res)} points ({len(res.laws)} law(s) × {len(grid)} clearances"
+              f"{windows}), {failed} failed, {seconds:.2f} s{where}", file=sys.stderr)
+        if args.windows > 1:
+            _print_explained(res)
     return 0
+
+
+def _check_windows(args, config) -> None:
+    from ..study.windows import check_windows
+
+    try:
+        check_windows(args.windows, config.n_samples)
+    except ValueError as exc:
+        raise CliError(f"--{exc} (with --n-samples {config.n_samples})") from None
+
+
+def _write(res, output: str, ext: str) -> list[str]:
+    """Write the result; a CSV gets the other tables beside it. Returns the files written."""
+    if ext == ".json":
+        res.to_json(output)
+        return [output]
+    if ext != ".csv":
+        sys.stdout.write(res.to_csv())
+        sys.stdout.flush()
+        return []
+    stem = output[: -len(ext)]
+    tables = (["summary", "windows"] if res.n_windows > 1 or res.n_surrogates else []) + \
+        (["surrogates"] if res.n_surrogates else [])
+    res.to_csv(output)
+    for name in tables:
+        res.to_csv(f"{stem}.{name}.csv", table=name)
+    return [output, *(f"{stem}.{name}.csv" for name in tables)]
+
+
+def _print_explained(res) -> None:
+    """The three measures with the largest η² per law, on stderr."""
+    import math
+
+    by_law: dict[str, list] = {}
+    for e in res.explained_table():
+        by_law.setdefault(e.law, []).append(e)
+    for law, rows in by_law.items():
+        top = [f"{e.measure} {e.eta2:.2f}" for e in rows[:3] if math.isfinite(e.eta2)]
+        print(f"η² (share that is clearance), {law}: {', '.join(top) or 'undefined'}",
+              file=sys.stderr)

@@ -14,13 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._fields import field_specs, spec_field
+from .._fields import FieldSpec, field_specs, spec_field
 from .._validation import check_choice, check_int
 from .conventions import CONVENTIONS, METRICS, Convention, as_convention
 from .embedding import check_embedding
 from .thresholds import FixedRecurrenceRate, FixedThreshold, as_threshold, threshold_from_dict
 
-__all__ = ["RQASettings", "check_theiler"]
+__all__ = ["RQASettings", "check_theiler", "SURROGATE_SPECS"]
 
 
 def _count(default, lo, label, ui_hi=None):
@@ -113,3 +113,14 @@ def check_theiler(theiler, n_vec: int) -> int:
         raise ValueError(f"theiler = {w} leaves no pair of vectors outside the Theiler window: "
                          f"with N = {n_vec} vectors it must be in [0, {n_vec - 1}]")
     return w
+
+
+#: Ranges of the surrogate front ends (docs/rqa.md §5): surrogates per series (a test at the
+#: 5 % level needs 19, at 1 % 99), the seed (numpy's SeedSequence takes any non-negative
+#: integer; 63 bits keep it a JSON integer), the rounds of the iAAFT iteration.
+SURROGATE_SPECS = {
+    "n_surrogates": FieldSpec(0, 10_000, "", "iAAFT surrogates per window S", integer=True,
+                              ui_hi=39),
+    "seed": FieldSpec(0, 2**63 - 1, "", "surrogates' random seed", integer=True),
+    "max_iter": FieldSpec(1, 100_000, "", "iAAFT rounds at most", integer=True),
+}

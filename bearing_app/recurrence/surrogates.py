@@ -28,20 +28,19 @@ import numba
 import numpy as np
 from numba import boolean, float64, int64
 
-from .._validation import check_finite_array, check_int
+from .._validation import check_finite_array
+from .settings import SURROGATE_SPECS
 
-__all__ = ["iaaft", "MAX_SURROGATES", "MAX_ITER"]
-
-#: Upper bounds of the front end (a surrogate test of a 5 % level needs 19, one of 1 % 99).
-MAX_SURROGATES = 10_000
-MAX_ITER = 100_000
-#: Seeds are 63-bit non-negative integers (what numpy's SeedSequence accepts, as JSON ints).
-MAX_SEED = 2**63 - 1
+__all__ = ["iaaft", "check_seed", "check_surrogate_count", "spectrum_error"]
 
 
 def check_seed(seed) -> int:
     """A seed: an integer in [0, 2**63 − 1]."""
-    return check_int("seed", seed, 0, MAX_SEED)
+    return SURROGATE_SPECS["seed"].check("seed", seed)
+
+
+def check_surrogate_count(name: str, n) -> int:
+    return SURROGATE_SPECS["n_surrogates"].check(name, n)
 
 
 def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000) -> np.ndarray:
@@ -56,9 +55,9 @@ def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000) -> 
         its fixed point in a few dozen rounds; one that has not is still value-exact)
     """
     x = check_finite_array("x", x, min_len=4)
-    n_sur = check_int("n_surrogates", n_surrogates, 0, MAX_SURROGATES)
+    n_sur = check_surrogate_count("n_surrogates", n_surrogates)
     seed = check_seed(seed)
-    max_iter = check_int("max_iter", max_iter, 1, MAX_ITER)
+    max_iter = SURROGATE_SPECS["max_iter"].check("max_iter", max_iter)
     if np.all(x == x[0]):
         raise ValueError("x is constant: a surrogate of a constant series is the series itself")
     return _iaaft(x, n_sur, np.random.default_rng(seed), max_iter)

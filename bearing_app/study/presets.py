@@ -15,18 +15,23 @@ from __future__ import annotations
 
 from dataclasses import MISSING, dataclass, replace
 
-from .._fields import field_specs, spec_field
+from .._fields import FieldSpec, field_specs, spec_field
 from ..dynamics.params import SimConfig
 from ..dynamics.units import OperatingPoint
 from ..recurrence.settings import RQASettings
 from ..recurrence.thresholds import FixedRecurrenceRate
 
-__all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS", "DEFAULT_GRID_UM", "DEFAULT_LAWS"]
+__all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS", "DEFAULT_GRID_UM", "DEFAULT_LAWS",
+           "WINDOWS_SPEC"]
 
 #: The sweep's default clearance grid: 1, 2, …, 50 µm, the range of the paper's Figs. 5–8.
 DEFAULT_GRID_UM = tuple(float(r) for r in range(1, 51))
 #: The sweep's default damping laws: the paper's constant and variable (stepped) laws.
 DEFAULT_LAWS = ("constant", "stepped")
+#: Windows per sweep point K (docs/rqa.md §5). The binding limit is usually K·n_samples within
+#: SimConfig.n_samples' range (checked with the sweep's n_samples). Interactive front ends stop
+#: at 32: a 100-point sweep of 32 windows takes ≈ 10–15 s on two cores.
+WINDOWS_SPEC = FieldSpec(1, 10_000, "", "windows per point K", integer=True, ui_hi=32)
 
 
 @dataclass(frozen=True)

@@ -28,19 +28,18 @@ import numpy as np
 
 from .._fields import field_specs
 from .._validation import check_int
+from .presets import WINDOWS_SPEC
 from ..dynamics.integrator import simulate
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..recurrence.measures import MEASURES, RQASettings, rqa
-from ..recurrence.surrogates import MAX_SURROGATES, check_seed, iaaft
+from ..recurrence.surrogates import check_seed, check_surrogate_count, iaaft
 from .cache import make_key
 from .point import (PointResult, analyse_samples, failed_point, get_point, point_inputs,
                     put_point, resolve_cache)
 
 __all__ = ["WindowsResult", "analyse_windows", "check_windows", "check_surrogates",
-           "MAX_WINDOWS", "SURROGATE_MAX_ITER"]
+           "SURROGATE_MAX_ITER"]
 
-#: An upper bound of its own for K; the binding one is usually K·n ≤ SimConfig.n_samples' limit.
-MAX_WINDOWS = 10_000
 #: iAAFT rounds per surrogate at most (docs/rqa.md §5).
 SURROGATE_MAX_ITER = 1000
 
@@ -48,13 +47,13 @@ SURROGATE_MAX_ITER = 1000
 def check_windows(windows, n_samples: int) -> int:
     """K: an integer ≥ 1 with K·n_samples inside SimConfig.n_samples' range."""
     hi = int(field_specs(SimConfig)["n_samples"].hi) // int(n_samples)
-    hi = max(1, min(MAX_WINDOWS, hi))
+    hi = max(1, min(int(WINDOWS_SPEC.hi), hi))
     k = check_int("windows", windows, 1, hi)
     return k
 
 
 def check_surrogates(surrogates) -> int:
-    return check_int("surrogates", surrogates, 0, MAX_SURROGATES)
+    return check_surrogate_count("surrogates", surrogates)
 
 
 @dataclass(frozen=True)
