@@ -27,26 +27,44 @@ def _reference(k=8, seed=0, sd=0.15):
 
 
 def _naive_ll(ref, y, g):
-    """Standardise, pool ±POOL_UM, shrink, inflate by 1 + 1/K, sum scipy logpdfs."""
+    """docs/diagnose.md §3 written out: standardise; pool the within-run scatter over ±POOL_UM
+    and shrink it; a straight line through the run means for μ and the variance about it
+    beyond Σ_w/K for B; then ∏_w N(y_w; m, Σ_w) integrated over m ~ N(μ, B + Σ_w/K), through
+    the identity ∏ N(y_w; m, Σ) = N(ȳ; m, Σ/W) · ∏ N(y_w; ȳ, Σ) / N(ȳ; ȳ, Σ/W)."""
     flat = ref.values.reshape(-1, 3)
     mu0, sd0 = flat.mean(0), flat.std(0)
     z = (ref.values - mu0) / sd0
+    k = z.shape[1]
     near = [i for i in range(GRID.size) if abs(GRID[i] - GRID[g]) <= POOL_UM]
     dev = np.concatenate([z[i] - z[i].mean(0) for i in near])
-    s = dev.T @ dev / (dev.shape[0] - len(near))
-    s = (1 - SHRINK) * s + SHRINK * np.diag(np.diag(s))
-    s = s * (1 + 1 / ref.values.shape[1])
-    return multivariate_normal(z[g].mean(0), s).logpdf((y - mu0) / sd0).sum()
+    sw = dev.T @ dev / (dev.shape[0] - len(near))
+    sw = (1 - SHRINK) * sw + SHRINK * np.diag(np.diag(sw))
+    x = GRID[near] - GRID[g]
+    means = np.array([z[i].mean(0) for i in near])
+    b = np.zeros(3)
+    mu = np.zeros(3)
+    for j in range(3):
+        slope, icpt = np.polyfit(x, means[:, j], 1)
+        mu[j] = icpt
+        resid = means[:, j] - (icpt + slope * x)
+        b[j] = max(np.sum(resid ** 2) / (len(near) - 2) - sw[j, j] / k, 0.0)
+    yz = (y - mu0) / sd0
+    w = yz.shape[0]
+    ybar = yz.mean(0)
+    ll = multivariate_normal(mu, sw / k + np.diag(b) + sw / w).logpdf(ybar)
+    ll += sum(multivariate_normal(ybar, sw).logpdf(v) for v in yz)
+    ll -= multivariate_normal(ybar, sw / w).logpdf(ybar)
+    return ll
 
 
-def test_log_likelihood_is_scipys_gaussian_with_the_pooled_shrunk_covariance():
+def test_log_likelihood_is_the_hierarchical_gaussian_written_out_with_scipy():
     ref = _reference()
     dens = Density(ref)
-    y = _curves(np.array([17.3, 17.3, 17.3])) + 0.1
-    ll, d2 = dens.score(dens.standardise(y))
+    y = _curves(np.array([17.3, 17.3, 17.3])) + np.array([[0.1], [-0.05], [0.2]])
+    ll, q_mean, q_scatter = dens.score(dens.standardise(y))
     for g in (0, 5, 16, 30, 49):
-        assert ll[g] == pytest.approx(_naive_ll(ref, y, g), rel=1e-10)
-    assert d2.shape == (GRID.size, 3)
+        assert ll[g] == pytest.approx(_naive_ll(ref, y, g), rel=1e-9)
+    assert q_mean.shape == q_scatter.shape == (GRID.size,)
 
 
 def test_truth_inside_the_90_percent_interval_for_most_seeds():
@@ -59,7 +77,7 @@ def test_truth_inside_the_90_percent_interval_for_most_seeds():
     for _ in range(n):
         r = rng.uniform(5, 45)
         y = _curves(np.full(5, r)) + 0.15 * rng.standard_normal((5, 3))
-        ll, _ = dens.score(dens.standardise(y))
+        ll = dens.score(dens.standardise(y))[0]
         lo, hi = posterior_summary(GRID, ll, prior)["interval_um"]
         hits += lo <= r <= hi
     assert hits / n >= 0.75, hits

@@ -39,18 +39,17 @@ def posterior_summary(grid: np.ndarray, ll: np.ndarray, prior: np.ndarray) -> di
 
 
 def _fit_p(q_mean: float, q_scatter: float, n_windows: int, n_measures: int) -> float:
-    """p-value of the fit at the best clearance: twice the smaller of two tests (Bonferroni),
-    the record's mean (χ², d degrees of freedom, upper tail) and its windows' scatter about
-    that mean (χ², d(W − 1), both tails: a record far more regular than the simulated windows,
-    such as a pure tone, fits no clearance either)."""
+    """p-value of the fit at the best clearance: twice the smaller of two upper-tail χ² tests
+    (Bonferroni), the record's mean (d degrees of freedom) and its windows' scatter about that
+    mean (d(W − 1)). A record more regular than the simulated windows is not refused: the
+    reference's windows start sooner after the run-in than a record usually does."""
     from scipy.stats import chi2
     if n_windows == 0 or not (math.isfinite(q_mean) and math.isfinite(q_scatter)):
         return 0.0
     p = float(chi2.sf(q_mean, n_measures))
     dof = (n_windows - 1) * n_measures
     if dof > 0:
-        p_s = 2.0 * min(float(chi2.sf(q_scatter, dof)), float(chi2.cdf(q_scatter, dof)))
-        p = min(p, p_s)
+        p = min(p, float(chi2.sf(q_scatter, dof)))
     return min(1.0, 2.0 * p)
 
 
@@ -134,6 +133,10 @@ class Diagnosis:
         head = (f"The record ({i['n_samples'] / i['fs_hz']:.3g} s, {self.n_windows} windows of "
                 f"{1e3 * self.window_s:.3g} ms, {i['speed_rpm']:.6g} rpm, {i['load_n']:.4g} N, "
                 f"bearing {i['bearing']}, {i['law']['name']} damping)")
+        if self.n_windows == 0:
+            return (f"{head} could not be compared with the simulated bearing: the RQA of none "
+                    "of its windows could be computed. No clearance class is given."
+                    + self._notes())
         if not self.in_range:
             return (f"{head} resembles no simulated clearance between {lo:g} and {hi:g} µm: even "
                     f"at the closest, {self.map_um:g} µm, its windows lie farther from the "
