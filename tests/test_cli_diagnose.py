@@ -1,0 +1,90 @@
+"""bearing-app diagnose: the summary on stdout and the JSON against the Python API; bad input
+exits 2 naming the option (or FILE) and writes nothing."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.io import wavfile
+
+import bearing_app as ba
+from bearing_app.cli import main
+from bearing_app.study.cache import ResultCache
+
+SPEED, LOAD = 8060.0, 118.0
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("cli-diagnose-cache")
+
+
+@pytest.fixture(autouse=True)
+def env(cache_dir, monkeypatch):
+    monkeypatch.setenv("BEARING_APP_CACHE_DIR", str(cache_dir))
+
+
+@pytest.fixture(scope="module")
+def record():
+    return ba.mystery_signal(9, ric_um=22.0, law="stepped", speed_rpm=SPEED, load_n=LOAD,
+                             noise=0.02)
+
+
+def test_npy_with_fs_prints_the_summary_and_writes_the_json(tmp_path, record, capsys, cache_dir):
+    np.save(tmp_path / "rec.npy", record.signal)
+    out = tmp_path / "d.json"
+    code = main(["diagnose", str(tmp_path / "rec.npy"), "--fs-hz", "25600", "--speed-rpm",
+                 str(SPEED), "--load-n", str(LOAD), "--windows", "4", "-o", str(out)])
+    assert code == 0
+    text = capsys.readouterr().out.strip()
+    api = ba.diagnose(record.signal, 25600.0, SPEED, LOAD, windows=4,
+                      cache=ResultCache(cache_dir))
+    assert text == api.summary()
+    doc = json.loads(out.read_text())
+    assert doc["inputs"]["file"] == str(tmp_path / "rec.npy")
+    np.testing.assert_allclose(doc["posterior"], api.posterior, rtol=1e-12, atol=1e-15)
+
+
+def test_wav_gives_fs_and_g_units_are_converted(tmp_path, record, capsys):
+    wavfile.write(tmp_path / "rec.wav", 25600, (np.asarray(record.signal) / 9.80665).astype(np.float32))
+    code = main(["diagnose", str(tmp_path / "rec.wav"), "--units", "g", "--speed-rpm", str(SPEED),
+                 "--load-n", str(LOAD), "--windows", "4"])
+    text = capsys.readouterr().out
+    assert code == 0 and text.startswith("The record (1 s, 7 windows") and "resembles" in text
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--speed-rpm", "8060", "--load-n", "118"], "--fs-hz is needed"),
+    (["--fs-hz", "0", "--speed-rpm", "8060", "--load-n", "118"], "fs_hz = 0 is outside"),
+    (["--fs-hz", "8000", "--speed-rpm", "8060", "--load-n", "118"], "--fs-hz = 8000 Hz is below"),
+    (["--fs-hz", "25600", "--load-n", "118"], "--speed-rpm"),
+    (["--fs-hz", "25600", "--speed-rpm", "8060", "--load-n", "118", "--windows", "1"], "windows = 1"),
+    (["--fs-hz", "25600", "--speed-rpm", "8060", "--load-n", "118", "--units", "mm"], "--units"),
+])
+def test_bad_options_exit_2_and_write_nothing(tmp_path, record, capsys, extra, fragment):
+    np.save(tmp_path / "rec.npy", record.signal)
+    out = tmp_path / "d.json"
+    code = main(["diagnose", str(tmp_path / "rec.npy"), *extra, "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("name, body, fragment", [
+    ("missing.npy", None, "FILE: cannot read"),
+    ("text.csv", "name,comment\nbob,hi\n", "FILE: "),
+    ("flat.npy", np.zeros(30000), "is constant"),
+    ("short.npy", np.sin(np.arange(500.0)), "one RQA window needs"),
+])
+def test_bad_files_exit_2_naming_the_file(tmp_path, capsys, name, body, fragment):
+    path = tmp_path / name
+    if isinstance(body, str):
+        path.write_text(body)
+    elif body is not None:
+        np.save(path, body)
+    out = tmp_path / "d.json"
+    code = main(["diagnose", str(path), "--fs-hz", "25600", "--speed-rpm", "8060", "--load-n",
+                 "118", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and fragment in err, err
+    assert not out.exists()
