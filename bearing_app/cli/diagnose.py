@@ -16,7 +16,7 @@ _NAMES = {"fs_hz": "--fs-hz", "speed_rpm": "--speed-rpm", "load_n": "--load-n",
 def _specs():
     from .._fields import field_specs
     from ..dynamics.units import OperatingPoint
-    from ..study.reference import WINDOWS
+    from ..study.presets import DIAGNOSE_WINDOWS as WINDOWS
     from ..study.signal_checks import FS_HZ
     op = field_specs(OperatingPoint)
     return {"fs_hz": FS_HZ, "speed_rpm": op["speed_rpm"], "load_n": op["load_x_n"],
@@ -26,7 +26,7 @@ def _specs():
 def add_parser(sub) -> None:
     from ..dynamics.params import LAW_NAMES
     from ..study.bearings import BEARINGS
-    from ..study.reference import DEFAULT_WINDOWS
+    from ..study.presets import DEFAULT_DIAGNOSE_WINDOWS as DEFAULT_WINDOWS
     from ..study.signals import MAX_CSV_BYTES
 
     p = sub.add_parser(

@@ -22,10 +22,15 @@ from ..recurrence.settings import RQASettings
 from ..recurrence.thresholds import FixedRecurrenceRate
 
 __all__ = ["Preset", "DEFAULT", "PAPER", "PRESETS", "DEFAULT_GRID_UM", "DEFAULT_LAWS",
+           "DIAGNOSE_WINDOWS", "DEFAULT_DIAGNOSE_WINDOWS",
            "WINDOWS_SPEC"]
 
 #: The sweep's default clearance grid: 1, 2, …, 50 µm, the range of the paper's Figs. 5–8.
 DEFAULT_GRID_UM = tuple(float(r) for r in range(1, 51))
+#: Windows per clearance in a diagnosis's reference (docs/diagnose.md §3): at least 2 (a
+#: scatter needs two), at most 64 (≈ 9 s of simulated motion; the reference's cost grows with K).
+DIAGNOSE_WINDOWS = FieldSpec(2, 64, "windows", "reference windows per clearance K", integer=True)
+DEFAULT_DIAGNOSE_WINDOWS = 8
 #: The sweep's default damping laws: the paper's constant and variable (stepped) laws.
 DEFAULT_LAWS = ("constant", "stepped")
 #: Windows per sweep point K (docs/rqa.md §5). The binding limit is usually K·n_samples within

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._fields import FieldSpec
 from ..recurrence.measures import MEASURES
+from .presets import DEFAULT_DIAGNOSE_WINDOWS, DIAGNOSE_WINDOWS
 
 __all__ = ["DEFAULT_MEASURES", "DEFAULT_WINDOWS", "POOL_UM", "SHRINK", "Reference", "Density",
            "build_reference", "check_measures", "QUANTIFIERS", "WINDOWS"]
@@ -37,10 +37,8 @@ QUANTIFIERS = (*MEASURES, "rms_m_s2", "peak_m_s2")
 #: to their spread over clearance (docs/diagnose.md §2); DET, L, ENTR, LAM move by 1–16 times
 #: that spread, RR is fixed by the threshold.
 DEFAULT_MEASURES = ("TT", "Vmax", "T1", "RTE", "Clust", "Trans", "rms_m_s2")
-#: Windows per clearance in the reference: at least 2 (a scatter needs two), at most 64
-#: (one run of 64 windows is ≈ 9 s of simulated time; the reference's cost grows with K).
-WINDOWS = FieldSpec(2, 64, "windows", "reference windows per clearance K", integer=True)
-DEFAULT_WINDOWS = 8
+#: Windows per clearance in the reference (:mod:`bearing_app.study.presets`).
+WINDOWS, DEFAULT_WINDOWS = DIAGNOSE_WINDOWS, DEFAULT_DIAGNOSE_WINDOWS
 #: Half-width (µm) of the neighbourhood whose within-clearance scatter is pooled.
 POOL_UM = 2.5
 #: Weight of the diagonal in the shrunk covariance.
