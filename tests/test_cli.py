@@ -225,6 +225,9 @@ def test_rqa_of_the_csv_that_simulate_writes(out):
     assert main(["rqa", "--signal", str(sim_csv), "-o", str(out / "ax.json")]) == 0
     doc = json.loads((out / "ax.json").read_text())
     _assert_measures_equal(doc["measures"], ba.rqa(df.ax.to_numpy()))
+    # the trace's t_s column gives the sampling rate, ω0/Δτ
+    fs = doc["source"].pop("fs_hz")
+    assert fs == pytest.approx(scales().omega0 / SIM.dt, rel=1e-9)
     assert doc["source"] == {"kind": "signal", "file": str(sim_csv), "format": "csv",
                              "column": "ax", "start": 0, "n_samples": 300, "file_samples": 300}
     # another column and every RQA option
@@ -349,7 +352,7 @@ def test_rqa_of_a_window_equals_the_api_on_that_slice(inputs, capsys):
         fmt = name[-3:]
         assert doc["source"] == {"kind": "signal", "file": path, "format": fmt,
                                  "column": None if fmt == "npy" else "ax", "start": 100,
-                                 "n_samples": 400, "file_samples": 1000}
+                                 "n_samples": 400, "file_samples": 1000, "fs_hz": None}
     # --start alone: to the end
     assert main(["rqa", "--signal", str(inputs / "x.npy"), "--start", "600"]) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -532,7 +535,7 @@ def _parsers(parser):
 
 def test_no_parser_takes_abbreviated_options(capsys):
     parsers = list(_parsers(build_parser()))
-    assert len(parsers) == 7 and all(p.allow_abbrev is False for p in parsers)
+    assert len(parsers) == 8 and all(p.allow_abbrev is False for p in parsers)
     for argv, word in [(["simulate", "--m", "5"], "--m"),           # was --max-steps 5
                        (["rqa", "--no-z"], "--no-z"), (["sweep", "--ric-m", "5"], "--ric-m"),
                        (["clear-cache", "--dry"], "--dry")]:
