@@ -28,7 +28,7 @@ import numba
 import numpy as np
 from numba import float64, int64, types
 
-from .model import _accel, _advance, _forces, _phases, ball_table, pack
+from .model import _accel, _advance, _forces, _phases, _set_ric, ball_table, pack
 from .params import ModelParams, SimConfig
 
 __all__ = ["simulate", "Trajectory", "STATUS_MESSAGES"]
@@ -157,24 +157,28 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
             y2 = y + h * (_A21 * k1y)
             vx2 = vx + h * (_A21 * k1vx)
             vy2 = vy + h * (_A21 * k1vy)
+            _set_ric(p, t + _C2 * h)
             a2x, a2y, nc = _forces(x2, y2, vx2, vy2, p, balls, _advance(ph0, _C2 * h, p))
             # Stage 3
             x3 = x + h * (_A31 * k1x + _A32 * vx2)
             y3 = y + h * (_A31 * k1y + _A32 * vy2)
             vx3 = vx + h * (_A31 * k1vx + _A32 * a2x)
             vy3 = vy + h * (_A31 * k1vy + _A32 * a2y)
+            _set_ric(p, t + _C3 * h)
             a3x, a3y, nc = _forces(x3, y3, vx3, vy3, p, balls, _advance(ph0, _C3 * h, p))
             # Stage 4
             x4 = x + h * (_A41 * k1x + _A42 * vx2 + _A43 * vx3)
             y4 = y + h * (_A41 * k1y + _A42 * vy2 + _A43 * vy3)
             vx4 = vx + h * (_A41 * k1vx + _A42 * a2x + _A43 * a3x)
             vy4 = vy + h * (_A41 * k1vy + _A42 * a2y + _A43 * a3y)
+            _set_ric(p, t + _C4 * h)
             a4x, a4y, nc = _forces(x4, y4, vx4, vy4, p, balls, _advance(ph0, _C4 * h, p))
             # Stage 5
             x5 = x + h * (_A51 * k1x + _A52 * vx2 + _A53 * vx3 + _A54 * vx4)
             y5 = y + h * (_A51 * k1y + _A52 * vy2 + _A53 * vy3 + _A54 * vy4)
             vx5 = vx + h * (_A51 * k1vx + _A52 * a2x + _A53 * a3x + _A54 * a4x)
             vy5 = vy + h * (_A51 * k1vy + _A52 * a2y + _A53 * a3y + _A54 * a4y)
+            _set_ric(p, t + _C5 * h)
             a5x, a5y, nc = _forces(x5, y5, vx5, vy5, p, balls, _advance(ph0, _C5 * h, p))
             # Stage 6
             x6 = x + h * (_A61 * k1x + _A62 * vx2 + _A63 * vx3 + _A64 * vx4 + _A65 * vx5)
@@ -182,6 +186,7 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
             vx6 = vx + h * (_A61 * k1vx + _A62 * a2x + _A63 * a3x + _A64 * a4x + _A65 * a5x)
             vy6 = vy + h * (_A61 * k1vy + _A62 * a2y + _A63 * a3y + _A64 * a4y + _A65 * a5y)
             ph1 = _advance(ph0, h, p)
+            _set_ric(p, t + h)
             a6x, a6y, nc = _forces(x6, y6, vx6, vy6, p, balls, ph1)
             # 5th-order solution
             xn = x + h * (_B1 * k1x + _B3 * vx3 + _B4 * vx4 + _B5 * vx5 + _B6 * vx6)

@@ -18,7 +18,10 @@ a short Taylor polynomial for the small stage angles), then calls :func:`_forces
 differences to evaluating cos(θ(τ)) directly are of the order of the ulp of θ.
 
 Parameters travel to kernels as one float64 array (:func:`pack`) plus a (6, Z) table of the ball
-offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices.
+offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices. With a clearance ramp,
+:func:`_set_ric` writes the clearance of an instant into that array before the forces at that
+instant are evaluated (``P_RIC0`` keeps ric itself); at a fixed clearance it writes nothing, so
+the kernels compute exactly what they compute without the ramp.
 """
 
 from __future__ import annotations
@@ -35,8 +38,8 @@ __all__ = ["pack", "ball_table", "accel", "contact_deflections"]
 
 # Layout of the packed parameter array.
 (P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT,
- P_RIC_RATE) = range(12)
-N_PACKED = 12
+ P_RIC_RATE, P_RIC0) = range(13)
+N_PACKED = 13
 
 
 def pack(params: ModelParams) -> np.ndarray:
@@ -45,8 +48,15 @@ def pack(params: ModelParams) -> np.ndarray:
     p[P_FX], p[P_FY], p[P_ECC], p[P_RIC], p[P_C] = params.fx, params.fy, params.ecc, params.ric, params.c
     p[P_OMEGA], p[P_OMEGA_C] = params.omega, params.cage_speed
     p[P_A_IN], p[P_N_IN], p[P_A_OUT], p[P_N_OUT] = params.a_in, params.n_in, params.a_out, params.n_out
-    p[P_RIC_RATE] = params.ric_rate
+    p[P_RIC_RATE], p[P_RIC0] = params.ric_rate, params.ric
     return p
+
+
+@numba.njit(types.void(float64[::1], float64), cache=True, nogil=True)
+def _set_ric(p, t):
+    """The clearance at time ``t`` into ``p`` (a ramp only; a fixed clearance is left alone)."""
+    if p[P_RIC_RATE] != 0.0:
+        p[P_RIC] = p[P_RIC0] + p[P_RIC_RATE] * t
 
 
 def ball_table(params: ModelParams) -> np.ndarray:
@@ -60,9 +70,8 @@ def ball_table(params: ModelParams) -> np.ndarray:
 
 
 #: The phases of one instant, as cos/sin pairs: cage angle θ = ω̃_c τ, shaft angle ω̃τ,
-#: inner-race waviness phase n_in(θ − ω̃τ), outer-race waviness phase n_out θ; then the
-#: instant τ itself (the clearance ramp needs it; nothing else reads it).
-Phases = types.UniTuple(float64, 9)
+#: inner-race waviness phase n_in(θ − ω̃τ), outer-race waviness phase n_out θ.
+Phases = types.UniTuple(float64, 8)
 
 
 @numba.njit(Phases(float64, float64[::1]), cache=True, nogil=True)
@@ -78,7 +87,7 @@ def _phases(t, p):
     if p[P_A_OUT] != 0.0:
         ph = p[P_N_OUT] * th
         co, so = math.cos(ph), math.sin(ph)
-    return math.cos(th), math.sin(th), math.cos(wt), math.sin(wt), ci, si, co, so, t
+    return math.cos(th), math.sin(th), math.cos(wt), math.sin(wt), ci, si, co, so
 
 
 # Reciprocals of the Taylor denominators (multiplications, not a chain of divisions).
@@ -100,7 +109,7 @@ def _cos_sin_small(a):
 def _advance(ph, dt, p):
     """The phases ``dt`` later than ``ph``, by the angle-addition formulas (no libm call for
     the small angles of one integration step). Each phase turns at a constant rate."""
-    ct, st, cw, sw, ci, si, co, so, t = ph
+    ct, st, cw, sw, ci, si, co, so = ph
     wc, w = p[P_OMEGA_C], p[P_OMEGA]
     c1, s1 = _cos_sin_small(wc * dt)
     c2, s2 = _cos_sin_small(w * dt)
@@ -112,7 +121,7 @@ def _advance(ph, dt, p):
     if p[P_A_OUT] != 0.0:
         c4, s4 = _cos_sin_small(p[P_N_OUT] * wc * dt)
         co, so = co * c4 - so * s4, so * c4 + co * s4
-    return ct, st, cw, sw, ci, si, co, so, t + dt
+    return ct, st, cw, sw, ci, si, co, so
 
 
 @numba.njit(types.Tuple((float64, float64, int64))(
@@ -120,11 +129,9 @@ def _advance(ph, dt, p):
     cache=True, nogil=True)
 def _forces(x, y, vx, vy, p, balls, ph):
     """(X″, Y″, balls in contact) for the state (x, y, vx, vy) at the instant of phases ``ph``."""
-    ct, st, cw, sw, ci, si, co, so, t = ph
+    ct, st, cw, sw, ci, si, co, so = ph
     a_in, a_out = p[P_A_IN], p[P_A_OUT]
     ric = p[P_RIC]
-    if p[P_RIC_RATE] != 0.0:      # skipped at a fixed clearance: bit-identical to no ramp
-        ric += p[P_RIC_RATE] * t
     fx_c = 0.0
     fy_c = 0.0
     n_contact = 0
@@ -155,6 +162,7 @@ def _forces(x, y, vx, vy, p, balls, ph):
     cache=True, nogil=True)
 def _accel(t, x, y, vx, vy, p, balls):
     """(X″, Y″, balls in contact) at time ``t`` and state (x, y, vx, vy)."""
+    _set_ric(p, t)
     return _forces(x, y, vx, vy, p, balls, _phases(t, p))
 
 
