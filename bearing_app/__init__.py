@@ -35,6 +35,11 @@ _MODULES = {
     "recurrence.surrogates": ("iaaft",),
     "study.sweep": ("sweep", "SweepResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
+    "study.mystery": ("mystery_signal", "MysterySignal"),
+    "study.diagnose": ("diagnose",),
+    "study.diagnosis": ("Diagnosis",),
+    "study.bearings": ("BEARINGS", "BearingType", "iso_clearance_classes"),
+    "study.signals": ("load_signal",),
 }
 
 #: public name -> module that defines it

@@ -1,9 +1,10 @@
 """The right-hand side of the dimensionless 2-DOF model (docs/model.md §3), and nothing else.
 
-    δ̃_i = X cos ψ_i + Y sin ψ_i − ric − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
+    δ̃_i = X cos ψ_i + Y sin ψ_i − ric(τ) − a_in sin(n_in(ψ_i − ω̃τ)) − a_out sin(n_out ψ_i)
     ψ_i  = 2π(i − 1)/Z + ω̃_c τ,         ω̃_c = (ω̃/2)(1 − γ)
     X″  = fx + ecc ω̃² cos(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) cos ψ_i − c̃ X′
     Y″  = fy + ecc ω̃² sin(ω̃τ) − Σ_i [δ̃_i]_+^(3/2) sin ψ_i − c̃ Y′
+    ric(τ) = ric + ric_rate·τ   (a drifting clearance; ric_rate = 0 by default)
 
 The kernel :func:`_accel` returns (X″, Y″, number of balls in contact). It calls no trig per ball:
 with θ = ω̃_c τ, cos ψ_i and sin ψ_i follow from cos θ, sin θ and the fixed ball offsets
@@ -17,7 +18,10 @@ a short Taylor polynomial for the small stage angles), then calls :func:`_forces
 differences to evaluating cos(θ(τ)) directly are of the order of the ulp of θ.
 
 Parameters travel to kernels as one float64 array (:func:`pack`) plus a (6, Z) table of the ball
-offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices.
+offsets (:func:`ball_table`); the layout is given by the ``P_*`` indices. With a clearance ramp,
+:func:`_set_ric` writes the clearance of an instant into that array before the forces at that
+instant are evaluated (``P_RIC0`` keeps ric itself); at a fixed clearance it writes nothing, so
+the kernels compute exactly what they compute without the ramp.
 """
 
 from __future__ import annotations
@@ -33,8 +37,9 @@ from .params import ModelParams
 __all__ = ["pack", "ball_table", "accel", "contact_deflections"]
 
 # Layout of the packed parameter array.
-P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT = range(11)
-N_PACKED = 11
+(P_FX, P_FY, P_ECC, P_RIC, P_C, P_OMEGA, P_OMEGA_C, P_A_IN, P_N_IN, P_A_OUT, P_N_OUT,
+ P_RIC_RATE, P_RIC0) = range(13)
+N_PACKED = 13
 
 
 def pack(params: ModelParams) -> np.ndarray:
@@ -43,7 +48,15 @@ def pack(params: ModelParams) -> np.ndarray:
     p[P_FX], p[P_FY], p[P_ECC], p[P_RIC], p[P_C] = params.fx, params.fy, params.ecc, params.ric, params.c
     p[P_OMEGA], p[P_OMEGA_C] = params.omega, params.cage_speed
     p[P_A_IN], p[P_N_IN], p[P_A_OUT], p[P_N_OUT] = params.a_in, params.n_in, params.a_out, params.n_out
+    p[P_RIC_RATE], p[P_RIC0] = params.ric_rate, params.ric
     return p
+
+
+@numba.njit(types.void(float64[::1], float64), cache=True, nogil=True)
+def _set_ric(p, t):
+    """The clearance at time ``t`` into ``p`` (a ramp only; a fixed clearance is left alone)."""
+    if p[P_RIC_RATE] != 0.0:
+        p[P_RIC] = p[P_RIC0] + p[P_RIC_RATE] * t
 
 
 def ball_table(params: ModelParams) -> np.ndarray:
@@ -149,6 +162,7 @@ def _forces(x, y, vx, vy, p, balls, ph):
     cache=True, nogil=True)
 def _accel(t, x, y, vx, vy, p, balls):
     """(X″, Y″, balls in contact) at time ``t`` and state (x, y, vx, vy)."""
+    _set_ric(p, t)
     return _forces(x, y, vx, vy, p, balls, _phases(t, p))
 
 
@@ -181,6 +195,6 @@ def accel(params: ModelParams, t, x, y, vx, vy):
 def contact_deflections(params: ModelParams, t: float, x: float, y: float) -> np.ndarray:
     """δ̃_i of every ball at one instant (not clipped), for teaching plots of the contact law."""
     psi = 2.0 * np.pi * np.arange(params.z) / params.z + params.cage_speed * t
-    return (x * np.cos(psi) + y * np.sin(psi) - params.ric
+    return (x * np.cos(psi) + y * np.sin(psi) - (params.ric + params.ric_rate * t)
             - params.a_in * np.sin(params.n_in * (psi - params.omega * t))
             - params.a_out * np.sin(params.n_out * psi))
