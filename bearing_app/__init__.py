@@ -26,6 +26,7 @@ _MODULES = {
     "dynamics.damping": ("damping_law", "as_law", "c_tilde", "ConstantDamping", "SteppedDamping",
                          "LinearDamping", "TableDamping"),
     "dynamics.integrator": ("simulate", "Trajectory"),
+    "dynamics.poincare": ("poincare_section", "PoincareSection"),
     "dynamics.frequencies": ("characteristic_frequencies", "CharacteristicFrequencies"),
     "recurrence.embedding": ("embed",),
     "recurrence.thresholds": ("FixedThreshold", "FixedRecurrenceRate"),
@@ -33,6 +34,7 @@ _MODULES = {
     "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
     "study.sweep": ("sweep", "SweepResult"),
+    "study.bifurcation": ("bifurcation", "BifurcationResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
 }
 

@@ -172,7 +172,8 @@ def _declared():
 
 def test_dependencies_are_what_the_package_imports():
     """Every third-party module the package imports is declared (matplotlib, for figures/, as the
-    ``notebooks`` extra), and every declared run-time dependency is imported somewhere."""
+    ``notebooks`` extra; distributed as the ``cluster`` extra), and every declared run-time
+    dependency is imported somewhere."""
     std = set(sys.stdlib_module_names)
     used, used_by_figures = set(), set()
     for path, dotted in _modules():
@@ -181,7 +182,10 @@ def test_dependencies_are_what_the_package_imports():
             if top not in std and top != "bearing_app":
                 (used_by_figures if dotted[1] == "figures" else used).add(top)
     core, extras = _declared()
-    assert used == core, f"imported but not declared: {used - core}; declared, never imported: {core - used}"
+    # the cluster extra (dask, distributed) is imported only when a cluster is asked for
+    optional = used - core
+    assert optional <= extras["cluster"], f"imported but not declared: {optional - extras['cluster']}"
+    assert core <= used, f"declared, never imported: {core - used}"
     assert used_by_figures - core <= extras["notebooks"]
     assert used_by_figures - core, "figures/ imports its plotting library"
 

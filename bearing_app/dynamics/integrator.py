@@ -367,3 +367,17 @@ def simulate(params: ModelParams | None = None, config: SimConfig | None = None)
 
 def _warm() -> None:
     simulate(ModelParams(), SimConfig(t_transient=1.0, n_samples=100))
+
+
+def _run_stroboscopic(p: np.ndarray, balls: np.ndarray, config: SimConfig, period: float,
+                      n: int):
+    """The kernel sampled at τ_k = τ_transient + k·period, k = 0..n−1 (the stroboscopic
+    section of :mod:`bearing_app.dynamics.poincare`): config's transient and tolerances, its
+    sampling step and length replaced. The dense output is evaluated inside the steps exactly as
+    for the regular samples, so the steps themselves are those of any run with this end time."""
+    out = np.full((6, n), np.nan)
+    contacts = np.full(n, -1, dtype=np.int64)
+    status, k, n_rhs, n_acc, n_rej = _dopri5(
+        p, balls, config.t_transient, period, n, config.rtol, config.atol, config.max_steps,
+        _P, out, contacts)
+    return out, int(status), int(k), int(n_acc), int(n_rej)

@@ -24,7 +24,8 @@ from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..dynamics.integrator import Trajectory, simulate
 from ..dynamics.units import scales
 
-__all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache"]
+__all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache",
+           "compute_point", "point_inputs", "point_arrays", "point_from_arrays"]
 
 #: Signal statistics reported next to the measures.
 STAT_COLUMNS = ("rms", "peak", "rms_m_s2", "peak_m_s2", "contact_loss")
@@ -106,6 +107,32 @@ def _compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
                        params)
 
 
+def point_inputs(params: ModelParams, sim: SimConfig, settings: RQASettings,
+                 bearing: Bearing) -> dict:
+    """The cache key's inputs of one point (kind ``"point"``)."""
+    return {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
+
+
+def point_arrays(res: PointResult) -> dict[str, np.ndarray]:
+    """A PointResult as the arrays of its cache entry (its message goes in the entry's meta)."""
+    return {**{k: np.float64(v) for k, v in res.measures.items()}, "eps": np.float64(res.eps),
+            **{k: np.float64(v) for k, v in res.stats.items()}, "success": np.bool_(res.success)}
+
+
+def point_from_arrays(a, message: str, params: ModelParams) -> PointResult:
+    """The inverse of :func:`point_arrays`."""
+    return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
+                       {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]), str(message),
+                       params)
+
+
+def compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
+                  bearing: Bearing) -> PointResult:
+    """The point computed, not cached (what a worker of a distributed map runs)."""
+    settings.check_length(sim.n_samples)
+    return _compute_point(params, sim, settings, bearing)
+
+
 def analyse_point(params: ModelParams, sim: SimConfig | None = None,
                   settings: RQASettings | None = None, *, bearing: Bearing | None = None,
                   cache="default") -> PointResult:
@@ -115,19 +142,12 @@ def analyse_point(params: ModelParams, sim: SimConfig | None = None,
     bearing = Bearing() if bearing is None else bearing
     settings.check_length(sim.n_samples)
     store = resolve_cache(cache)
-    inputs = {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
+    inputs = point_inputs(params, sim, settings, bearing)
     if store is not None:
         entry = store.get("point", inputs)
         if entry is not None:
-            a = entry.arrays
-            return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
-                               {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
-                               str(entry.meta.get("message", "")), params)
+            return point_from_arrays(entry.arrays, entry.meta.get("message", ""), params)
     res = _compute_point(params, sim, settings, bearing)
     if store is not None:
-        store.put("point", inputs,
-                  {**{k: np.float64(v) for k, v in res.measures.items()},
-                   "eps": np.float64(res.eps), **{k: np.float64(v) for k, v in res.stats.items()},
-                   "success": np.bool_(res.success)},
-                  {"message": res.message})
+        store.put("point", inputs, point_arrays(res), {"message": res.message})
     return res

@@ -1,0 +1,104 @@
+"""The stroboscopic (Poincaré) section of the steady state: the state once per shaft revolution.
+
+The unbalance forces the shaft at ω̃, so sampling the motion at τ_k = τ_transient + 2πk/ω̃,
+k = 0..n−1, gives the classic section of a periodically forced oscillator (docs/model.md §8):
+one point for a period-1 orbit, n points for a period-n orbit, a closed curve for a
+quasi-periodic motion, a scattered cloud for a chaotic one. The points come from the
+integrator's dense output inside its adaptive steps (the steps are not shortened to hit
+them), as the regular samples do.
+
+The ball passage adds a second forcing frequency Z·ω̃_c = ω̃·Z(1 − γ)/2, which is not an integer
+multiple of ω̃ in general (3.04 ω̃ for the 6309): whenever a ball touches, the motion is
+driven at two incommensurate frequencies and the section at the shaft period is, strictly, a
+torus section. :func:`count_distinct` therefore counts points within a stated tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import check_int, check_real
+from .integrator import STATUS_MESSAGES, STATUS_OK, _readonly, _run_stroboscopic
+from .model import ball_table, pack
+from .params import ModelParams, SimConfig
+
+__all__ = ["poincare_section", "PoincareSection", "count_distinct", "classify_section",
+           "MAX_REVOLUTIONS"]
+
+MAX_REVOLUTIONS = 100_000
+
+
+@dataclass(frozen=True, eq=False)
+class PoincareSection:
+    """x, y, x′, y′ (dimensionless) at τ_k = τ_transient + 2πk/ω̃; NaN after a failure."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    success: bool
+    message: str
+    n_valid: int
+    params: ModelParams = field(repr=False)
+    config: SimConfig = field(repr=False)
+
+    @property
+    def period(self) -> float:
+        """The shaft period 2π/ω̃ (dimensionless time)."""
+        return 2.0 * math.pi / self.params.omega
+
+
+def poincare_section(params: ModelParams | None = None, config: SimConfig | None = None,
+                     n_revolutions: int = 200) -> PoincareSection:
+    """The state once per shaft revolution after ``config.t_transient``, ``n_revolutions`` times.
+
+    ``config`` gives the transient and the tolerances; its ``dt`` and ``n_samples`` are not used.
+    Needs ω̃ > 0 (a shaft that does not turn has no revolution). Never raises for a run that
+    fails numerically: ``success`` is False and ``message`` says why.
+    """
+    params = ModelParams() if params is None else params
+    config = SimConfig() if config is None else config
+    if not isinstance(params, ModelParams):
+        raise ValueError(f"params must be a ModelParams, got {type(params).__name__}")
+    if not isinstance(config, SimConfig):
+        raise ValueError(f"config must be a SimConfig, got {type(config).__name__}")
+    check_real("params.omega", params.omega, 0.0, 10.0, lo_open=True)
+    n = check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
+    period = 2.0 * math.pi / params.omega
+    out, status, k, n_acc, n_rej = _run_stroboscopic(pack(params), ball_table(params), config,
+                                                     period, n)
+    message = STATUS_MESSAGES[status]
+    if status != STATUS_OK:
+        message = f"{message}: {k} of {n} revolutions reached ({n_acc} steps accepted, {n_rej} rejected)"
+    t = config.t_transient + np.arange(n) * period
+    return PoincareSection(t=_readonly(t), x=_readonly(out[0]), y=_readonly(out[1]),
+                           vx=_readonly(out[2]), vy=_readonly(out[3]),
+                           success=status == STATUS_OK, message=message, n_valid=k,
+                           params=params, config=config)
+
+
+def count_distinct(points: np.ndarray, tol: float) -> int:
+    """Number of distinct points of ``points`` (n, d) within ``tol`` (max-norm): each point
+    joins the first earlier representative within ``tol``, else becomes one. 0 if any is NaN."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or len(pts) == 0 or not np.all(np.isfinite(pts)):
+        return 0
+    reps = pts[:1]
+    for q in pts[1:]:
+        if not np.any(np.max(np.abs(reps - q), axis=1) <= tol):
+            reps = np.vstack([reps, q])
+    return len(reps)
+
+
+def classify_section(n_distinct: int, n_points: int, max_period: int) -> str:
+    """``"period-n"`` for n ≤ max_period distinct points, else ``"quasi-periodic or chaotic"``
+    (a shaft-period section alone does not tell the two apart); ``"failed"`` for 0 points."""
+    if n_distinct <= 0:
+        return "failed"
+    if n_distinct <= max_period and n_distinct < n_points:
+        return f"period-{n_distinct}"
+    return "quasi-periodic or chaotic"

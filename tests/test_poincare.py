@@ -1,0 +1,84 @@
+"""The stroboscopic section against scipy's dense output and against cases with a known answer
+(docs/model.md §8)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import bearing_app as ba
+import naive
+from bearing_app.dynamics.poincare import classify_section, count_distinct
+
+# Contact and contact loss inside the compared revolutions (as the simulator's reference cases).
+CASES = {
+    "default": ba.ModelParams(),
+    "contact-loss": ba.ModelParams(omega=0.4, ric=2.5, fx=0.01, ecc=0.1),
+    "fast-large-ric": ba.ModelParams(omega=2.0, ric=2.1, fx=0.05),
+}
+
+
+def _scipy_section(p, t_transient, n):
+    """DOP853 at rtol 1e-12 on the equations of docs/model.md, read off its dense output.
+    Four revolutions: the impacting motion separates two integrations exponentially (at the
+    default point the difference grows from 1e-9 to 2e-6 in six revolutions)."""
+    t_k = t_transient + 2.0 * math.pi / p.omega * np.arange(n)
+    sol = solve_ivp(naive.model_rhs, (0.0, t_k[-1]), [0.0, 0.0, 0.0, 0.0], method="DOP853",
+                    rtol=1e-12, atol=1e-14, dense_output=True, args=(p,))
+    assert sol.success, sol.message
+    return t_k, sol.sol(t_k)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_section_matches_scipy_dense_output(name):
+    p = CASES[name]
+    t_k, ref = _scipy_section(p, 30.0, 4)
+    sec = ba.poincare_section(p, ba.SimConfig(t_transient=30.0, rtol=1e-11, atol=1e-14), 4)
+    assert sec.success, sec.message
+    np.testing.assert_allclose(sec.t, t_k, rtol=0, atol=1e-12)
+    for k, comp in enumerate((sec.x, sec.y, sec.vx, sec.vy)):
+        scale = np.max(np.abs(ref[k]))
+        assert np.max(np.abs(comp - ref[k])) <= 1e-6 * scale, (name, k)
+
+
+def test_section_points_are_the_trajectory_at_those_instants():
+    """A regular run whose sampling step is the shaft period gives the same points."""
+    p = ba.ModelParams(omega=0.7)   # period 8.98: inside SimConfig's dt range (0, 10]
+    cfg = ba.SimConfig(t_transient=50.0, dt=2 * math.pi / 0.7, n_samples=100)
+    tr = ba.simulate(p, cfg)
+    sec = ba.poincare_section(p, cfg, 100)
+    np.testing.assert_array_equal(sec.x, tr.x)
+    np.testing.assert_array_equal(sec.y, tr.y)
+
+
+def test_free_shaft_is_period_one():
+    """No load, clearance far larger than the unbalance orbit: no ball ever touches, the motion
+    is the linear forced response X″ = ecc ω̃² cos ω̃τ − c̃X′, which is period-1 once the free
+    velocity has decayed (e^(−c̃τ))."""
+    p = ba.ModelParams(fx=0.0, ric=5.0, ecc=0.1, c=0.05)
+    sec = ba.poincare_section(p, ba.SimConfig(t_transient=500.0), 50)
+    pts = np.c_[sec.x, sec.y]
+    assert count_distinct(pts, 1e-6) == 1
+    # steady state X′ = ecc ω̃² (c̃ cos φ + ω̃ sin φ)/(ω̃² + c̃²), φ = ω̃τ = ω̃τ_transient (mod 2π)
+    w, c, phi = p.omega, p.c, p.omega * 500.0
+    expected = p.ecc * w ** 2 * (c * math.cos(phi) + w * math.sin(phi)) / (w ** 2 + c ** 2)
+    assert sec.vx[-1] == pytest.approx(expected, rel=1e-6)
+    assert classify_section(1, 50, 16) == "period-1"
+
+
+def test_count_distinct_by_hand():
+    pts = np.array([[0, 0], [1, 0], [0, 1e-4], [1, 2e-4], [0.5, 0.5]])
+    assert count_distinct(pts, 1e-3) == 3
+    assert count_distinct(pts, 1e-5) == 5
+    assert count_distinct(np.array([[0.0, np.nan]]), 1.0) == 0
+    assert classify_section(3, 200, 16) == "period-3"
+    assert classify_section(200, 200, 16) == "quasi-periodic or chaotic"
+    assert classify_section(0, 200, 16) == "failed"
+
+
+@pytest.mark.parametrize("kw, match", [({"n_revolutions": 0}, "n_revolutions"),
+                                       ({"params": ba.ModelParams(omega=0.0)}, "omega")])
+def test_bad_input(kw, match):
+    with pytest.raises(ValueError, match=match):
+        ba.poincare_section(**kw)
