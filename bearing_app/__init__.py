@@ -35,6 +35,7 @@ _MODULES = {
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
     "study.sweep": ("sweep", "SweepResult"),
     "study.bifurcation": ("bifurcation", "BifurcationResult"),
+    "study.regime_map": ("regime_map", "RegimeMap"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
 }
 

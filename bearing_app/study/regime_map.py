@@ -1,0 +1,274 @@
+"""Regime maps: RQA, vibration level, contact loss and the section's distinct points over
+clearance × shaft speed or clearance × load.
+
+At each (law, RIC, speed or load) the point's ModelParams are the sweep's
+(:func:`bearing_app.study.sweep.point_params`) with ω̃ or fx set from the grid. Each point is
+:func:`bearing_app.study.point.analyse_point`'s (the same cache entry, kind ``"point"``, so a map
+reuses every point of a sweep lying on it, and the reverse) plus the shaft-period section of
+:mod:`bearing_app.study.bifurcation` (kind ``"section"``). Only the missing parts are computed,
+batched on threads, a process pool or a dask cluster (:mod:`bearing_app.study.tasks`); the
+cache is written as results arrive, so a map cut short keeps what it finished.
+
+Quantities (:data:`QUANTITIES`): the 13 measures, ε, RMS and peak of X″ (dimensionless and
+m/s²), the fraction of samples with no ball in contact, and the number of distinct section
+points within ``tol_um`` (0 where the section failed).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+
+from .._io import atomic_write_text, json_text, plain
+from .._validation import check_finite_array, check_int, check_real
+from .._version import __version__
+from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
+from ..dynamics.poincare import MAX_REVOLUTIONS
+from ..dynamics.units import scales
+from ..recurrence.measures import MEASURES, RQASettings
+from .bifurcation import (DEFAULT_MAX_PERIOD, DEFAULT_TOL_UM, distinct_points, section_from_cache,
+                          section_task, section_to_cache)
+from .point import (STAT_COLUMNS, compute_point, point_arrays, point_from_arrays, point_inputs,
+                    resolve_cache)
+from .presets import DEFAULT_LAWS
+from .sweep import _check_laws, _law_label, check_grid, point_params
+from .tasks import run_points
+
+__all__ = ["regime_map", "RegimeMap", "QUANTITIES", "AXES", "map_point_task",
+           "DEFAULT_MAP_REVOLUTIONS"]
+
+QUANTITIES = (*MEASURES, "eps", *STAT_COLUMNS, "n_distinct", "success")
+#: The variable axis of a map: name -> (ModelParams field, label, unit)
+AXES = {"speed_rpm": ("omega", "shaft speed", "rpm"), "load_n": ("fx", "vertical load", "N")}
+#: Section length of a map point: 32 revolutions tell period-1 to period-16 apart and cost about
+#: as much integration as the point itself at mid speeds (a 200-revolution section is 4–15×).
+DEFAULT_MAP_REVOLUTIONS = 32
+
+
+def _axis_scale(axis: str, bearing: Bearing) -> float:
+    """Engineering units per model unit of the map's axis."""
+    s = scales(bearing)
+    return s.omega0 * 60.0 / (2.0 * math.pi) if axis == "speed_rpm" else s.f0
+
+
+def check_axis(axis: str, values, bearing: Bearing) -> np.ndarray:
+    """A valid speed (rpm) or load (N) grid: non-empty, finite, strictly increasing, inside the
+    range of its ModelParams field (``omega`` needs > 0: a section needs a turning shaft)."""
+    field_name, label, unit = AXES[axis]
+    grid = check_finite_array(axis, np.atleast_1d(np.asarray(values, dtype=float)))
+    if np.any(np.diff(grid) <= 0):
+        k = int(np.flatnonzero(np.diff(grid) <= 0)[0])
+        raise ValueError(f"{axis} must be strictly increasing: {grid[k]:g} {unit} is followed by "
+                         f"{grid[k + 1]:g} {unit} (index {k + 1})")
+    spec = field_specs(ModelParams)[field_name]
+    f = _axis_scale(axis, bearing)
+    for v in grid:
+        check_real(axis, v, spec.lo * f, spec.hi * f, lo_open=spec.lo_open or axis == "speed_rpm",
+                   hi_open=spec.hi_open, unit=unit)
+    return grid
+
+
+def _model_values(axis: str, grid: np.ndarray, base: ModelParams, bearing: Bearing) -> list:
+    """Grid → ω̃ or fx; a value equal to the base's to 1e-12 is the base's exactly, so the points
+    of a sweep at the base point are the map's row there, bit for bit, and share its cache."""
+    field_name = AXES[axis][0]
+    ref = getattr(base, field_name)
+    vals = [float(v) / _axis_scale(axis, bearing) for v in grid]
+    return [ref if math.isclose(v, ref, rel_tol=1e-12) else v for v in vals]
+
+
+def map_point_task(spec) -> dict:
+    """One map point from plain data, as plain data (what a worker runs):
+    ``(params, sim, rqa, bearing, n_revolutions, need_point, need_section)``."""
+    params, sim, rqa, bearing, n, need_point, need_section = spec
+    out: dict = {"point": None, "section": None}
+    if need_point:
+        p = ModelParams.from_dict(params)
+        res = compute_point(p, SimConfig.from_dict(sim), RQASettings.from_dict(rqa),
+                            Bearing.from_dict(bearing))
+        out["point"] = (point_arrays(res), res.message)
+    if need_section:
+        s = SimConfig.from_dict(sim)
+        out["section"] = section_task((params, s.to_dict(), n))
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class RegimeMap:
+    """``values[law][quantity]``: arrays of shape (len(axis values), len(ric_um)), rows along
+    the speed or load, columns along RIC; ``messages[law]`` likewise; ``meta`` all inputs."""
+
+    ric_um: np.ndarray
+    axis: str
+    axis_values: np.ndarray
+    values: Mapping[str, Mapping[str, np.ndarray]]
+    messages: Mapping[str, np.ndarray]
+    meta: Mapping
+
+    @property
+    def laws(self) -> tuple[str, ...]:
+        return tuple(self.values)
+
+    @property
+    def axis_label(self) -> str:
+        _, label, unit = AXES[self.axis]
+        return f"{label} [{unit}]"
+
+    def get(self, law: str, quantity: str) -> np.ndarray:
+        if law not in self.values:
+            raise ValueError(f"law = {law!r} is not in this map ({', '.join(self.laws)})")
+        if quantity not in self.values[law]:
+            raise ValueError(f"quantity = {quantity!r} is not one of {', '.join(QUANTITIES)}")
+        return self.values[law][quantity]
+
+    def rows(self) -> list[dict]:
+        """The long table: one row per (law, axis value, RIC)."""
+        out = []
+        for law, q in self.values.items():
+            for i, a in enumerate(self.axis_values):
+                for j, r in enumerate(self.ric_um):
+                    out.append({"law": law, self.axis: float(a), "ric_um": float(r),
+                                **{k: plain(q[k][i, j].item()) for k in QUANTITIES},
+                                "message": str(self.messages[law][i, j])})
+        return out
+
+    def to_pandas(self):
+        import pandas as pd
+        return pd.DataFrame(self.rows())
+
+    def to_csv(self, path=None) -> str:
+        """Long CSV with the inputs as ``# {json}`` comment lines first (pandas: ``comment='#'``)."""
+        buf = io.StringIO()
+        buf.write(f"# bearing_app {__version__} regime map\n")
+        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
+        self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
+        text = buf.getvalue()
+        if path is not None:
+            atomic_write_text(path, text)
+        return text
+
+    def to_json(self, path=None) -> str:
+        """JSON: ``meta``, the axes, and per law and quantity the 2-D array (rows = axis)."""
+        doc = {"meta": dict(self.meta), "ric_um": self.ric_um.tolist(), "axis": self.axis,
+               self.axis: self.axis_values.tolist(),
+               "values": {law: {k: v.tolist() for k, v in q.items()}
+                          for law, q in self.values.items()},
+               "messages": {law: m.tolist() for law, m in self.messages.items()}}
+        text = json_text(doc)
+        if path is not None:
+            atomic_write_text(path, text)
+        return text
+
+
+def _check_one_axis(speed_rpm, load_n) -> str:
+    if (speed_rpm is None) == (load_n is None):
+        raise ValueError("give exactly one of speed_rpm and load_n as the map's grid "
+                         f"(got {'both' if speed_rpm is not None else 'neither'}); the other is "
+                         "taken from base")
+    return "speed_rpm" if speed_rpm is not None else "load_n"
+
+
+def regime_map(ric_um, speed_rpm=None, load_n=None, laws=DEFAULT_LAWS, windows: int = 1,
+               base: ModelParams | None = None, sim: SimConfig | None = None,
+               rqa: RQASettings | None = None, executor=None,
+               progress: Callable[[int, int], None] | None = None, cache="default", *,
+               bearing: Bearing | None = None, n_revolutions: int = DEFAULT_MAP_REVOLUTIONS,
+               tol_um: float = DEFAULT_TOL_UM, max_period: int = DEFAULT_MAX_PERIOD) -> RegimeMap:
+    """The map over ``ric_um`` (µm) × ``speed_rpm`` (rpm) or × ``load_n`` (vertical load, N).
+
+    Exactly one of ``speed_rpm`` and ``load_n`` is given (a strictly increasing grid); the
+    other comes from ``base``. ``windows`` is the number of analysis windows per point; one
+    window is computed (1 is the only value accepted). ``executor``: None (threads on every
+    core), a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; the result is
+    the same bit for bit. ``progress(done, total)`` counts the points computed.
+    """
+    bearing = Bearing() if bearing is None else bearing
+    axis = _check_one_axis(speed_rpm, load_n)
+    grid = check_grid(ric_um, bearing)
+    values = check_axis(axis, speed_rpm if axis == "speed_rpm" else load_n, bearing)
+    law_objs = _check_laws(laws)
+    windows = check_int("windows", windows, 1, 1)
+    base = ModelParams() if base is None else base
+    sim = SimConfig() if sim is None else sim
+    rqa = RQASettings() if rqa is None else rqa
+    if not isinstance(base, ModelParams):
+        raise ValueError(f"base must be a ModelParams, got {type(base).__name__}")
+    rqa.check_length(sim.n_samples)
+    n = check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
+    tol_um = check_real("tol_um", tol_um, 0.0, math.inf, lo_open=True, unit="µm")
+    max_period = check_int("max_period", max_period, 1, MAX_REVOLUTIONS)
+    store = resolve_cache(cache)
+    field_name = AXES[axis][0]
+    jobs = [(law, a, float(r), point_params(base, float(r), law, bearing).replace(**{field_name: v}))
+            for law in law_objs for a, v in zip(values, _model_values(axis, values, base, bearing))
+            for r in grid]
+    points, sections = _compute(jobs, sim, rqa, bearing, n, store, executor, progress, axis)
+    cols = _assemble(jobs, points, sections, law_objs, len(values), len(grid), bearing, tol_um)
+    meta = {"version": __version__, "ric_um": grid.tolist(), "axis": axis,
+            axis: values.tolist(), "laws": [law.to_dict() for law in law_objs],
+            "windows": windows,
+            "base": {k: v for k, v in base.to_dict().items() if k not in ("ric", "c", field_name)},
+            "sim": sim.to_dict(), "rqa": rqa.to_dict(), "bearing": bearing.to_dict(),
+            "n_revolutions": n, "tol_um": tol_um, "max_period": max_period}
+    return RegimeMap(grid, axis, values, cols[0], cols[1], meta)
+
+
+def _compute(jobs, sim, rqa, bearing, n, store, executor, progress, axis):
+    """Point results and sections of every job: cached ones read, the rest computed."""
+    points, sections = [], []
+    for _, _, _, p in jobs:
+        e = None if store is None else store.get("point", point_inputs(p, sim, rqa, bearing))
+        points.append(None if e is None else point_from_arrays(e.arrays, e.meta.get("message", ""), p))
+        sections.append(section_from_cache(store, p, sim, n))
+    todo = [i for i in range(len(jobs)) if points[i] is None or sections[i] is None]
+    specs = [(jobs[i][3].to_dict(), sim.to_dict(), rqa.to_dict(), bearing.to_dict(), n,
+              points[i] is None, sections[i] is None) for i in todo]
+    unit = AXES[axis][2]
+
+    def keep(j, res):
+        i = todo[j]
+        p = jobs[i][3]
+        if res["point"] is not None:
+            arrays, message = res["point"]
+            points[i] = point_from_arrays(arrays, message, p)
+            if store is not None:
+                store.put("point", point_inputs(p, sim, rqa, bearing), arrays,
+                          {"message": message})
+        if res["section"] is not None:
+            sections[i] = res["section"]
+            section_to_cache(store, p, sim, n, res["section"])
+
+    def label(spec):
+        i = todo[specs.index(spec)] if spec in specs else 0
+        law, a, r, _ = jobs[i]
+        return f"(law {law.name}, RIC {r:g} µm, {axis} {a:g} {unit})"
+
+    run_points(map_point_task, specs, executor=executor, progress=progress, on_result=keep,
+               label=label)
+    return points, sections
+
+
+def _assemble(jobs, points, sections, law_objs, n_axis, n_ric, bearing, tol_um):
+    values, messages = {}, {}
+    per_law = n_axis * n_ric
+    for li, law in enumerate(law_objs):
+        name = _law_label(law, law_objs)
+        sl = slice(li * per_law, (li + 1) * per_law)
+        pts, secs = points[sl], sections[sl]
+        q = {k: np.array([r.measures[k] for r in pts], dtype=float) for k in MEASURES}
+        q["eps"] = np.array([r.eps for r in pts], dtype=float)
+        for k in STAT_COLUMNS:
+            q[k] = np.array([r.stats[k] for r in pts], dtype=float)
+        q["n_distinct"] = np.array([distinct_points(s, bearing.x0_um, tol_um) for s in secs])
+        q["success"] = np.array([r.success and s["success"] for r, s in zip(pts, secs)])
+        for k, v in q.items():
+            q[k] = v.reshape(n_axis, n_ric)
+            q[k].setflags(write=False)
+        values[name] = q
+        messages[name] = np.array([r.message if s["success"] else f"section: {s['message']}"
+                                   for r, s in zip(pts, secs)]).reshape(n_axis, n_ric)
+    return values, messages
