@@ -86,7 +86,8 @@ def _signal(n=400):
 def test_help_lists_every_command(capsys):
     assert main(["--help"]) == 0
     text = capsys.readouterr().out
-    for command in ("simulate", "rqa", "sweep", "clear-cache", "serve", "warmup"):
+    for command in ("simulate", "rqa", "sweep", "map", "bifurcation", "clear-cache", "serve",
+                    "warmup"):
         assert command in text
 
 
@@ -532,7 +533,7 @@ def _parsers(parser):
 
 def test_no_parser_takes_abbreviated_options(capsys):
     parsers = list(_parsers(build_parser()))
-    assert len(parsers) == 7 and all(p.allow_abbrev is False for p in parsers)
+    assert len(parsers) == 9 and all(p.allow_abbrev is False for p in parsers)
     for argv, word in [(["simulate", "--m", "5"], "--m"),           # was --max-steps 5
                        (["rqa", "--no-z"], "--no-z"), (["sweep", "--ric-m", "5"], "--ric-m"),
                        (["clear-cache", "--dry"], "--dry")]:

@@ -1,7 +1,9 @@
 """The ``bearing-app`` command line.
 
 Commands: ``simulate`` (one point → CSV), ``rqa`` (RQA of a point or of a signal file → JSON),
-``sweep`` (RQA against clearance → CSV/JSON), ``clear-cache``, ``warmup`` and ``serve``; one
+``sweep`` (RQA against clearance → CSV/JSON), ``map`` (RQA, vibration and Poincaré points
+over clearance × speed or load), ``bifurcation`` (the shaft-period section per clearance),
+``clear-cache``, ``warmup`` and ``serve``; one
 module each, with ``add_parser(sub)`` and ``run(args) -> int``. The options they share are in
 :mod:`._options` and :mod:`._rqa_options`; no option may be abbreviated.
 
@@ -15,13 +17,13 @@ Building the parser loads no numba or scipy: every heavy import is inside a ``ru
 
 from __future__ import annotations
 
-from . import clear_cache, rqa, serve, simulate, sweep, warmup
+from . import bifurcation, clear_cache, map, rqa, serve, simulate, sweep, warmup
 from ._options import EPILOG, Parser, run_command
 
 __all__ = ["main", "build_parser"]
 
 #: The commands, in the order ``bearing-app --help`` lists them.
-COMMANDS = (simulate, rqa, sweep, clear_cache, serve, warmup)
+COMMANDS = (simulate, rqa, sweep, map, bifurcation, clear_cache, serve, warmup)
 
 
 def build_parser() -> Parser:
