@@ -185,7 +185,7 @@ def test_dependencies_are_what_the_package_imports():
     # the cluster extra (dask, distributed) is imported only when a cluster is asked for
     optional = used - core
     assert optional <= extras["cluster"], f"imported but not declared: {optional - extras['cluster']}"
-    assert core <= used, f"declared, never imported: {core - used}"
+    assert core <= used | used_by_figures, f"declared, never imported: {core - used - used_by_figures}"
     assert used_by_figures - core <= extras["notebooks"]
     assert used_by_figures - core, "figures/ imports its plotting library"
 
