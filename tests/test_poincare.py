@@ -64,7 +64,7 @@ def test_free_shaft_is_period_one():
     w, c, phi = p.omega, p.c, p.omega * 500.0
     expected = p.ecc * w ** 2 * (c * math.cos(phi) + w * math.sin(phi)) / (w ** 2 + c ** 2)
     assert sec.vx[-1] == pytest.approx(expected, rel=1e-6)
-    assert classify_section(1, 50, 16) == "period-1"
+    assert classify_section(pts, 1e-6, 16) == "period-1"
 
 
 def test_count_distinct_by_hand():
@@ -72,9 +72,14 @@ def test_count_distinct_by_hand():
     assert count_distinct(pts, 1e-3) == 3
     assert count_distinct(pts, 1e-5) == 5
     assert count_distinct(np.array([[0.0, np.nan]]), 1.0) == 0
-    assert classify_section(3, 200, 16) == "period-3"
-    assert classify_section(200, 200, 16) == "quasi-periodic or chaotic"
-    assert classify_section(0, 200, 16) == "failed"
+    cycle = np.array([[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]])
+    three = np.tile(cycle, (10, 1)) + 1e-5 * np.arange(30)[:, None] / 30
+    assert classify_section(three, 1e-3, 16) == "period-3"
+    assert classify_section(three, 1e-3, 2) == "quasi-periodic or chaotic"
+    assert classify_section(three[:5], 1e-3, 16) == "quasi-periodic or chaotic"  # < 2 cycles
+    ring = np.c_[np.cos(np.arange(40.0)), np.sin(np.arange(40.0))]    # an irrational rotation
+    assert classify_section(ring, 1e-3, 16) == "quasi-periodic or chaotic"
+    assert classify_section(np.array([[0.0, np.nan]] * 4), 1e-3, 16) == "failed"
 
 
 @pytest.mark.parametrize("kw, match", [({"n_revolutions": 0}, "n_revolutions"),

@@ -26,6 +26,7 @@ from .model import ball_table, pack
 from .params import ModelParams, SimConfig
 
 __all__ = ["poincare_section", "PoincareSection", "count_distinct", "classify_section",
+           "section_period",
            "MAX_REVOLUTIONS"]
 
 MAX_REVOLUTIONS = 100_000
@@ -94,11 +95,24 @@ def count_distinct(points: np.ndarray, tol: float) -> int:
     return len(reps)
 
 
-def classify_section(n_distinct: int, n_points: int, max_period: int) -> str:
-    """``"period-n"`` for n ≤ max_period distinct points, else ``"quasi-periodic or chaotic"``
-    (a shaft-period section alone does not tell the two apart); ``"failed"`` for 0 points."""
-    if n_distinct <= 0:
+def section_period(points: np.ndarray, tol: float, max_period: int) -> int:
+    """The smallest n ≤ max_period with |p_(k+n) − p_k| ≤ tol (max-norm) for every k, seen
+    over at least two cycles (n ≤ len/2); 0 if there is none or a point is NaN."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+        return 0
+    for n in range(1, min(max_period, len(pts) // 2) + 1):
+        if np.max(np.abs(pts[n:] - pts[:-n])) <= tol:
+            return n
+    return 0
+
+
+def classify_section(points: np.ndarray, tol: float, max_period: int) -> str:
+    """``"period-n"`` when the section repeats with period n ≤ max_period
+    (:func:`section_period`), else ``"quasi-periodic or chaotic"`` (a shaft-period section
+    alone does not tell the two apart); ``"failed"`` when a point is missing."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or len(pts) == 0 or not np.all(np.isfinite(pts)):
         return "failed"
-    if n_distinct <= max_period and n_distinct < n_points:
-        return f"period-{n_distinct}"
-    return "quasi-periodic or chaotic"
+    n = section_period(pts, tol, max_period)
+    return f"period-{n}" if n else "quasi-periodic or chaotic"

@@ -9,8 +9,9 @@ vertical smear where it is quasi-periodic or chaotic.
 
 Each RIC's section is cached (kind ``"section"``), so :func:`bearing_app.study.regime_map` and
 a later diagram share them. The number of distinct points is counted within ``tol_um`` (µm, in
-both x and y, :func:`bearing_app.dynamics.poincare.count_distinct`), and named ``period-n`` up to
-``max_period`` distinct points, else ``quasi-periodic or chaotic`` (docs/model.md §8).
+both x and y, :func:`bearing_app.dynamics.poincare.count_distinct`); the regime is ``period-n``
+when the sequence of points repeats with period n ≤ ``max_period`` over at least two cycles,
+else ``quasi-periodic or chaotic`` (docs/model.md §8).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ __all__ = ["bifurcation", "BifurcationResult", "section_task", "section_inputs",
 #: default length scale, far below the clearances and orbits of interest (0.1–100 µm) and far
 #: above the integration error of the points (< 1e-6 of the orbit).
 DEFAULT_TOL_UM = 0.02
-#: Up to this many distinct points the motion is called period-n.
+#: The longest period looked for.
 DEFAULT_MAX_PERIOD = 16
 
 
@@ -185,6 +186,7 @@ def bifurcation(ric_um, law="stepped", base: ModelParams | None = None,
     return BifurcationResult(
         ric_um=grid, x_um=np.array([s["x"] for s in secs]) * x0,
         y_um=np.array([s["y"] for s in secs]) * x0, n_distinct=counts,
-        regime=np.array([classify_section(int(c), n, max_period) for c in counts]),
+        regime=np.array([classify_section(np.c_[s["x"], s["y"]] * x0, tol_um, max_period)
+                         for s in secs]),
         success=np.array([s["success"] for s in secs]),
         message=np.array([s["message"] for s in secs]), meta=meta)

@@ -10,8 +10,9 @@ batched on threads, a process pool or a dask cluster (:mod:`bearing_app.study.ta
 cache is written as results arrive, so a map cut short keeps what it finished.
 
 Quantities (:data:`QUANTITIES`): the 13 measures, ε, RMS and peak of X″ (dimensionless and
-m/s²), the fraction of samples with no ball in contact, and the number of distinct section
-points within ``tol_um`` (0 where the section failed).
+m/s²), the fraction of samples with no ball in contact, the number of distinct section
+points within ``tol_um`` (0 where the section failed) and the section's period (1…max_period;
+0: none, i.e. quasi-periodic or chaotic, or failed; docs/model.md §8).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from .._io import atomic_write_text, json_text, plain
 from .._validation import check_finite_array, check_int, check_real
 from .._version import __version__
 from ..dynamics.params import Bearing, ModelParams, SimConfig, field_specs
-from ..dynamics.poincare import MAX_REVOLUTIONS
+from ..dynamics.poincare import MAX_REVOLUTIONS, section_period
 from ..dynamics.units import scales
 from ..recurrence.measures import MEASURES, RQASettings
 from .bifurcation import (DEFAULT_MAX_PERIOD, DEFAULT_TOL_UM, distinct_points, section_from_cache,
@@ -41,7 +42,7 @@ from .tasks import run_points
 __all__ = ["regime_map", "RegimeMap", "QUANTITIES", "AXES", "map_point_task",
            "DEFAULT_MAP_REVOLUTIONS"]
 
-QUANTITIES = (*MEASURES, "eps", *STAT_COLUMNS, "n_distinct", "success")
+QUANTITIES = (*MEASURES, "eps", *STAT_COLUMNS, "n_distinct", "period", "success")
 #: The variable axis of a map: name -> (ModelParams field, label, unit)
 AXES = {"speed_rpm": ("omega", "shaft speed", "rpm"), "load_n": ("fx", "vertical load", "N")}
 #: Section length of a map point: 32 revolutions tell period-1 to period-16 apart and cost about
@@ -207,7 +208,8 @@ def regime_map(ric_um, speed_rpm=None, load_n=None, laws=DEFAULT_LAWS, windows: 
             for law in law_objs for a, v in zip(values, _model_values(axis, values, base, bearing))
             for r in grid]
     points, sections = _compute(jobs, sim, rqa, bearing, n, store, executor, progress, axis)
-    cols = _assemble(jobs, points, sections, law_objs, len(values), len(grid), bearing, tol_um)
+    cols = _assemble(jobs, points, sections, law_objs, len(values), len(grid), bearing, tol_um,
+                     max_period)
     meta = {"version": __version__, "ric_um": grid.tolist(), "axis": axis,
             axis: values.tolist(), "laws": [law.to_dict() for law in law_objs],
             "windows": windows,
@@ -252,7 +254,7 @@ def _compute(jobs, sim, rqa, bearing, n, store, executor, progress, axis):
     return points, sections
 
 
-def _assemble(jobs, points, sections, law_objs, n_axis, n_ric, bearing, tol_um):
+def _assemble(jobs, points, sections, law_objs, n_axis, n_ric, bearing, tol_um, max_period):
     values, messages = {}, {}
     per_law = n_axis * n_ric
     for li, law in enumerate(law_objs):
@@ -264,6 +266,8 @@ def _assemble(jobs, points, sections, law_objs, n_axis, n_ric, bearing, tol_um):
         for k in STAT_COLUMNS:
             q[k] = np.array([r.stats[k] for r in pts], dtype=float)
         q["n_distinct"] = np.array([distinct_points(s, bearing.x0_um, tol_um) for s in secs])
+        q["period"] = np.array([section_period(np.c_[s["x"], s["y"]] * bearing.x0_um, tol_um,
+                                               max_period) for s in secs])
         q["success"] = np.array([r.success and s["success"] for r, s in zip(pts, secs)])
         for k, v in q.items():
             q[k] = v.reshape(n_axis, n_ric)
