@@ -135,8 +135,13 @@ def connect(scheduler: str | None = None, workers: int | None = None, timeout: f
     if workers is not None:
         if int(workers) < 1:
             raise ValueError(f"workers = {workers} is outside the allowed range [1, inf)")
-        cluster = distributed.LocalCluster(n_workers=int(workers), threads_per_worker=1,
-                                           processes=True, dashboard_address=None)
+        import dask
+
+        # dask's sampling profiler costs a worker CPU every 10 ms; a LocalCluster here is for
+        # computing, not for inspecting it
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = distributed.LocalCluster(n_workers=int(workers), threads_per_worker=1,
+                                               processes=True, dashboard_address=None)
         return distributed.Client(cluster)
     try:
         return distributed.Client(scheduler, timeout=timeout)
