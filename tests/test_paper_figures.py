@@ -123,8 +123,11 @@ def test_contrast_rows(small_sweep):
     assert math.isfinite(c.loc[42.0, "DET"])
 
 
+# the matplotlib figure modules; figures.hv is HoloViews (a core dependency), whose Bokeh
+# backend borrows matplotlib's colour maps when matplotlib is there and needs none otherwise
 FIGURE_MODULES = sorted(m.name for m in pkgutil.iter_modules(bearing_app.figures.__path__,
-                                                             "bearing_app.figures."))
+                                                             "bearing_app.figures.")
+                        if m.name != "bearing_app.figures.hv")
 
 
 def test_figure_modules_are_found():
@@ -139,6 +142,15 @@ def test_import_does_not_pull_matplotlib(mpl, module):
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_holoviews_figures_need_no_matplotlib():
+    code = ("import sys\n"
+            "sys.modules['matplotlib'] = None\n"
+            "import bearing_app.figures.hv as h\n"
+            "print(type(h.class_spans()).__name__)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "Overlay"
 
 
 @pytest.mark.parametrize("module", FIGURE_MODULES)
