@@ -25,7 +25,8 @@ from ..dynamics.integrator import Trajectory, simulate
 from ..dynamics.units import scales
 
 __all__ = ["PointResult", "analyse_point", "cached_simulate", "STAT_COLUMNS", "resolve_cache",
-           "analyse_samples", "failed_point", "point_inputs", "get_point", "put_point"]
+           "analyse_samples", "failed_point", "point_inputs", "get_point", "put_point",
+           "compute_point", "point_arrays", "point_from_arrays"]
 
 #: Signal statistics reported next to the measures.
 STAT_COLUMNS = ("rms", "peak", "rms_m_s2", "peak_m_s2", "contact_loss")
@@ -122,23 +123,36 @@ def point_inputs(params: ModelParams, sim: SimConfig, settings: RQASettings,
     return {**_sim_inputs(params, sim), "rqa": settings.to_dict(), "bearing": bearing.to_dict()}
 
 
+def point_arrays(res: PointResult) -> dict[str, np.ndarray]:
+    """A PointResult as the arrays of its cache entry (its message goes in the entry's meta)."""
+    return {**{k: np.float64(v) for k, v in res.measures.items()}, "eps": np.float64(res.eps),
+            **{k: np.float64(v) for k, v in res.stats.items()}, "success": np.bool_(res.success)}
+
+
+def point_from_arrays(a, message: str, params: ModelParams) -> PointResult:
+    """The inverse of :func:`point_arrays`."""
+    return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
+                       {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]), str(message),
+                       params)
+
+
 def get_point(store: ResultCache, kind: str, inputs: dict, params: ModelParams):
     """A cached PointResult, or None."""
     entry = store.get(kind, inputs)
     if entry is None:
         return None
-    a = entry.arrays
-    return PointResult({k: float(a[k]) for k in MEASURES}, float(a["eps"]),
-                       {k: float(a[k]) for k in STAT_COLUMNS}, bool(a["success"]),
-                       str(entry.meta.get("message", "")), params)
+    return point_from_arrays(entry.arrays, entry.meta.get("message", ""), params)
 
 
 def put_point(store: ResultCache, kind: str, inputs: dict, res: PointResult) -> None:
-    store.put(kind, inputs,
-              {**{k: np.float64(v) for k, v in res.measures.items()},
-               "eps": np.float64(res.eps), **{k: np.float64(v) for k, v in res.stats.items()},
-               "success": np.bool_(res.success)},
-              {"message": res.message})
+    store.put(kind, inputs, point_arrays(res), {"message": res.message})
+
+
+def compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
+                  bearing: Bearing) -> PointResult:
+    """The point computed, not cached (what a worker of a distributed map runs)."""
+    settings.check_length(sim.n_samples)
+    return _compute_point(params, sim, settings, bearing)
 
 
 def analyse_point(params: ModelParams, sim: SimConfig | None = None,
