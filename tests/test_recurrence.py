@@ -3,7 +3,8 @@
 * small N: R and ε equal tests/naive.py (dense distances, full sort) exactly, for both
   conventions, the three metrics, fixed ε and fixed rate, several m, τ and Theiler windows;
 * N = 1500: the exact ⌈q·M⌉-th-smallest selection equals np.sort of all pair values, through the
-  sampled-bracket path and through the histogram fallback, on tie-heavy quantised signals too;
+  sampled-bracket path, the histogram-bin path and the multi-level fallback, on tie-heavy
+  quantised signals too;
 * the squared-threshold equivalence, the bit primitives, the LOI rules, storage details.
 """
 
@@ -118,16 +119,19 @@ def _expected_upper(x, m, tau, metric_name, w, q, conv):
     return eps, set(zip(i[keep].tolist(), j[keep].tolist()))
 
 
-@pytest.mark.parametrize("fallback", [False, True], ids=["bracket", "histogram"])
+@pytest.mark.parametrize("path", ["bracket", "bin", "histogram"])
 @pytest.mark.parametrize("metric", METRICS)
 @pytest.mark.parametrize("name", list(BIG))
-def test_exact_selection_equals_full_sort(name, metric, fallback):
+def test_exact_selection_equals_full_sort(name, metric, path, monkeypatch):
+    """Three paths: one pass over a sampled bracket; a histogram pass narrowing the bracket
+    to one bin first (the long-signal path, forced here); the exact multi-level fallback."""
     x = BIG[name]
     m, tau, w, q = 5, 5, 1, 0.05
     want_eps, want_pairs = _expected_upper(x, m, tau, metric, w, q, CRP)
-    ws = dist._Workspace(len(x), len(x) - (m - 1) * tau)
-    bits, eps, _ = rs._rate_bits(x, m, tau, dist.METRIC_CODE[metric], w, q, CRP, ws,
-                                 force_fallback=fallback)
+    if path == "bin":
+        monkeypatch.setattr(rs, "_ONE_PASS", 0)
+    bits, eps, _ = rs._rate_bits(x, m, tau, dist.METRIC_CODE[metric], w, q, CRP,
+                                 force_fallback=path == "histogram")
     assert eps == want_eps
     dense = np.unpackbits(bits.view(np.uint8), bitorder="little").reshape(len(bits), -1)
     ii, jj = np.nonzero(dense[:, :len(bits)])

@@ -15,9 +15,9 @@ Implementation (numba kernels, ``nogil``, no N×N float matrix anywhere):
   s ≤ T with T the largest double passing it (:func:`squared_threshold`), which is exactly
   equivalent because √ is correctly rounded and monotone. For the max and Manhattan norms s is
   the distance itself (:func:`_plain_threshold`); :func:`_test_threshold` picks the rule.
-* :func:`_pack` is the one pass over all pairs j − i ≥ k: it sets the bit of each pair below a
-  bound and, when asked, marks the pairs inside a bracket as candidates (the fixed-rate
-  selection, :mod:`._rate_select`); :class:`_Workspace` holds its scratch buffers.
+* :func:`_diag_partial` computes a stretch of rows of one diagonal; the pass over all pairs
+  that packs them into bits, collects or histograms them is :mod:`._rowpass` (by row blocks).
+  :class:`_Workspace` holds the scratch buffers of the kernels off the hot path.
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ import math
 
 import numba
 import numpy as np
-from numba import boolean, float64, int64, types, uint64, void
+from numba import float64, int64, types, void
 
-from ._bitset import _ONE, _ZERO
+from ._bitset import _ONE
 from .conventions import METRICS
 
 #: metric name → the code the kernels take (0 Euclidean, 1 max, 2 Manhattan)
@@ -113,22 +113,21 @@ def _pair_sq(x, m, tau, metric, i, j):
     return s
 
 
-@numba.njit(void(_X, int64, int64, int64, int64, float64[::1], float64[::1]),
+@numba.njit(void(_X, int64, int64, int64, int64, int64, int64, float64[::1], float64[::1]),
             cache=True, nogil=True)
-def _diag_partial(x, m, tau, metric, k, dbuf, sbuf):
-    """Diagonal k: dbuf[t] = D_k[t] = (x_t − x_{t+k})² (or |·|), and sbuf[t] = the sum (or max)
-    of the first m − 1 coordinates of s(t, t + k), t = 0..N−k−1 (0 for m = 1).
+def _diag_partial(x, m, tau, metric, r0, ls, k, dbuf, sbuf):
+    """Rows t = r0..r0+ls−1 of diagonal k: dbuf[u] = D_k[r0 + u] = (x_t − x_{t+k})² (or |·|),
+    u < ls + (m − 1)τ, and sbuf[u] = the sum (or max) of the first m − 1 coordinates of
+    s(r0 + u, r0 + u + k) (0 for m = 1). Needs r0 + ls ≤ N − k.
 
-    The consumer adds the last coordinate, dbuf[(m − 1)τ + t], in its own loop, so s is never
+    The consumer adds the last coordinate, dbuf[(m − 1)τ + u], in its own loop, so s is never
     stored: s = (…((D[t] + D[t+τ]) + D[t+2τ]) + …) + D[t+(m−1)τ], the same operands and the same
     order as :func:`_pair_sq`. Loops run over slices from index 0 (numba then drops
     negative-index handling and LLVM vectorises them); up to four coordinates per pass.
     """
-    n = x.shape[0]
-    nv = n - (m - 1) * tau
-    span = n - k
-    a = x[0:span]
-    b = x[k:n]
+    span = ls + (m - 1) * tau
+    a = x[r0:r0 + span]
+    b = x[r0 + k:r0 + k + span]
     d = dbuf[0:span]
     if metric == 0:
         for t in range(span):
@@ -137,7 +136,6 @@ def _diag_partial(x, m, tau, metric, k, dbuf, sbuf):
     else:
         for t in range(span):
             d[t] = abs(a[t] - b[t])
-    ls = nv - k
     s = sbuf[0:ls]
     if m == 1:
         for t in range(ls):
@@ -190,9 +188,9 @@ def _diag_partial(x, m, tau, metric, k, dbuf, sbuf):
             cache=True, nogil=True)
 def _diag_sq(x, m, tau, metric, k, dbuf, sbuf):
     """sbuf[t] = s(t, t + k) for t = 0..N−k−1 (the full value; used off the hot path)."""
-    _diag_partial(x, m, tau, metric, k, dbuf, sbuf)
     nv = x.shape[0] - (m - 1) * tau
     ls = nv - k
+    _diag_partial(x, m, tau, metric, 0, ls, k, dbuf, sbuf)
     s = sbuf[0:ls]
     dl = dbuf[(m - 1) * tau:(m - 1) * tau + ls]
     if metric == 1:
@@ -230,82 +228,9 @@ def _sample_sq(x, m, tau, metric, kmin, seed, out):
         out[got] = _pair_sq(x, m, tau, metric, a, a + kmin + b)
 
 
-@numba.njit(void(_X, int64, int64, int64, int64, float64, float64, boolean, uint64[:, ::1],
-                 uint64[:, ::1], float64[::1], float64[::1], uint64[::1], uint64[::1]),
-            cache=True, nogil=True)
-def _pack(x, m, tau, metric, ksel, lo, hi, collect, bits, cbits, dbuf, sbuf, dw, cw):
-    """Upper triangle, j − i ≥ ksel: bit (i, j) of ``bits`` = [s < lo]; of ``cbits`` (if
-    ``collect``) = [lo ≤ s ≤ hi].
-
-    Diagonals are processed 64 at a time: for row t, the pairs (t, t + k0 + b), b = 0..63, form
-    one word built by vectorised compare/shift/or over t, then OR-ed into two row words.
-    """
-    nv = x.shape[0] - (m - 1) * tau
-    nwords = bits.shape[1]
-    for k0 in range(ksel, nv, 64):
-        kend = min(k0 + 64, nv)
-        nt = nv - k0
-        d = dw[0:nt]
-        c = cw[0:nt]
-        for t in range(nt):
-            d[t] = _ZERO
-        if collect:
-            for t in range(nt):
-                c[t] = _ZERO
-        for k in range(k0, kend):
-            _diag_partial(x, m, tau, metric, k, dbuf, sbuf)
-            ls = nv - k
-            s = sbuf[0:ls]
-            dl = dbuf[(m - 1) * tau:(m - 1) * tau + ls]
-            b = np.uint64(k - k0)
-            dk = dw[0:ls]
-            if metric == 1:
-                for t in range(ls):
-                    s[t] = max(s[t], dl[t])
-                dl = dbuf[0:0]
-            if collect:
-                ck = cw[0:ls]
-                if metric == 1:
-                    for t in range(ls):
-                        v = s[t]
-                        dk[t] |= np.uint64(v < lo) << b
-                        ck[t] |= np.uint64((v >= lo) & (v <= hi)) << b
-                else:
-                    for t in range(ls):
-                        v = s[t] + dl[t]
-                        dk[t] |= np.uint64(v < lo) << b
-                        ck[t] |= np.uint64((v >= lo) & (v <= hi)) << b
-            elif metric == 1:
-                for t in range(ls):
-                    dk[t] |= np.uint64(s[t] < lo) << b
-            else:
-                for t in range(ls):
-                    dk[t] |= np.uint64((s[t] + dl[t]) < lo) << b
-        for t in range(nt):
-            col = t + k0
-            wi = col >> 6
-            sh = np.uint64(col & 63)
-            bits[t, wi] |= d[t] << sh
-            if sh != _ZERO and wi + 1 < nwords:
-                bits[t, wi + 1] |= d[t] >> (np.uint64(64) - sh)
-            if collect:
-                cbits[t, wi] |= c[t] << sh
-                if sh != _ZERO and wi + 1 < nwords:
-                    cbits[t, wi + 1] |= c[t] >> (np.uint64(64) - sh)
-
-
 class _Workspace:
     """Per-call scratch buffers (the kernels never allocate per pair)."""
 
     def __init__(self, n: int, nv: int):
         self.dbuf = np.empty(n)
         self.sbuf = np.empty(n)
-        self.dw = np.empty(nv, dtype=np.uint64)
-        self.cw = np.empty(nv, dtype=np.uint64)
-        self.none = np.zeros((1, 1), dtype=np.uint64)
-
-
-def _pack_threshold(x, m, tau, metric, kpack, thr, bits, ws: _Workspace):
-    """bits (upper triangle, j − i ≥ kpack) = [s ≤ thr]."""
-    _pack(x, m, tau, metric, kpack, math.nextafter(thr, math.inf), thr, False, bits, ws.none,
-          ws.dbuf, ws.sbuf, ws.dw, ws.cw)

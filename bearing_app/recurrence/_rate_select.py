@@ -6,24 +6,27 @@ sorted(all N² distances)[int(q·(N² − 1))] ("pyunicorn", then d < ε). :func
 turns that into a 0-based rank r among the pairs j − i ≥ ksel (rank −1: ε = 0, one of the N zero
 self-distances). Values are in the pass domain s of :mod:`._distances` (squared for Euclidean).
 
-The algorithm (:func:`_rate_bits`):
+The algorithm (:func:`_rate_bits`), O(N²·m) with the constant of one or two passes:
 
 1. Sample — :func:`_bracket`: a deterministic uniform random sample of pair distances
    (:func:`~._distances._sample_sq`, fixed seed) gives a bracket [lo, hi] of ±4.5 binomial
-   standard deviations around the target quantile; with few pairs (≤ 40 000) the bracket is
-   [0, ∞), i.e. every pair is collected.
-2. Bracket pass — one pass over all pairs (:func:`~._distances._pack`) sets the bits of the
-   pairs below lo and marks the few inside the bracket as candidates; the exact counts tell
-   whether rank r is inside the bracket. If it is, :func:`_collect` gathers the candidates'
-   values, the rank-(r − below) value among them is selected exactly (``np.partition``), and
-   :func:`_set_selected` sets the bits of the candidates that pass the test. R is then
-   complete — unless the test with the selected ε would move pairs across the bracket's edges
-   (ties at them): then ε stands and a plain threshold pass rebuilds R.
-3. Histogram fallback — if the rank is not inside the bracket (a sampling miss, or a huge
-   tie group), or the candidates are too many to collect: :func:`_select_hist`, an exact
-   multi-level histogram selection (65 536 bins per level, with a monotone binning
-   :func:`_bin`; then a pass collecting the one bin that holds rank r, or a narrower level)
-   finds the value, and a plain threshold pass rebuilds R.
+   standard deviations around the target quantile, and the number of pairs expected inside;
+   with few pairs (≤ 40 000) the bracket is [0, bound], i.e. every pair is collected.
+2. A small bracket (≤ 2²¹ pairs expected, 32 MB): one SPLIT pass (:mod:`._rowpass`) sets the
+   bits of the pairs below lo and collects (value, pair) of those inside; the exact counts tell
+   whether rank r is inside. If it is, the rank-(r − below) value among them is selected
+   exactly (``np.partition``) and :func:`_set_selected` sets the bits of the collected pairs
+   that pass the test. R is then complete — unless the test with the selected ε would move
+   pairs across the bracket's edges (ties at them): then ε stands and a threshold pass
+   rebuilds R.
+3. A big bracket (long signals): :func:`_histogram_select` — a HIST pass counts the pairs
+   below lo and histograms those inside over ~expected/16 bins (at most 65 536); the bin that
+   holds rank r, a few hundred pairs, is then the bracket of a SPLIT pass as in 2. No memory
+   beyond R and the bin is needed.
+4. Fallback — if the rank is not inside the bracket (a sampling miss, or a huge tie group):
+   :func:`_select_hist`, an exact multi-level histogram selection (65 536 bins per level, with
+   a monotone binning :func:`_bin`; then a pass collecting the one bin that holds rank r, or a
+   narrower level) finds the value, and a threshold pass builds R.
 
 Either way ε equals the value a full sort gives (tests/test_recurrence.py checks this against
 np.sort, through both paths). Only the speed depends on the sample.
@@ -37,38 +40,22 @@ import numba
 import numpy as np
 from numba import float64, int64, uint64, void
 
-from ._bitset import _BITS_RO, _ONE, _ZERO, _clear_band, ctz
-from ._distances import (_X, _Workspace, _diag_sq, _pack, _pack_threshold, _pair_sq,
-                         _sample_sq, _sq_bound, _test_threshold)
+from ._bitset import _ONE, _clear_band
+from ._distances import _X, _diag_sq, _sample_sq, _sq_bound, _test_threshold
+from ._rowpass import HIST, SPLIT, pack_threshold, row_pass
 from .conventions import Convention
 
 _NBINS = 65536
 _SAMPLE_MIN = 8192
 _DIRECT_PAIRS = 40_000      # below this many pairs, collect them all and select directly
-_COLLECT_CAP = 1 << 18      # collect a bin (or bracket) of at most this many pairs
+_COLLECT_CAP = 1 << 18      # collect a bin of at most this many pairs
+_ONE_PASS = 1 << 21         # a bracket expected to hold at most this many: one pass (32 MB)
 _SEED = 0x2545F4914F6CDD1D
 
 
 # ----------------------------------------------------------------------------------------------
 # Kernels
 # ----------------------------------------------------------------------------------------------
-
-
-@numba.njit(void(_X, int64, int64, int64, _BITS_RO, float64[::1], int64[::1]),
-            cache=True, nogil=True)
-def _collect(x, m, tau, metric, cbits, vals, idx):
-    """s and i·N + j of the pairs marked in ``cbits`` (row-major order)."""
-    nv = x.shape[0] - (m - 1) * tau
-    c = 0
-    for i in range(nv):
-        for wi in range((i + 1) >> 6, cbits.shape[1]):     # upper triangle only
-            word = cbits[i, wi]
-            while word != _ZERO:
-                j = wi * 64 + ctz(word)
-                word &= word - _ONE
-                vals[c] = _pair_sq(x, m, tau, metric, i, j)
-                idx[c] = i * nv + j
-                c += 1
 
 
 @numba.njit(void(uint64[:, ::1], float64[::1], int64[::1], int64, float64),
@@ -148,15 +135,16 @@ def _select_hist(x, m, tau, metric, ksel, rank, lo, hi, hist, dbuf, sbuf):
 # ----------------------------------------------------------------------------------------------
 
 
-def _bracket(x, m, tau, metric, ksel, rank, n_pairs):
-    """(lo, hi): a bracket of s likely to hold the rank-th smallest pair value.
+def _bracket(x, m, tau, metric, ksel, rank, n_pairs, bound):
+    """(lo, hi, expected): a bracket of s likely to hold the rank-th smallest pair value, and
+    the number of pairs expected inside it.
 
     From a deterministic uniform sample of the pair distances: ±4.5 binomial standard
-    deviations around the target quantile; for few pairs [0, inf) (collect them all). Only the
+    deviations around the target quantile; for few pairs [0, bound] (collect them all). Only the
     speed depends on this: the caller checks the rank against the exact counts of the pass.
     """
     if n_pairs <= _DIRECT_PAIRS:
-        return 0.0, math.inf
+        return 0.0, bound, n_pairs
     size = max(_SAMPLE_MIN, min(1 << 16, n_pairs // 100))
     sample = np.empty(size)
     _sample_sq(x, m, tau, metric, ksel, _SEED, sample)
@@ -167,8 +155,9 @@ def _bracket(x, m, tau, metric, ksel, rank, n_pairs):
     kth = [k for k in (i_lo, i_hi) if 0 <= k < size]
     part = np.partition(sample, kth) if kth else sample
     lo = float(part[i_lo]) if i_lo >= 0 else 0.0
-    hi = float(part[i_hi]) if i_hi < size else math.inf
-    return lo, hi
+    hi = float(part[i_hi]) if i_hi < size else bound
+    expected = (min(i_hi, size) - max(i_lo, 0) + 1) / size * n_pairs
+    return lo, hi, int(expected)
 
 
 def _selection_rule(nv: int, w: int, q: float, conv: Convention):
@@ -186,17 +175,63 @@ def _selection_rule(nv: int, w: int, q: float, conv: Convention):
     return ksel, n_pairs, ((k0 - nv) // 2 if k0 >= nv else -1)
 
 
-def _rate_bits(x, m, tau, metric, w, q, conv: Convention, ws: _Workspace, *,
-               force_fallback=False):
+def _split(x, m, tau, metric, ksel, lo, hi, rank, cap, bits, thr_of):
+    """One SPLIT pass: bits = [s < lo] and the pairs in [lo, hi] collected; if the rank-th
+    value is among them, select it, set the collected pairs that pass its test and return
+    (s*, T). None if the rank is not inside, the collection overflowed, or the test with the
+    selected value would move pairs across the bracket's edges (ties at them); the bits are
+    then partly set."""
+    res = row_pass(x, m, tau, metric, ksel, lo, hi, SPLIT, bits, cap=cap)
+    if not (res.complete and res.below <= rank < res.below + res.n_in):
+        return None
+    s_star = float(np.partition(res.vals, rank - res.below)[rank - res.below])
+    thr = thr_of(s_star)
+    # every s < lo is set: right if they all pass; nothing above hi may pass
+    if thr > hi or (res.below > 0 and math.nextafter(lo, -math.inf) > thr):
+        return None
+    _set_selected(bits, res.vals, res.idx, x.shape[0] - (m - 1) * tau, thr)
+    return s_star, thr
+
+
+def _histogram_select(x, m, tau, metric, ksel, rank, lo, hi, expected, bits, thr_of):
+    """Two passes for a big bracket: a HIST pass over ~expected/16 bins of [lo, hi] finds the
+    bin holding the rank; a SPLIT pass on that bin builds R and collects the bin. Returns
+    (s*, T), or the value s* alone (bits cleared) when R must be rebuilt, or None if the rank
+    is not inside [lo, hi]."""
+    nbins = int(min(_NBINS, max(64, expected // 16)))
+    edges = np.linspace(lo, hi, nbins + 1)
+    edges[-1] = hi
+    res = row_pass(x, m, tau, metric, ksel, lo, hi, HIST, bits, edges=edges)
+    if not res.below <= rank < res.below + res.n_in:
+        return None
+    r = rank - res.below
+    cum = np.cumsum(res.hist)
+    b = int(np.searchsorted(cum, r, side="right"))
+    r -= int(cum[b - 1]) if b else 0
+    blo = float(edges[b])
+    bhi = hi if b == nbins - 1 else math.nextafter(float(edges[b + 1]), -math.inf)
+    count = int(res.hist[b])
+    if count <= _COLLECT_CAP:
+        got = _split(x, m, tau, metric, ksel, blo, bhi, rank, count, bits, thr_of)
+        if got is not None:
+            return got
+        bits[:] = 0
+    hist = np.zeros(_NBINS, dtype=np.int64)
+    nv = x.shape[0] - (m - 1) * tau
+    return _select_hist(x, m, tau, metric, ksel, r, blo, bhi, hist, np.empty(x.shape[0]),
+                        np.empty(nv))
+
+
+def _rate_bits(x, m, tau, metric, w, q, conv: Convention, *, force_fallback=False):
     """(upper-triangle bits, ε, T) for a fixed recurrence rate (exact selection).
 
-    One pass marks the pairs below the sampled bracket as recurrent and the ones inside it as
-    candidates; the rank-th value is selected exactly among the candidates. If the rank is not
-    inside the bracket, or the result would move pairs across its edges, the exact histogram
-    selection runs instead and a second pass builds R.
+    A sample gives a bracket of the rank-th value. If the bracket holds few pairs, one SPLIT
+    pass sets the pairs below it and collects those inside, where the value is selected;
+    otherwise a HIST pass narrows the bracket to one bin of a fine histogram first. If the rank
+    falls outside (a sampling miss), or ties at an edge would move pairs across it, the exact
+    multi-level histogram selection finds the value and a threshold pass builds R.
     """
     nv = x.shape[0] - (m - 1) * tau
-    words = (nv + 63) // 64
     kpack = max(w, 1)
     ksel, n_pairs, rank = _selection_rule(nv, w, q, conv)
     strict = conv.rate_strict
@@ -204,34 +239,32 @@ def _rate_bits(x, m, tau, metric, w, q, conv: Convention, ws: _Workspace, *,
     def eps_of(s):
         return math.sqrt(s) if metric == 0 else s
 
-    bits = np.zeros((nv, words), dtype=np.uint64)
+    def thr_of(s):
+        return _test_threshold(eps_of(s), metric, strict)
+
+    bits = np.zeros((nv, (nv + 63) // 64), dtype=np.uint64)
+    got = None
     if rank < 0:
-        s_star = 0.0
-    else:
-        lo, hi = _bracket(x, m, tau, metric, ksel, rank, n_pairs)
-        if force_fallback:
-            lo, hi = 0.0, -1.0
-        cbits = np.zeros((nv, words), dtype=np.uint64)
-        _pack(x, m, tau, metric, ksel, lo, hi, True, bits, cbits, ws.dbuf, ws.sbuf, ws.dw, ws.cw)
-        n_below = int(np.bitwise_count(bits).sum())
-        n_cand = int(np.bitwise_count(cbits).sum())
-        if n_below <= rank < n_below + n_cand and n_cand <= max(_COLLECT_CAP, n_pairs // 8):
-            vals = np.empty(n_cand)
-            idx = np.empty(n_cand, dtype=np.int64)
-            _collect(x, m, tau, metric, cbits, vals, idx)
-            s_star = float(np.partition(vals, rank - n_below)[rank - n_below])
-            thr = _test_threshold(eps_of(s_star), metric, strict)
-            # every s < lo is marked: right if they all pass; nothing above hi may pass
-            if thr <= hi and (n_below == 0 or math.nextafter(lo, -math.inf) <= thr):
-                _set_selected(bits, vals, idx, nv, thr)
-                if kpack > ksel:
-                    _clear_band(bits, nv, kpack)
-                return bits, eps_of(s_star), thr
+        got = 0.0
+    elif not force_fallback:
+        bound = _sq_bound(x, m, metric)
+        lo, hi, expected = _bracket(x, m, tau, metric, ksel, rank, n_pairs, bound)
+        if expected <= _ONE_PASS:
+            got = _split(x, m, tau, metric, ksel, lo, hi, rank, int(expected * 1.25) + 4096,
+                         bits, thr_of)
         else:
-            hist = np.zeros(_NBINS, dtype=np.int64)
-            s_star = _select_hist(x, m, tau, metric, ksel, rank, 0.0, _sq_bound(x, m, metric),
-                                  hist, ws.dbuf, ws.sbuf)
+            got = _histogram_select(x, m, tau, metric, ksel, rank, lo, hi, expected, bits,
+                                    thr_of)
+    if got is None:
         bits[:] = 0
-    thr = _test_threshold(eps_of(s_star), metric, strict)
-    _pack_threshold(x, m, tau, metric, kpack, thr, bits, ws)
-    return bits, eps_of(s_star), thr
+        hist = np.zeros(_NBINS, dtype=np.int64)
+        got = _select_hist(x, m, tau, metric, ksel, rank, 0.0, _sq_bound(x, m, metric),
+                           hist, np.empty(x.shape[0]), np.empty(nv))
+    if isinstance(got, tuple):
+        s_star, thr = got
+        if kpack > ksel:
+            _clear_band(bits, nv, kpack)
+        return bits, eps_of(s_star), thr
+    thr = thr_of(got)
+    pack_threshold(x, m, tau, metric, kpack, thr, bits)
+    return bits, eps_of(got), thr

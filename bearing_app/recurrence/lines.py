@@ -24,15 +24,18 @@ import numba
 import numpy as np
 from numba import boolean, int64, uint64, void
 
-from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz
+from . import _parallel
+from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz, popcount
 
-__all__ = ["diagonal_histogram", "vertical_statistics", "WHITE_RPDE", "WHITE_ALL"]
+__all__ = ["diagonal_histogram", "vertical_statistics", "count_bits", "WHITE_RPDE", "WHITE_ALL",
+           "WHITE_NONE"]
 
 _S63 = np.uint64(63)
 
-#: white-line histogram modes of :func:`vertical_statistics`
+#: white-line histogram modes of :func:`vertical_statistics` (NONE: no white histogram)
 WHITE_RPDE = 0
 WHITE_ALL = 1
+WHITE_NONE = 2
 
 
 @numba.njit(void(_BITS_RO, int64, boolean, int64[::1], int64[::1]), cache=True, nogil=True)
@@ -121,11 +124,12 @@ def _row_runs(bits, i, force, rs, re):
     return ns
 
 
-@numba.njit(void(_BITS_RO, int64, int64, int64[::1], int64[::1], int64[::1], int64[::1],
-                 int64[::1]), cache=True, nogil=True)
-def _vertical(bits, n, white_mode, vhist, whist, sums, rs, re):
-    """sums = [T1 gap sum, T1 gap count, T2 restart-gap sum, T2 restart-gap count]."""
-    for i in range(n):
+@numba.njit(void(_BITS_RO, int64, int64, int64, int64, int64[::1], int64[::1], int64[::1],
+                 int64[::1], int64[::1]), cache=True, nogil=True)
+def _vertical(bits, n, r0, r1, white_mode, vhist, whist, sums, rs, re):
+    """Rows (= columns) r0..r1−1; sums = [T1 gap sum, T1 gap count, T2 restart-gap sum, T2
+    restart-gap count]."""
+    for i in range(r0, r1):
         nr = _row_runs(bits, i, -1, rs, re)
         if nr > 0:
             count = 0
@@ -149,18 +153,46 @@ def _vertical(bits, n, white_mode, vhist, whist, sums, rs, re):
                     whist[rs[r + 1] - re[r] - 1] += 1
                 if re[nr - 1] < n - 1:
                     whist[n - 1 - re[nr - 1]] += 1
-        else:
+        elif white_mode == WHITE_RPDE:
             nr = _row_runs(bits, i, i, rs, re)       # main diagonal set to 1
             for r in range(nr - 1):                   # inner white runs: d = length + 1
                 whist[rs[r + 1] - re[r]] += 1
 
 
 def vertical_statistics(bits: np.ndarray, n: int, white_mode: int):
-    """(P(v), white histogram, [T1 sum, T1 count, T2 sum, T2 count]) of a symmetric bit-set R."""
-    vhist = np.zeros(n + 1, dtype=np.int64)
-    whist = np.zeros(n + 2, dtype=np.int64)
-    sums = np.zeros(4, dtype=np.int64)
-    rs = np.empty(n // 2 + 1, dtype=np.int64)
-    re = np.empty(n // 2 + 1, dtype=np.int64)
-    _vertical(bits, n, white_mode, vhist, whist, sums, rs, re)
+    """(P(v), white histogram, [T1 sum, T1 count, T2 sum, T2 count]) of a symmetric bit-set R.
+
+    The rows are independent: with threads (:mod:`._parallel`) each takes a contiguous range
+    and its own histograms, added as integers afterwards (the same result for any count)."""
+    nthreads = _parallel.threads_for(n)
+    cuts = [n * t // nthreads for t in range(nthreads + 1)]
+    parts = [(cuts[t], cuts[t + 1], np.zeros(n + 1, dtype=np.int64),
+              np.zeros(n + 2, dtype=np.int64), np.zeros(4, dtype=np.int64))
+             for t in range(nthreads)]
+
+    def job(r0, r1, vhist, whist, sums):
+        _vertical(bits, n, r0, r1, white_mode, vhist, whist, sums,
+                  np.empty(n // 2 + 1, dtype=np.int64), np.empty(n // 2 + 1, dtype=np.int64))
+
+    _parallel.run(job, parts)
+    vhist, whist, sums = parts[0][2:]
+    for part in parts[1:]:
+        vhist += part[2]
+        whist += part[3]
+        sums += part[4]
     return vhist, whist, sums
+
+
+@numba.njit(int64(_BITS_RO), cache=True, nogil=True)
+def _count_bits(bits):
+    c = 0
+    for i in range(bits.shape[0]):
+        for wi in range(bits.shape[1]):
+            c += popcount(bits[i, wi])
+    return c
+
+
+def count_bits(bits: np.ndarray) -> int:
+    """K = the set bits of a bit-set (no temporary array: ``np.bitwise_count`` would allocate
+    one byte per word)."""
+    return int(_count_bits(bits))

@@ -12,7 +12,7 @@ Definitions (docs/rqa.md §1; the convention's rules in :mod:`bearing_app.recurr
 
 R is a bit-set: N rows × ⌈N/64⌉ uint64 words (bit j of row i = R_ij, :mod:`._bitset`), 288 KB
 at N = 1500; the N×N bool ``RecurrenceMatrix.matrix`` is unpacked only when asked for. The
-passes fill the upper triangle; :func:`_symmetrize` mirrors it and :func:`_set_loi` adds the LOI.
+passes fill the upper triangle; :func:`symmetrize` mirrors it and :func:`_set_loi` adds the LOI.
 
 The public front ends (:func:`recurrence_matrix`, :func:`matrix_from_dense`, and
 :func:`bearing_app.recurrence.measures.rqa`) validate their inputs once; :func:`build_matrix`
@@ -29,9 +29,12 @@ import numba
 import numpy as np
 from numba import int64, types, uint8, uint32, uint64, void
 
+from . import _parallel
 from ._bitset import _BITS_RO, _ONE, _ZERO, _clear_band, ctz, transpose64
-from ._distances import METRIC_CODE, _pack_threshold, _sq_bound, _test_threshold, _Workspace
+from ._distances import METRIC_CODE, _sq_bound, _test_threshold
 from ._rate_select import _rate_bits
+from ._rowpass import pack_threshold
+from .lines import count_bits
 from .._validation import check_choice, check_finite_array, check_int
 from .conventions import METRICS, Convention, as_convention
 from .embedding import check_embedding, zscore
@@ -52,21 +55,38 @@ _DENSE_RO = types.Array(uint8, 2, "C", readonly=True)
 # ----------------------------------------------------------------------------------------------
 
 
-@numba.njit(void(uint64[:, ::1], int64), cache=True, nogil=True)
-def _symmetrize(bits, nv):
-    """R |= Rᵀ, by 64×64 block transposes of the upper triangle into the lower one."""
+@numba.njit(void(uint64[:, ::1], int64, int64[::1]), cache=True, nogil=True)
+def _symmetrize(bits, nv, groups):
+    """R |= Rᵀ for the word columns of the given groups (8 consecutive words each), by 64×64
+    block transposes of the upper triangle into the lower one.
+
+    A group's blocks are taken one row of blocks at a time, so the 8 words it writes in a row
+    share one cache line and the 8 × 64 rows it reads stay in cache. Only the words at or right
+    of a row's own block are read and only those at or left of it written (the diagonal block
+    by its own step), so groups can run in parallel."""
     nwords = bits.shape[1]
     blk = np.empty(64, dtype=np.uint64)
-    for bi in range(nwords):
-        for bj in range(bi, nwords):
-            for r in range(64):
-                row = bi * 64 + r
-                blk[r] = bits[row, bj] if row < nv else _ZERO
-            transpose64(blk)
-            for r in range(64):
-                row = bj * 64 + r
-                if row < nv:
-                    bits[row, bi] |= blk[r]
+    for g in range(groups.shape[0]):
+        b0 = groups[g]
+        b1 = min(b0 + 8, nwords)
+        for bj in range(b0, nwords):
+            for bi in range(b0, min(b1, bj + 1)):
+                for r in range(64):
+                    row = bi * 64 + r
+                    blk[r] = bits[row, bj] if row < nv else _ZERO
+                transpose64(blk)
+                for r in range(64):
+                    row = bj * 64 + r
+                    if row < nv:
+                        bits[row, bi] |= blk[r]
+
+
+def symmetrize(bits: np.ndarray, nv: int) -> None:
+    """R |= Rᵀ (the upper triangle mirrored), on :func:`~._parallel.threads_for` threads."""
+    groups = np.arange(0, bits.shape[1], 8, dtype=np.int64)
+    nthreads = _parallel.threads_for(nv)
+    _parallel.run(lambda g: _symmetrize(bits, nv, g),
+                  [(np.ascontiguousarray(groups[t::nthreads]),) for t in range(nthreads)])
 
 
 @numba.njit(void(uint64[:, ::1], int64), cache=True, nogil=True)
@@ -161,7 +181,7 @@ class RecurrenceMatrix:
     @property
     def recurrence_count(self) -> int:
         """K = ΣR (both triangles, the LOI if present)."""
-        return int(np.bitwise_count(self.bits).sum())
+        return count_bits(self.bits)
 
     def __array__(self, dtype=None, copy=None):
         return self.matrix if dtype is None else self.matrix.astype(dtype)
@@ -272,15 +292,14 @@ def build_bits(x, m, tau, threshold: Threshold, metric_name: str, w: int, conv: 
     """(bits, ε) of R^w for a prepared series (validated, z-scored if asked, span checked)."""
     metric = METRIC_CODE[metric_name]
     nv = x.shape[0] - (m - 1) * tau
-    ws = _Workspace(x.shape[0], nv)
     if isinstance(threshold, FixedThreshold):
         eps = threshold.eps
         thr = _test_threshold(eps, metric, conv.eps_strict)
         bits = np.zeros((nv, (nv + 63) // 64), dtype=np.uint64)
-        _pack_threshold(x, m, tau, metric, max(w, 1), thr, bits, ws)
+        pack_threshold(x, m, tau, metric, max(w, 1), thr, bits)
     else:
-        bits, eps, thr = _rate_bits(x, m, tau, metric, w, threshold.rate, conv, ws)
-    _symmetrize(bits, nv)
+        bits, eps, thr = _rate_bits(x, m, tau, metric, w, threshold.rate, conv)
+    symmetrize(bits, nv)
     if (w == 0 or conv.loi == "always") and thr >= 0.0:      # d_ii = 0 passes the test
         _set_loi(bits, nv)
     return bits, float(eps)

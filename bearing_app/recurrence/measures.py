@@ -46,7 +46,8 @@ import numpy as np
 
 from .._validation import check_finite_array, check_int
 from .conventions import CONVENTIONS, METRICS, Convention, as_convention
-from .lines import WHITE_ALL, WHITE_RPDE, diagonal_histogram, vertical_statistics
+from .lines import (WHITE_ALL, WHITE_NONE, WHITE_RPDE, count_bits, diagonal_histogram,
+                    vertical_statistics)
 from .network import clustering, degrees_and_triangles, transitivity
 from .matrix import (RecurrenceMatrix, build_matrix, check_span, matrix_from_dense,
                      normalize_series)
@@ -54,7 +55,7 @@ from .settings import RQASettings
 from .thresholds import FixedRecurrenceRate, FixedThreshold
 
 __all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES", "NAMES",
-           "DESCRIPTIONS"]
+           "DESCRIPTIONS", "NotComputed", "PARTS"]
 
 #: The 13 measures, in crqa's output order.
 MEASURES = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
@@ -101,39 +102,96 @@ _DEFAULTS = RQASettings()
 # ----------------------------------------------------------------------------------------------
 
 
-class RQAResult(Mapping):
-    """The 13 measures as a read-only mapping (``result["DET"]``), in :data:`MEASURES` order.
+class NotComputed(KeyError):
+    """A measure that was left out by ``measures=`` (a KeyError, so ``in`` and ``get`` work)."""
 
-    Attributes: ``eps`` (the threshold distance used; NaN for a caller's matrix), ``settings``
-    (:class:`RQASettings`; None for :func:`rqa_from_matrix`), ``recurrence`` (the
-    :class:`~bearing_app.RecurrenceMatrix` the measures were computed from).
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class RQAResult(Mapping):
+    """The measures computed, as a read-only mapping (``result["DET"]``) in :data:`MEASURES`
+    order: all 13 by default, only those asked for with ``measures=`` (docs/rqa.md §5).
+
+    A measure that was not computed is absent, not NaN (NaN means "computed and undefined"):
+    ``result["Clust"]`` raises :class:`NotComputed` (a KeyError) saying so, ``"Clust" in result``
+    is False, and ``not_computed`` lists the absent names. Attributes: ``eps`` (the threshold
+    distance used; NaN for a caller's matrix), ``settings`` (:class:`RQASettings`; None for
+    :func:`rqa_from_matrix`), ``recurrence`` (the :class:`~bearing_app.RecurrenceMatrix` the
+    measures were computed from), ``computed`` and ``not_computed`` (tuples of names).
     """
 
-    __slots__ = ("_values", "eps", "settings", "recurrence")
+    __slots__ = ("_values", "eps", "settings", "recurrence", "computed", "not_computed")
 
     def __init__(self, values: dict, eps: float, settings: RQASettings | None,
                  recurrence: RecurrenceMatrix | None = None):
-        self._values = {k: float(values[k]) for k in MEASURES}
+        self._values = {k: float(values[k]) for k in MEASURES if k in values}
+        self.computed = tuple(self._values)
+        self.not_computed = tuple(k for k in MEASURES if k not in values)
         self.eps = float(eps)
         self.settings = settings
         self.recurrence = recurrence
 
     def __getitem__(self, key: str) -> float:
-        return self._values[key]
+        try:
+            return self._values[key]
+        except KeyError:
+            if key in MEASURES:
+                raise NotComputed(f"{key} was not computed: this result holds only "
+                                  f"{', '.join(self.computed)} (rqa(..., measures=...))"
+                                  ) from None
+            raise
 
     def __iter__(self):
-        return iter(MEASURES)
+        return iter(self._values)
 
     def __len__(self) -> int:
-        return len(MEASURES)
+        return len(self._values)
 
     def to_dict(self) -> dict:
-        """The 13 measures as a plain {name: float} dict."""
+        """The computed measures as a plain {name: float} dict."""
         return dict(self._values)
 
     def __repr__(self) -> str:
         vals = ", ".join(f"{k}={v:.6g}" for k, v in self._values.items())
-        return f"RQAResult({vals}, eps={self.eps:.6g})"
+        skipped = f", not computed: {', '.join(self.not_computed)}" if self.not_computed else ""
+        return f"RQAResult({vals}, eps={self.eps:.6g}{skipped})"
+
+
+#: The parts of the computation (docs/rqa.md §5) and the measures that need each.
+PARTS = {
+    "diagonal": ("DET", "L", "Lmax", "ENTR"),
+    "vertical": ("LAM", "TT", "Vmax", "T1", "T2", "RTE"),
+    "white": ("RTE",),                 # and T2 under "pyunicorn" (its mean white line)
+    "network": ("Clust", "Trans"),
+}
+
+
+def check_measures(measures) -> tuple:
+    """The names asked for, in :data:`MEASURES` order (None: all 13). A str is one name."""
+    if measures is None:
+        return MEASURES
+    names = (measures,) if isinstance(measures, str) else measures
+    try:
+        names = list(names)
+    except TypeError:
+        names = None
+    bad = None if names is None else [k for k in names if k not in MEASURES]
+    if not names or bad:
+        what = ("is empty" if names == [] else "is not a list of measure names" if names is None
+                else f"has unknown name{'s' if len(bad) > 1 else ''} "
+                     f"{', '.join(map(repr, bad))}")
+        raise ValueError(f"measures = {measures!r} {what}; allowed names: "
+                         f"{', '.join(MEASURES)} (or None for all 13)")
+    return tuple(k for k in MEASURES if k in names)
+
+
+def parts_needed(measures: tuple, conv: Convention) -> set:
+    """The parts of :data:`PARTS` that the measures need under a convention."""
+    parts = {p for p, names in PARTS.items() if any(k in names for k in measures)}
+    if "T2" in measures and conv.t2 != "restart_times":
+        parts |= {"vertical", "white"}
+    return parts
 
 
 # ----------------------------------------------------------------------------------------------
@@ -220,28 +278,29 @@ def recurrence_time_entropy(whist: np.ndarray, rule: str) -> float:
 
 
 def measures_from_bits(bits: np.ndarray, n: int, w: int, lmin: int, vmin: int,
-                       conv: Convention) -> dict:
-    """The 13 measures of a symmetric bit-set R^w under a convention."""
-    K = int(np.bitwise_count(bits).sum())
-    dhist = diagonal_histogram(bits, n, not conv.diagonal_skips_loi)
-    vhist, whist, sums = vertical_statistics(bits, n,
-                                             WHITE_RPDE if conv.rte == "rpde" else WHITE_ALL)
-    deg, tri = degrees_and_triangles(bits, n)
-    return {
-        "RR": recurrence_rate(K, n, w, conv.rr_denominator),
-        "DET": line_fraction(dhist, lmin),
-        "L": mean_line(dhist, lmin, empty=0.0),
-        "Lmax": longest_line(dhist, lmin, conv.max_line),
-        "ENTR": entropy(dhist, lmin),
-        "LAM": line_fraction(vhist, vmin),
-        "TT": mean_line(vhist, vmin, empty=math.nan),
-        "Vmax": longest_line(vhist, vmin, conv.max_line),
-        "T1": recurrence_time_1(sums),
-        "T2": recurrence_time_2(sums, whist, conv.t2),
-        "RTE": recurrence_time_entropy(whist, conv.rte),
-        "Clust": clustering(deg, tri, conv.clust),
-        "Trans": transitivity(deg, tri, conv.trans),
-    }
+                       conv: Convention, measures: tuple = MEASURES) -> dict:
+    """The measures (names from :data:`MEASURES`) of a symmetric bit-set R^w under a
+    convention; only the parts they need are computed (docs/rqa.md §5)."""
+    parts = parts_needed(measures, conv)
+    out = {}
+    if "RR" in measures:
+        out["RR"] = recurrence_rate(count_bits(bits), n, w, conv.rr_denominator)
+    if "diagonal" in parts:
+        dhist = diagonal_histogram(bits, n, not conv.diagonal_skips_loi)
+        out.update(DET=line_fraction(dhist, lmin), L=mean_line(dhist, lmin, empty=0.0),
+                   Lmax=longest_line(dhist, lmin, conv.max_line), ENTR=entropy(dhist, lmin))
+    if "vertical" in parts:
+        mode = (WHITE_NONE if "white" not in parts else
+                WHITE_RPDE if conv.rte == "rpde" else WHITE_ALL)
+        vhist, whist, sums = vertical_statistics(bits, n, mode)
+        out.update(LAM=line_fraction(vhist, vmin), TT=mean_line(vhist, vmin, empty=math.nan),
+                   Vmax=longest_line(vhist, vmin, conv.max_line),
+                   T1=recurrence_time_1(sums), T2=recurrence_time_2(sums, whist, conv.t2),
+                   RTE=recurrence_time_entropy(whist, conv.rte) if "white" in parts else None)
+    if "network" in parts:
+        deg, tri = degrees_and_triangles(bits, n)
+        out.update(Clust=clustering(deg, tri, conv.clust), Trans=transitivity(deg, tri, conv.trans))
+    return {k: out[k] for k in measures}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -266,14 +325,17 @@ def _settings_of(given: RQASettings, settings) -> RQASettings:
 def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
         metric: str = "euclidean", theiler: int = 1, lmin: int = 2, vmin: int = 2,
         convention="crp", normalize: bool | None = None, *,
-        settings: RQASettings | None = None) -> RQAResult:
-    """The 13 RQA measures of the series ``x`` (docs/rqa.md §2/§3).
+        settings: RQASettings | None = None, measures=None) -> RQAResult:
+    """The 13 RQA measures of the series ``x`` (docs/rqa.md §2/§3), or those in ``measures``.
 
     Either give the keywords or ``settings=RQASettings(...)`` (then the keywords must be left at
     their defaults). ``threshold`` is :class:`FixedRecurrenceRate` (default 5 %) or
     :class:`FixedThreshold`; ``convention`` "crp" (default), "pyunicorn" or a Convention;
-    ``normalize`` None for the convention's default.
+    ``normalize`` None for the convention's default. ``measures``: names from
+    :data:`MEASURES` (None: all 13); only the parts they need are computed, and the result
+    holds only them (docs/rqa.md §5 gives the cost of each part).
     """
+    measures = check_measures(measures)
     settings = _settings_of(RQASettings(m=m, tau=tau, threshold=threshold, metric=metric,
                                         theiler=theiler, lmin=lmin, vmin=vmin,
                                         convention=convention, normalize=normalize), settings)
@@ -284,30 +346,31 @@ def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
     check_span(x, settings.m, settings.metric)
     rec = build_matrix(x, settings.m, settings.tau, settings.threshold, settings.metric,
                        settings.theiler, conv, normalize)
-    values = measures_from_bits(rec.bits, n_vec, rec.theiler, settings.lmin, settings.vmin, conv)
+    values = measures_from_bits(rec.bits, n_vec, rec.theiler, settings.lmin, settings.vmin, conv,
+                                measures)
     return RQAResult(values, rec.eps, settings, rec)
 
 
 def rqa_from_matrix(R, lmin: int = 2, vmin: int = 2, theiler: int = 1,
-                    convention="crp") -> RQAResult:
+                    convention="crp", *, measures=None) -> RQAResult:
     """The 13 measures of a precomputed recurrence matrix R (0/1 or bool, square, symmetric).
 
     The Theiler window is applied to R as the convention says ("crp": R_ij = 0 for |i − j| < w;
     "pyunicorn": the band 0 < |i − j| < w is cleared and the LOI is kept as given), so passing
     ``recurrence_matrix(...).matrix`` with the same window gives the same measures. ``eps`` is
-    NaN and ``settings`` None.
+    NaN and ``settings`` None. ``measures`` as for :func:`rqa`.
     """
+    measures = check_measures(measures)
     conv = as_convention(convention)
     lmin = check_int("lmin", lmin, 1, math.inf)
     vmin = check_int("vmin", vmin, 1, math.inf)
     rec = matrix_from_dense(R, theiler, conv)
-    values = measures_from_bits(rec.bits, rec.n, rec.theiler, lmin, vmin, conv)
+    values = measures_from_bits(rec.bits, rec.n, rec.theiler, lmin, vmin, conv, measures)
     return RQAResult(values, math.nan, None, rec)
 
 
 def _warm() -> None:
     """Run every RQA kernel once on a tiny input (both conventions, all metrics, both rules)."""
-    from ._distances import _Workspace
     from ._rate_select import _rate_bits
     from .matrix import recurrence_matrix
 
@@ -318,9 +381,8 @@ def _warm() -> None:
                 rqa(x, m=3, tau=2, threshold=threshold, metric=metric, convention=conv)
     rqa_from_matrix(_dense_example(), theiler=1)
     big = np.sin(np.arange(420) * 0.3) * np.cos(np.arange(420) * 0.011)
-    ws = _Workspace(big.shape[0], big.shape[0])
-    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws)                   # bracket path
-    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], ws, force_fallback=True)  # histogram
+    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"])                       # bracket path
+    _rate_bits(big, 1, 1, 0, 1, 0.05, CONVENTIONS["crp"], force_fallback=True)  # histogram
     _ = recurrence_matrix(x, 3, 2, FixedThreshold(0.5)).matrix                  # unpacking
 
 

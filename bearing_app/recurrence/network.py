@@ -15,10 +15,17 @@ from which (Python, :func:`clustering` and :func:`transitivity`):
           transitivity_undirected: 3 × triangles / connected triples).
   Undefined ratios are NaN.
 
-Kernel: for each edge (v, u), v < u (the set bits of the upper triangle), |N(v) ∩ N(u)| =
-popcount(row_v & row_u) over the nonzero words of row v, minus the LOI bits if the matrix has
-them; it is added to t_v and t_u. No dense matrix products: at most K/2 · ⌈N/64⌉ word ANDs, far
-fewer when the recurrences of a row cluster (as they do along lines).
+Kernel (:func:`_triangles`): for each edge (v, u), v < u (the set bits of the upper triangle),
+|N(v) ∩ N(u)| = popcount(row_v & row_u) over the nonzero words of row v, minus the LOI bits if
+the matrix has them; it is added to t_v and t_u. Only the nonzero words of row v are visited
+(or, when most words of its span are nonzero, the whole span in one vectorised loop): at most
+K/2 · ⌈N/64⌉ word ANDs (docs/rqa.md §5: O(RR·N³/128)), far fewer when the recurrences of a row
+cluster along lines. Rows are dealt to threads (:mod:`._parallel`) in chunks of 64
+consecutive rows (neighbouring rows share most of their neighbours' rows in cache); each
+thread adds into its own t, and the parts are summed as integers: the same result for any
+number of threads. (ANDing only the words right of v and splitting the count at u also gives
+every triangle, with half the words; measured here it was 1.3× slower, its loops being
+shorter and more often on the sparse path.)
 """
 
 from __future__ import annotations
@@ -29,70 +36,85 @@ import numba
 import numpy as np
 from numba import int64, void
 
+from . import _parallel
 from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz, popcount
 
 __all__ = ["degrees_and_triangles", "clustering", "transitivity"]
 
+_CHUNK = 64
 
-@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1], int64[::1], int64[:, ::1]),
-            cache=True, nogil=True)
-def _network(bits, n, deg, tri, loi, nz):
-    """deg, tri as in the module docstring. Work arrays: loi (the LOI bit of each row) and nz
-    (row v: the indices of its nonzero words, terminated by −1), so that each edge ANDs only
-    the words where row v has bits (or, when most words in that span are nonzero, the whole
-    span in one vectorised loop)."""
-    nwords = bits.shape[1]
+
+@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1]), cache=True, nogil=True)
+def _degrees(bits, n, deg, loi):
+    """deg[v] = the set bits of row v without its LOI bit; loi[v] = that bit."""
     for v in range(n):
         loi[v] = int64((bits[v, v >> 6] >> np.uint64(v & 63)) & _ONE)
         c = 0
-        k = 0
-        for wi in range(nwords):
-            w = bits[v, wi]
-            if w != _ZERO:
-                c += popcount(w)
-                nz[v, k] = wi
-                k += 1
-        nz[v, k] = -1
+        for wi in range(bits.shape[1]):
+            c += popcount(bits[v, wi])
         deg[v] = c - loi[v]
-        tri[v] = 0
-    for v in range(n):
-        count = 0
-        while nz[v, count] >= 0:
-            count += 1
-        if count == 0:
-            continue
-        last = nz[v, count - 1]
-        dense_row = 2 * count > last - nz[v, 0] + 1
-        w0 = (v + 1) >> 6
-        for wi in range(w0, nwords):
-            word = bits[v, wi]
-            if wi == w0:
-                word &= _ALL << np.uint64((v + 1) & 63)
-            while word != _ZERO:
-                u = wi * 64 + ctz(word)
-                word &= word - _ONE
-                common = 0
-                if dense_row:                      # contiguous, vectorised AND + popcount
-                    for t in range(nz[v, 0], last + 1):
-                        common += popcount(bits[v, t] & bits[u, t])
-                else:
-                    k = 0
-                    while nz[v, k] >= 0:
-                        t = nz[v, k]
-                        common += popcount(bits[v, t] & bits[u, t])
-                        k += 1
-                common -= loi[v] + loi[u]          # v and u themselves are not neighbours
-                tri[v] += common
-                tri[u] += common
+
+
+@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1], int64[::1]), cache=True, nogil=True)
+def _row_triangles(bits, v, loi, tri, nz):
+    """The edges (v, u), u > v: common = |N(v) ∩ N(u)| added to t_v and t_u."""
+    nwords = bits.shape[1]
+    k = 0
+    for wi in range(nwords):
+        if bits[v, wi] != _ZERO:
+            nz[k] = wi
+            k += 1
+    if k == 0:
+        return
+    first = nz[0]
+    last = nz[k - 1]
+    dense = 2 * k > last - first + 1
+    w0 = (v + 1) >> 6
+    for wi in range(w0, nwords):
+        word = bits[v, wi]
+        if wi == w0:
+            word &= _ALL << np.uint64((v + 1) & 63)
+        while word != _ZERO:
+            u = wi * 64 + ctz(word)
+            word &= word - _ONE
+            common = 0
+            if dense:                          # contiguous, vectorised AND + popcount
+                for t in range(first, last + 1):
+                    common += popcount(bits[v, t] & bits[u, t])
+            else:
+                for f in range(k):
+                    common += popcount(bits[v, nz[f]] & bits[u, nz[f]])
+            common -= loi[v] + loi[u]          # v and u themselves are not neighbours
+            tri[v] += common
+            tri[u] += common
+
+
+@numba.njit(void(_BITS_RO, int64, int64[::1], int64[::1], int64[::1], int64[::1]), cache=True,
+            nogil=True)
+def _triangles(bits, n, chunks, loi, tri, nz):
+    """tri[x] += the closed 3-walks through x found from the rows of the chunks (64 rows each)."""
+    for ci in range(chunks.shape[0]):
+        for v in range(chunks[ci], min(chunks[ci] + _CHUNK, n)):
+            _row_triangles(bits, v, loi, tri, nz)
 
 
 def degrees_and_triangles(bits: np.ndarray, n: int):
     """(k, t) with k_v the degree and t_v = (A³)_vv of A = R without its diagonal."""
     deg = np.empty(n, dtype=np.int64)
-    tri = np.empty(n, dtype=np.int64)
     loi = np.empty(n, dtype=np.int64)
-    nz = np.empty((n, bits.shape[1] + 1), dtype=np.int64)      # ≤ 320 KB at N = 1500
-    _network(bits, n, deg, tri, loi, nz)
+    _degrees(bits, n, deg, loi)
+    nthreads = _parallel.threads_for(n)
+    chunks = np.arange(0, n, _CHUNK, dtype=np.int64)
+    parts = [(np.ascontiguousarray(chunks[t::nthreads]), np.zeros(n, dtype=np.int64))
+             for t in range(nthreads)]
+
+    def job(ch, tri):
+        _triangles(bits, n, ch, loi, tri, np.empty(bits.shape[1] + 1, dtype=np.int64))
+
+    _parallel.run(job, parts)
+    tri = parts[0][1]
+    for _, more in parts[1:]:
+        tri += more
     return deg, tri
 
 

@@ -1,0 +1,90 @@
+"""Threads and the choice of measures: the same bits, ε and values whatever is asked.
+
+* the row-block passes, the mirror, the line and network kernels on 1, 2 and 3 threads (the
+  small-N shortcut to one thread switched off) give identical R, ε and measures;
+* ``measures=`` computes each measure exactly as the full call does, and says which it left out;
+* bad ``measures``: a ValueError naming the parameter and the allowed names.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import bearing_app as ba
+from bearing_app.recurrence import _parallel
+from bearing_app.recurrence.measures import MEASURES, NotComputed, rqa, rqa_from_matrix
+from rqa_signals import SIGNALS
+
+
+@pytest.fixture
+def threads(monkeypatch):
+    monkeypatch.setattr(_parallel, "MIN_ROWS", 1)
+    old = _parallel.set_threads(None)
+    yield _parallel.set_threads
+    _parallel.set_threads(old)
+
+
+def _same(a, b):
+    assert a.eps == b.eps
+    assert np.array_equal(a.recurrence.bits, b.recurrence.bits)
+    for k in a:
+        assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
+
+
+@pytest.mark.parametrize("name", ["lorenz", "noisy_sine", "quantised"])
+@pytest.mark.parametrize("convention", ["crp", "pyunicorn"])
+def test_any_thread_count_gives_the_same_result(threads, name, convention):
+    x = SIGNALS[name](1300)
+    runs = []
+    for n in (1, 2, 3):
+        threads(n)
+        runs.append((rqa(x, convention=convention, theiler=0 if convention == "crp" else 1),
+                     rqa(x, threshold=ba.FixedThreshold(0.8), metric="max",
+                         convention=convention)))
+    for rate, fixed in runs[1:]:
+        _same(runs[0][0], rate)
+        _same(runs[0][1], fixed)
+
+
+def test_threads_setting_is_validated():
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ValueError, match="threads"):
+            _parallel.set_threads(bad)
+
+
+@pytest.mark.parametrize("convention", ["crp", "pyunicorn"])
+def test_each_measure_alone_equals_the_full_call(convention):
+    x = SIGNALS["roessler"](700)
+    full = rqa(x, convention=convention)
+    for k in MEASURES:
+        one = rqa(x, convention=convention, measures=[k])
+        assert one.computed == (k,) and len(one) == 1
+        assert one[k] == full[k] or (math.isnan(one[k]) and math.isnan(full[k]))
+        assert set(one.not_computed) == set(MEASURES) - {k}
+    some = rqa(x, convention=convention, measures=("Trans", "DET", "RR"))
+    assert some.computed == ("RR", "DET", "Trans")          # MEASURES order
+    assert some.to_dict() == {k: full[k] for k in ("RR", "DET", "Trans")}
+
+
+def test_a_measure_left_out_is_absent_and_says_why():
+    x = SIGNALS["white"](300)
+    res = rqa(x, measures=("LAM",))
+    assert "DET" not in res and res.get("DET") is None
+    with pytest.raises(NotComputed, match="DET was not computed.*holds only LAM"):
+        res["DET"]
+    with pytest.raises(KeyError):
+        res["no such"]
+    assert "not computed: RR" in repr(res)
+    assert rqa_from_matrix(res.recurrence.matrix, measures="LAM")["LAM"] == res["LAM"]
+
+
+@pytest.mark.parametrize("bad, why", [([], "is empty"), ((), "is empty"),
+                                      (["DET", "det"], "unknown name 'det'"),
+                                      (["X", "Y"], "unknown names 'X', 'Y'"),
+                                      (3, "not a list of measure names")])
+def test_bad_measures_are_refused(bad, why):
+    x = SIGNALS["white"](200)
+    for fn in (lambda: rqa(x, measures=bad), lambda: rqa_from_matrix(np.eye(5), measures=bad)):
+        with pytest.raises(ValueError, match=f"measures = .*{why}.*allowed names: RR, DET"):
+            fn()
