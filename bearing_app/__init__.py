@@ -32,6 +32,8 @@ _MODULES = {
     "recurrence.matrix": ("recurrence_matrix", "RecurrenceMatrix"),
     "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
+    "recurrence.cost": ("rqa_cost",),
+    "recurrence._parallel": ("set_threads",),
     "study.sweep": ("sweep", "SweepResult"),
     "study.classes": ("CLEARANCE_CLASSES", "ClearanceClass", "classes_containing"),
 }

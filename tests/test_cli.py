@@ -117,7 +117,7 @@ def test_help_shows_units_and_ranges_from_the_field_specs(capsys):
     text = capsys.readouterr().out
     assert "--signal FILE" in text and "--column" in text and "--no-zscore" in text
     assert "--start N" in text and "--length N" in text and "--table POINTS" in text
-    assert f"at most {_rqa_options.MAX_RQA_VECTORS} vectors" in text
+    assert "--max-seconds S" in text and "--measures LIST" in text
     flat = " ".join(text.split())                           # help wraps long texts
     assert "override it; default default" in flat           # --preset
     assert "default variable, as in the app" in flat        # --damping-law
@@ -356,32 +356,69 @@ def test_rqa_of_a_window_equals_the_api_on_that_slice(inputs, capsys):
     _assert_measures_equal(doc["measures"], ba.rqa(x[600:]))
 
 
-def test_one_rqa_takes_at_most_the_stated_number_of_vectors(inputs, out, monkeypatch, capsys):
-    """The limit at a small value (the real one costs seconds per call): N above it is
-    refused for a signal, a window, a simulated point and a sweep, with the limit, the
-    signal's length and the way to select a window named."""
+def test_a_sweep_takes_at_most_the_stated_number_of_vectors_per_point(out, monkeypatch,
+                                                                     capsys):
+    """The limit at a small value (the real one costs seconds per point): N above it is
+    refused for a sweep, with the limit and the way to ask for less named."""
     monkeypatch.setattr(_rqa_options, "MAX_RQA_VECTORS", 300)
-    np.save(inputs / "x.npy", _signal(400))
-    sig = str(inputs / "x.npy")
-    r = str(out / "r.json")
-    assert main(["rqa", "--signal", sig, "-o", r]) == 2
+    assert main(["sweep", "--n-samples", "321", "--ric", "5", "-o", str(out / "x.csv")]) == 2
     err = capsys.readouterr().err
-    assert (f"--signal {sig!r} has 400 samples, i.e. N = 380 RQA vectors with m = 5, τ = 5; "
-            "one RQA takes at most 300 vectors (320 samples here)") in err
-    assert "select a window with --start and --length (e.g. --start 0 --length 320)" in err
+    assert "--n-samples 321, i.e. N = 301 RQA vectors" in err
+    assert "one RQA takes at most 300 vectors" in err and "give at most --n-samples 320" in err
     assert list(out.iterdir()) == []
-    assert main(["rqa", "--signal", sig, "--start", "50", "--length", "320", "-o", r]) == 0
-    assert json.loads(Path(r).read_text())["n_vectors"] == 300
-    os.unlink(r)
-    assert main(["rqa", "--signal", sig, "--start", "50", "--length", "321", "-o", r]) == 2
-    assert "the window of 321 samples from --start 50 of --signal" in capsys.readouterr().err
-    for command in ("rqa", "sweep"):
-        assert main([command, "--n-samples", "321", "--ric" if command == "sweep" else "--ric-um",
-                     "5", "-o", str(out / "x.csv")]) == 2
-        err = capsys.readouterr().err
-        assert "--n-samples 321, i.e. N = 301 RQA vectors" in err
-        assert "give at most --n-samples 320" in err
+
+
+def test_an_rqa_predicted_too_slow_is_refused_until_max_seconds_allows_it(inputs, out,
+                                                                        capsys):
+    from bearing_app.recurrence.cost import rqa_cost
+
+    np.save(inputs / "x.npy", _signal(900))
+    sig, r = str(inputs / "x.npy"), str(out / "r.json")
+    predicted = rqa_cost(900, 5, 5).seconds
+    limit = f"{predicted / 2:.6g}"
+    assert main(["rqa", "--signal", sig, "--max-seconds", limit, "-o", r]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert (f"--signal {sig!r} has 900 samples, i.e. N = 880 RQA vectors with m = 5, τ = 5: "
+            "the RQA is predicted to take") in err
+    assert f"more than --max-seconds {limit}; raise --max-seconds or select a window" in err
+    assert "leaving out Clust and Trans (--measures)" in err
     assert list(out.iterdir()) == []
+    assert main(["rqa", "--signal", sig, "--max-seconds", f"{predicted * 2:.6g}", "-o", r]) == 0
+    assert main(["rqa", "--signal", sig, "--max-seconds", "0", "-o", r]) == 2
+    assert "--max-seconds: '0' is not a number of seconds > 0" in capsys.readouterr().err
+
+
+def test_measures_option_computes_and_writes_only_those(inputs, out, capsys):
+    x = _signal(700)
+    np.save(inputs / "x.npy", x)
+    r = out / "r.json"
+    assert main(["rqa", "--signal", str(inputs / "x.npy"), "--measures", "LAM,DET",
+                 "-o", str(r)]) == 0
+    doc = json.loads(r.read_text())
+    full = ba.rqa(x)
+    assert doc["measures"] == {"DET": full["DET"], "LAM": full["LAM"]}
+    assert doc["not_computed"] == [k for k in ba.MEASURES if k not in ("DET", "LAM")]
+    assert "wrote DET, LAM to" in capsys.readouterr().err
+    assert main(["rqa", "--signal", str(inputs / "x.npy"), "--measures", "DET,det",
+                 "-o", str(out / "s.json")]) == 2
+    err = capsys.readouterr().err
+    assert "--measures:" in err and "unknown name 'det'" in err and "allowed names: RR" in err
+    assert not (out / "s.json").exists()
+
+
+def test_progress_bar_above_two_seconds_predicted():
+    import io
+
+    from bearing_app.cli._rqa_cost import progress
+
+    quiet, shown = io.StringIO(), io.StringIO()
+    with progress(1.9, quiet):
+        pass
+    with progress(2.5, shown):
+        pass
+    assert quiet.getvalue() == ""
+    assert shown.getvalue().startswith("\rRQA [") and "of ~2 s predicted" in shown.getvalue()
 
 
 def test_the_readme_states_the_limits_the_code_applies():
@@ -400,9 +437,9 @@ def test_two_million_samples_are_refused_at_once_not_with_a_memory_error(inputs,
     assert main(["rqa", "--signal", str(sig), "-o", str(out / "r.json")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
-    limit = _rqa_options.MAX_RQA_VECTORS
-    assert (f"has 2000000 samples, i.e. N = 1999980 RQA vectors with m = 5, τ = 5; one RQA "
-            f"takes at most {limit} vectors") in err and "--start and --length" in err
+    assert ("has 2000000 samples, i.e. N = 1999980 RQA vectors with m = 5, τ = 5: the RQA "
+            "would need 500 GB") in err and "this machine has available" in err
+    assert "--start and --length" in err
     assert list(out.iterdir()) == []
 
 

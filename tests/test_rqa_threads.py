@@ -88,3 +88,28 @@ def test_bad_measures_are_refused(bad, why):
     for fn in (lambda: rqa(x, measures=bad), lambda: rqa_from_matrix(np.eye(5), measures=bad)):
         with pytest.raises(ValueError, match=f"measures = .*{why}.*allowed names: RR, DET"):
             fn()
+
+
+def test_cost_prediction_grows_with_the_parts_asked_for():
+    from bearing_app.recurrence.cost import rqa_cost
+
+    full = rqa_cost(20_020, 5, 5)
+    lines = rqa_cost(20_020, 5, 5, measures=("DET", "LAM"))
+    assert 0 < lines.seconds < full.seconds and "network" not in lines.parts
+    assert set(full.parts) == {"distances", "mirror", "diagonal", "vertical", "network"}
+    n_vec = 20_000
+    assert full.bytes >= n_vec * ((n_vec + 63) // 64) * 8          # R itself
+    assert rqa_cost(100_020, 5, 5).bytes <= 1.1 * 100_000 ** 2 / 8   # R, and little else
+    with pytest.raises(ValueError, match="measures = "):
+        rqa_cost(1000, 5, 5, measures=[])
+    with pytest.raises(ValueError, match="n = 10 leaves -10 vectors"):
+        rqa_cost(10, 5, 5)
+
+
+def test_a_series_too_long_for_the_machine_is_refused_with_the_figures(monkeypatch):
+    from bearing_app.recurrence import cost
+
+    monkeypatch.setattr(cost, "available_memory", lambda: 10**6)
+    with pytest.raises(ValueError, match=r"len\(x\) = 3020 gives N = 3000 vectors .*would need "
+                                         r"[0-9.]+ GB .*more than the 0.001 GB"):
+        rqa(np.sin(np.arange(3020) * 0.1))

@@ -1,4 +1,6 @@
-"""``bearing-app rqa``: the 13 RQA measures of a simulated point or of a signal file → JSON."""
+"""``bearing-app rqa``: the 13 RQA measures (or those of --measures) of a simulated point or of
+a signal file → JSON; refused before it starts if it would need more memory than the machine
+has or more time than --max-seconds (docs/rqa.md §5)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,8 @@ import sys
 from ._options import (EPILOG, CliError, add_cache, add_model_args, add_output, check_output,
                        given, model_from_args, model_option_names, number_type, open_cache,
                        spec_range)
-from ._rqa_options import MAX_RQA_VECTORS, add_rqa_args, check_vectors, rqa_from_args
+from ._rqa_cost import add_cost_args, check_cost, progress
+from ._rqa_options import add_rqa_args, rqa_from_args
 
 #: Options that only apply to a signal file.
 _SIGNAL_ONLY = ("column", "start", "length")
@@ -34,10 +37,11 @@ def add_parser(sub) -> None:
     src.add_argument("--length", type=number_type("length", LENGTH), default=None,
                      metavar="N",
                      help=f"{LENGTH.label} [{LENGTH.unit}], range {spec_range(LENGTH)}, default "
-                          f"to the end; one RQA takes at most {MAX_RQA_VECTORS} vectors, i.e. "
-                          f"{MAX_RQA_VECTORS} + (m − 1)τ samples")
+                          "to the end; an RQA is refused if it would take more memory than the "
+                          "machine has, or longer than --max-seconds")
     add_model_args(p)
     add_rqa_args(p)
+    add_cost_args(p)
     add_cache(p)
     add_output(p, "JSON file ('-' = stdout, the default)")
     p.set_defaults(func=run)
@@ -71,16 +75,16 @@ def _signal(args, settings):
     except SignalError as exc:
         raise _signal_error(exc) from None
     n_vec = settings.check_length(length)
-    check_vectors(n_vec, settings, _window_text(args.signal, sig, start, length),
-                  lambda most: f"select a window with --start and --length (e.g. --start "
-                               f"{start} --length {most})")
+    cost = check_cost(length, settings, args.measures, args.max_seconds,
+                      _window_text(args.signal, sig, start, length))
     try:
         x, info = sig.read(start, length)     # only the window is read from a .npy file
     except SignalError as exc:
         raise _signal_error(exc) from None
     from ..recurrence.measures import rqa    # numba: only once the input is known to be good
 
-    res = rqa(x, settings=settings)
+    with progress(cost.seconds):
+        res = rqa(x, settings=settings, measures=args.measures)
     return n_vec, res.to_dict(), res.eps, {"kind": "signal", **info}
 
 
@@ -96,9 +100,10 @@ def _simulation(args, settings):
                        "signal file)")
     op, params, config, law = model_from_args(args, settings)
     n_vec = settings.check_length(config.n_samples)
-    check_vectors(n_vec, settings, f"--n-samples {config.n_samples}",
-                  lambda most: f"give at most --n-samples {most}")
-    point = analyse_point(params, config, settings, cache=open_cache(args))
+    cost = check_cost(config.n_samples, settings, None, args.max_seconds,
+                      f"--n-samples {config.n_samples}")
+    with progress(cost.seconds):             # a point is analysed (and cached) in full
+        point = analyse_point(params, config, settings, cache=open_cache(args))
     if not point.success:
         print(f"bearing-app rqa: {in_option_terms(point.message)}", file=sys.stderr)
         return None
@@ -112,6 +117,7 @@ def _simulation(args, settings):
 
 def run(args) -> int:
     from .._io import atomic_write_text
+    from ..recurrence.measures import MEASURES
     from ..study.exports import rqa_document, rqa_json
 
     check_output(args.output)
@@ -121,8 +127,14 @@ def run(args) -> int:
     if result is None:
         return 1
     n_vec, measures, eps, source = result
-    doc = rqa_document("rqa", source, settings, zscore, n_vec, eps, measures)
+    asked = args.measures or MEASURES
+    doc = rqa_document("rqa", source, settings, zscore, n_vec, eps,
+                       {k: measures.get(k) for k in MEASURES})
+    if len(asked) < len(MEASURES):           # absent, and listed: not NaN (docs/rqa.md §5)
+        doc["measures"] = {k: doc["measures"][k] for k in asked}
+        doc["not_computed"] = [k for k in MEASURES if k not in asked]
     atomic_write_text(args.output, rqa_json(doc))
     if args.output != "-":
-        print(f"wrote the 13 measures to {args.output}", file=sys.stderr)
+        what = "the 13 measures" if len(asked) == len(MEASURES) else ", ".join(asked)
+        print(f"wrote {what} to {args.output}", file=sys.stderr)
     return 0

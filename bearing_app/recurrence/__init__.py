@@ -14,10 +14,14 @@ Nothing here knows about bearings.
 ``network``               clustering and transitivity from bit-set intersections
 ``measures``              the 13 measures (names, one-line descriptions, one small function
                           each), RQAResult, ``rqa``, ``rqa_from_matrix``
+``names``                 the 13 names and the parts of the computation each one needs
+``cost``                  ``rqa_cost``: predicted seconds and bytes; the memory check
+``_rowpass``              the pass over all pairs by row blocks: pack, collect, histogram
+``_parallel``             threads for the big passes (results independent of their number)
 ``_bitset``               bit tricks and constants shared by the kernels (popcount, ctz, 64×64
                           transpose, the Theiler band)
 ``_distances``            distances along diagonals, the squared-threshold test, the threshold
                           pass that packs R
-``_rate_select``          the exact fixed-rate ε: sample → bracket → histogram fallback
+``_rate_select``          the exact fixed-rate ε: sample → bracket (→ one histogram bin)
 ========================  ===================================================================
 """

@@ -46,6 +46,8 @@ import numpy as np
 
 from .._validation import check_finite_array, check_int
 from .conventions import CONVENTIONS, METRICS, Convention, as_convention
+from .cost import check_memory
+from .names import MEASURES, PARTS, check_measures, parts_needed
 from .lines import (WHITE_ALL, WHITE_NONE, WHITE_RPDE, count_bits, diagonal_histogram,
                     vertical_statistics)
 from .network import clustering, degrees_and_triangles, transitivity
@@ -56,10 +58,6 @@ from .thresholds import FixedRecurrenceRate, FixedThreshold
 
 __all__ = ["rqa", "rqa_from_matrix", "RQAResult", "RQASettings", "MEASURES", "NAMES",
            "DESCRIPTIONS", "NotComputed", "PARTS"]
-
-#: The 13 measures, in crqa's output order.
-MEASURES = ("RR", "DET", "L", "Lmax", "ENTR", "LAM", "TT", "Vmax", "T1", "T2", "RTE", "Clust",
-            "Trans")
 
 #: The name of each measure, in :data:`MEASURES` order.
 NAMES = {
@@ -156,42 +154,6 @@ class RQAResult(Mapping):
         vals = ", ".join(f"{k}={v:.6g}" for k, v in self._values.items())
         skipped = f", not computed: {', '.join(self.not_computed)}" if self.not_computed else ""
         return f"RQAResult({vals}, eps={self.eps:.6g}{skipped})"
-
-
-#: The parts of the computation (docs/rqa.md §5) and the measures that need each.
-PARTS = {
-    "diagonal": ("DET", "L", "Lmax", "ENTR"),
-    "vertical": ("LAM", "TT", "Vmax", "T1", "T2", "RTE"),
-    "white": ("RTE",),                 # and T2 under "pyunicorn" (its mean white line)
-    "network": ("Clust", "Trans"),
-}
-
-
-def check_measures(measures) -> tuple:
-    """The names asked for, in :data:`MEASURES` order (None: all 13). A str is one name."""
-    if measures is None:
-        return MEASURES
-    names = (measures,) if isinstance(measures, str) else measures
-    try:
-        names = list(names)
-    except TypeError:
-        names = None
-    bad = None if names is None else [k for k in names if k not in MEASURES]
-    if not names or bad:
-        what = ("is empty" if names == [] else "is not a list of measure names" if names is None
-                else f"has unknown name{'s' if len(bad) > 1 else ''} "
-                     f"{', '.join(map(repr, bad))}")
-        raise ValueError(f"measures = {measures!r} {what}; allowed names: "
-                         f"{', '.join(MEASURES)} (or None for all 13)")
-    return tuple(k for k in MEASURES if k in names)
-
-
-def parts_needed(measures: tuple, conv: Convention) -> set:
-    """The parts of :data:`PARTS` that the measures need under a convention."""
-    parts = {p for p, names in PARTS.items() if any(k in names for k in measures)}
-    if "T2" in measures and conv.t2 != "restart_times":
-        parts |= {"vertical", "white"}
-    return parts
 
 
 # ----------------------------------------------------------------------------------------------
@@ -342,6 +304,8 @@ def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
     conv = settings.rules
     x = check_finite_array("x", x)                 # validated once, here; the builder trusts it
     n_vec = settings.check_length(x.shape[0])
+    check_memory(x.shape[0], settings.m, settings.tau, measures,
+                 isinstance(settings.threshold, FixedRecurrenceRate))
     x, normalize = normalize_series(x, settings.normalize, conv)
     check_span(x, settings.m, settings.metric)
     rec = build_matrix(x, settings.m, settings.tau, settings.threshold, settings.metric,
