@@ -16,6 +16,15 @@ convention's agreement with pyunicorn on this input (float32-rounded, see conven
 throughput of 100 calls on 1 and 2 threads (the kernels release the GIL), and peak memory.
 
     .venv/bin/python benchmarks/rqa.py [--repeat 15]
+
+``--long`` measures long signals instead (docs/rqa.md §5): all 13 at N = 1500; the 11 measures
+without Clust and Trans and all 13 at N = 20 000; the time exponent fitted over
+N = 5000–20 000 without the network; N = 100 000 without the network in a fresh process, with
+its peak resident memory (ru_maxrss) against N²/8 bytes; and, with ``--peer-python PATH`` (an
+interpreter with rqa-analysis and pyrqa, see benchmarks/RESULTS.md), the peers on the same
+z-scored series at the same ε (benchmarks/rqa_peers.py), interleaved with ours, as ratios.
+
+    .venv/bin/python benchmarks/rqa.py --long [--peer-python /path/to/python3.12]
 """
 
 from __future__ import annotations
@@ -91,7 +100,14 @@ def peak_bytes(fn) -> int:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--long", action="store_true", help="the long-signal benchmark")
+    ap.add_argument("--peer-python", default=None, help="interpreter with rqa-analysis, pyrqa")
     args = ap.parse_args(argv)
+    if args.long:
+        from rqa_long import long_signals
+
+        long_signals(args.peer_python)
+        return
 
     x = bearing_signal(1520)
     x32 = x.astype(np.float32).astype(np.float64)     # what pyunicorn sees (float32 input)

@@ -110,6 +110,7 @@ def test_a_series_too_long_for_the_machine_is_refused_with_the_figures(monkeypat
     from bearing_app.recurrence import cost
 
     monkeypatch.setattr(cost, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(cost, "_CHECK_ABOVE", 0)
     with pytest.raises(ValueError, match=r"len\(x\) = 3020 gives N = 3000 vectors .*would need "
                                          r"[0-9.]+ GB .*more than the 0.001 GB"):
         rqa(np.sin(np.arange(3020) * 0.1))

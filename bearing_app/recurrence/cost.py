@@ -36,6 +36,7 @@ __all__ = ["rqa_cost", "RQACost", "calibrate", "check_memory", "available_memory
 DEFAULT_COEFFS = {"pass": 0.16e-9, "mirror": 6e-9, "diagonal": 2.5e-9, "vertical": 3.0e-9,
                   "network": 0.22e-9, "fixed": 0.5e-3}
 _FILE = "rqa_cost.json"
+_CHECK_ABOVE = 1 << 28        # bytes: smaller RQAs skip the memory check
 _state = {"coeffs": None}
 
 
@@ -116,8 +117,11 @@ def available_memory() -> int | None:
 
 
 def check_memory(n: int, m: int, tau: int, measures, fixed_rate: bool) -> None:
-    """ValueError if the predicted memory of an RQA exceeds what the machine has available."""
+    """ValueError if the predicted memory of an RQA exceeds what the machine has available
+    (not asked below 256 MB: reading /proc/meminfo would cost more than the small RQA)."""
     need = rqa_cost(n, m, tau, measures, fixed_rate=fixed_rate).bytes
+    if need < _CHECK_ABOVE:
+        return
     have = available_memory()
     if have is not None and need > have:
         nv = n - (m - 1) * tau
