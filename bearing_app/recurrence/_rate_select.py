@@ -46,7 +46,7 @@ from ._rowpass import HIST, SPLIT, pack_threshold, row_pass
 from .conventions import Convention
 
 _NBINS = 65536
-_SAMPLE_MIN = 4096
+_SAMPLE_MIN = 8192
 _DIRECT_PAIRS = 40_000      # below this many pairs, collect them all and select directly
 _COLLECT_CAP = 1 << 18      # collect a bin of at most this many pairs
 _ONE_PASS = 1 << 21         # a bracket expected to hold at most this many: one pass (32 MB)
@@ -145,7 +145,7 @@ def _bracket(x, m, tau, metric, ksel, rank, n_pairs, bound):
     """
     if n_pairs <= _DIRECT_PAIRS:
         return 0.0, bound, n_pairs
-    size = max(_SAMPLE_MIN, min(1 << 16, n_pairs // 200))
+    size = max(_SAMPLE_MIN, min(1 << 16, n_pairs // 100))
     sample = np.empty(size)
     _sample_sq(x, m, tau, metric, ksel, _SEED, sample)
     q = (rank + 0.5) / n_pairs

@@ -9,12 +9,13 @@ and does one of three things with their values s (the pass domain of :mod:`._dis
 * ``HIST`` — no bits: the count of s < lo, and a histogram of the s in [lo, hi] over the bins
   [e_b, e_{b+1}) of a sorted edge array (the last bin closed).
 
-Why row blocks: a block of B = 256 rows is swept over all its diagonals, 64 at a time (the
+Why row blocks: from 3000 vectors on, a block of B = 256 rows is swept over all its diagonals, 64 at a time (the
 pairs (t, t + k0 + b), b = 0..63 of row t are one word, built by vectorised compare/shift/or),
 so the words written stay within B rows and each cache line of R is completed while it is
 still in cache; a pass sweeping whole diagonals instead writes a stripe through all N rows per
 64 diagonals and runs from memory once N·64 bytes exceed the cache (N ≳ 20 000: 3 ns per pair
-instead of 0.5). The values are computed as in :func:`~._distances._diag_partial` (the same
+instead of 0.5). Below, one block holds all rows: whole diagonals, the longest loops, and R
+fits in cache anyway. The values are computed as in :func:`~._distances._diag_partial` (the same
 operands, the same order), so every pass gets identical bits.
 
 Threads (:mod:`._parallel`): the row blocks are dealt out round-robin (the upper triangle's rows
@@ -91,19 +92,19 @@ def _take(x, m, tau, metric, r0, nt, k0, c, lo, hi, mode, edges, hist, vals, idx
             cnt[0] += 1
 
 
-@numba.njit(void(_X, int64, int64, int64, int64, int64[::1], float64, float64, int64,
+@numba.njit(void(_X, int64, int64, int64, int64, int64[::1], int64, float64, float64, int64,
                  uint64[:, ::1], float64[::1], int64[::1], float64[::1], int64[::1], int64[::1],
                  float64[::1], float64[::1], uint64[::1], uint64[::1]), cache=True, nogil=True)
-def _rows(x, m, tau, metric, kmin, starts, lo, hi, mode, bits, edges, hist, vals, idx, cnt,
-          dbuf, sbuf, wbuf, cbuf):
-    """The row blocks [r0, r0 + B) with r0 in ``starts``; see the module docstring. SPLIT and
+def _rows(x, m, tau, metric, kmin, starts, bsize, lo, hi, mode, bits, edges, hist, vals, idx,
+          cnt, dbuf, sbuf, wbuf, cbuf):
+    """The row blocks [r0, r0 + bsize) with r0 in ``starts``; see the module docstring. SPLIT and
     HIST add to cnt[0] the pairs in [lo, hi] (all of them, also past the buffers) and to cnt[1]
     the pairs below lo. The words of the pairs below lo (wbuf) and inside (cbuf) are built by
     vectorised loops; only the few inside are visited one by one."""
     nv = x.shape[0] - (m - 1) * tau
     for bi in range(starts.shape[0]):
         r0 = starts[bi]
-        r1 = min(r0 + _BLOCK, nv)
+        r1 = min(r0 + bsize, nv)
         for k0 in range(kmin, nv - r0, 64):
             nt = min(r1, nv - k0) - r0
             w = wbuf[0:nt]
@@ -164,7 +165,9 @@ def row_pass(x, m, tau, metric, kmin, lo, hi, mode, bits, edges=None, cap=0):
     :class:`PassResult` (None for PACK). ``cap``: the pairs each thread may collect (SPLIT)."""
     nv = x.shape[0] - (m - 1) * tau
     nthreads = _parallel.threads_for(nv)
-    starts = np.arange(0, nv, _BLOCK, dtype=np.int64)
+    # one block of all rows below MIN_ROWS: whole diagonals, the longest vectorised loops
+    bsize = _BLOCK if nv >= _parallel.MIN_ROWS else nv
+    starts = np.arange(0, nv, bsize, dtype=np.int64)
     if edges is None:
         edges = np.zeros(2)
     parts = []
@@ -174,12 +177,12 @@ def row_pass(x, m, tau, metric, kmin, lo, hi, mode, bits, edges=None, cap=0):
             hist=np.zeros(edges.shape[0] - 1 if mode == HIST else 1, dtype=np.int64),
             vals=np.empty(cap), idx=np.empty(cap, dtype=np.int64),
             cnt=np.zeros(2, dtype=np.int64)))
-    span = _BLOCK + (m - 1) * tau
+    span = bsize + (m - 1) * tau
 
     def job(p):
-        _rows(x, m, tau, metric, kmin, p["starts"], lo, hi, mode, bits, edges, p["hist"],
-              p["vals"], p["idx"], p["cnt"], np.empty(span), np.empty(_BLOCK),
-              np.empty(_BLOCK, dtype=np.uint64), np.empty(_BLOCK, dtype=np.uint64))
+        _rows(x, m, tau, metric, kmin, p["starts"], bsize, lo, hi, mode, bits, edges,
+              p["hist"], p["vals"], p["idx"], p["cnt"], np.empty(span), np.empty(bsize),
+              np.empty(bsize, dtype=np.uint64), np.empty(bsize, dtype=np.uint64))
 
     _parallel.run(job, [(p,) for p in parts])
     if mode == PACK:
