@@ -34,6 +34,8 @@ _MODULES = {
     "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
     "recurrence.surrogates": ("iaaft",),
+    "recurrence.cost": ("rqa_cost",),
+    "recurrence._parallel": ("set_threads",),
     "study.sweep": ("sweep", "SweepResult"),
     "study.bifurcation": ("bifurcation", "BifurcationResult"),
     "study.regime_map": ("regime_map", "RegimeMap"),
