@@ -72,3 +72,47 @@ def test_other_keys_do_not_wait():
 def test_a_leaders_exception_is_raised_to_it_too():
     with pytest.raises(KeyError):
         SingleFlight().do("k", lambda: {}["missing"])
+
+
+def test_pages_asking_for_one_point_at_once_run_it_once(tmp_path, monkeypatch):
+    """Eight sessions requesting the same trajectory and the same windowed point together:
+    one simulation each, the same result for all."""
+    from bearing_app.dynamics.params import ModelParams, SimConfig
+    from bearing_app.recurrence.settings import RQASettings
+    from bearing_app.study import point, windows
+    from bearing_app.study.cache import ResultCache
+
+    runs = []
+    for mod in (point, windows):
+        real = mod.simulate
+
+        def spy(*a, _real=real, **kw):
+            runs.append(1)
+            time.sleep(0.2)                     # long enough for all eight to be waiting
+            return _real(*a, **kw)
+        monkeypatch.setattr(mod, "simulate", spy)
+    store = ResultCache(tmp_path / "cache")
+    params, sim = ModelParams(), SimConfig(n_samples=320, t_transient=100.0)
+    results = [None] * 8
+
+    def ask(i):
+        results[i] = point.cached_simulate(params, sim, cache=store)
+    threads = [threading.Thread(target=ask, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(runs) == 1 and all(r is results[0] for r in results)
+
+    runs.clear()
+    got = [None] * 8
+
+    def ask_windows(i):
+        got[i] = windows.analyse_windows(params, sim, RQASettings(), windows=2, cache=store)
+    threads = [threading.Thread(target=ask_windows, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(runs) == 1
+    assert all(g.windows == got[0].windows for g in got)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import threading
 from typing import Callable, Hashable, TypeVar
 
-__all__ = ["SingleFlight"]
+__all__ = ["SingleFlight", "FLIGHT"]
 
 T = TypeVar("T")
 
@@ -65,3 +65,7 @@ class SingleFlight:
     def in_flight(self) -> int:
         with self._lock:
             return len(self._calls)
+
+
+#: The process's flights: points of sweeps and maps, and the app's trajectories.
+FLIGHT = SingleFlight()

@@ -13,11 +13,13 @@ needs the recurrence matrix for the plot; it caches only the trajectory.)
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._flight import FLIGHT
 from .cache import ResultCache, default_cache
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..recurrence.measures import MEASURES, RQASettings, rqa
@@ -51,23 +53,36 @@ def _sim_inputs(params: ModelParams, sim: SimConfig) -> dict:
 
 
 def cached_simulate(params: ModelParams, sim: SimConfig, cache="default") -> Trajectory:
-    """:func:`~bearing_app.dynamics.integrator.simulate`, through the cache (kind ``"trajectory"``)."""
+    """:func:`~bearing_app.dynamics.integrator.simulate`, through the cache (kind ``"trajectory"``).
+    Concurrent calls for the same run share one computation (:mod:`._flight`)."""
     store = resolve_cache(cache)
     if store is None:
         return simulate(params, sim)
     inputs = _sim_inputs(params, sim)
-    entry = store.get("trajectory", inputs)
-    if entry is None:
-        tr = simulate(params, sim)
-        store.put("trajectory", inputs,
-                  {**tr.arrays(), **{k: np.array(getattr(tr, k)) for k in _TRAJ_STATS}},
-                  {"message": tr.message})
+
+    def stored():
+        entry = store.get("trajectory", inputs)
+        if entry is None:
+            return None
+        a = entry.arrays
+        stats = {k: int(a[k]) for k in _TRAJ_STATS}
+        return Trajectory(**{k: a[k] for k in _TRAJ_FIELDS}, success=stats["status"] == 0,
+                          message=str(entry.meta.get("message", "")), params=params,
+                          config=sim, **stats)
+
+    def compute():
+        tr = stored()            # a flight that has just landed stored it
+        if tr is None:
+            tr = simulate(params, sim)
+            store.put("trajectory", inputs,
+                      {**tr.arrays(), **{k: np.array(getattr(tr, k)) for k in _TRAJ_STATS}},
+                      {"message": tr.message})
         return tr
-    a = entry.arrays
-    stats = {k: int(a[k]) for k in _TRAJ_STATS}
-    return Trajectory(**{k: a[k] for k in _TRAJ_FIELDS}, success=stats["status"] == 0,
-                      message=str(entry.meta.get("message", "")), params=params, config=sim,
-                      **stats)
+    tr = stored()
+    if tr is not None:
+        return tr
+    return FLIGHT.do(json.dumps(["trajectory", inputs, id(store)], sort_keys=True,
+                                default=str), compute)
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ give the same surrogates.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -33,6 +34,7 @@ from ..dynamics.integrator import simulate
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..recurrence.surrogates import check_seed, check_surrogate_count, iaaft
+from ._flight import FLIGHT
 from .cache import make_key
 from .point import (PointResult, analyse_samples, failed_point, get_point, point_inputs,
                     put_point, resolve_cache)
@@ -93,15 +95,21 @@ def analyse_windows(params: ModelParams, sim: SimConfig, settings: RQASettings, 
     keys = [_window_inputs(base, k, k == n_win - 1) for k in range(n_win)]
     sur_keys = [(kind, {**inp, "surrogates": n_sur, "seed": seed,
                         "max_iter": SURROGATE_MAX_ITER}) for kind, inp in keys]
-    got = [None] * n_win
-    sur = [None] * n_win
-    if store is not None:
-        got = [get_point(store, kind, inp, params) for kind, inp in keys]
-        if n_sur:
-            sur = [store.get(f"{kind}-surrogates", inp) for kind, inp in sur_keys]
-    if any(g is None for g in got) or (n_sur and any(s is None for s in sur)):
-        _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got, sur,
-                         n_sur, seed)
+
+    def lookup_or_compute():
+        got, sur = [None] * n_win, [None] * n_win
+        if store is not None:
+            got = [get_point(store, kind, inp, params) for kind, inp in keys]
+            if n_sur:
+                sur = [store.get(f"{kind}-surrogates", inp) for kind, inp in sur_keys]
+        if any(g is None for g in got) or (n_sur and any(s is None for s in sur)):
+            _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got, sur,
+                             n_sur, seed)
+        return got, sur
+
+    # the sessions of one server asking for this point at once share one computation
+    flight_key = json.dumps([base, n_win, n_sur, seed, id(store)], sort_keys=True, default=str)
+    got, sur = FLIGHT.do(flight_key, lookup_or_compute)
     s_meas = np.full((n_win, n_sur, len(MEASURES)), math.nan)
     s_eps = np.full((n_win, n_sur), math.nan)
     for k in range(n_win):
