@@ -150,7 +150,8 @@ def report(r: dict) -> str:
             f"sweep {med(sweep) if sweep else float('nan'):6.1f} s median, "
             f"{max(sweep) if sweep else float('nan'):6.1f} worst ({len(sweep)}/{n}) | "
             f"RSS {r['rss']:5.0f} MB, CPU {r['cpu']:6.1f} s | outside loopback "
-            f"{len(r['outside'])} | server {'up' if r['alive'] else 'DOWN'}")
+            f"{len(r['outside'])} | server {'up' if r['alive'] else 'DOWN'}"
+            + (f"\n      outside: {sorted(set(r['outside']))[:5]}" if r["outside"] else ""))
 
 
 def main(argv=None):
