@@ -19,7 +19,8 @@ import threading
 import panel as pn
 from bokeh.models import Div
 
-__all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax", "quiet_closed_pages"]
+__all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax", "quiet_closed_pages",
+           "local_stylesheets"]
 
 NOTE = {"color": "#555", "font-size": "12px"}
 _ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border-color": "#ffecb5"},
@@ -183,6 +184,18 @@ class Page:
             d.owner.param.watch(update, d.name)
         update()
         return pane
+
+
+def local_stylesheets(doc) -> None:
+    """Let every stylesheet of the session come from this server, from its first model on.
+
+    Panel writes its theme stylesheets with its CDN's address and rewrites them to the server's
+    own when the page's HTML is made; a model updated before that falls back to the CDN. With 20
+    pages opening at once that happened (88 requests to cdn.holoviz.org, which a classroom
+    without internet cannot answer). The server's address is known from the start."""
+    from panel.io.resources import get_dist_path
+
+    doc._template_variables.setdefault("dist_url", get_dist_path(cdn=False))
 
 
 def quiet_closed_pages() -> None:

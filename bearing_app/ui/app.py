@@ -21,7 +21,7 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from ._page import Page, alert, quiet_closed_pages, without_mathjax
+from ._page import Page, alert, local_stylesheets, quiet_closed_pages, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .downloads import Downloads
@@ -55,6 +55,8 @@ class BearingApp(pn.viewable.Viewer):
             state = AppState(auto_sweep=False)
         super().__init__(state=state, **params)
         self.page = page = Page(pn.state.curdoc)
+        if page.served:
+            local_stylesheets(page.doc)
         page.DETAIL_DELAY_MS = self.DETAIL_DELAY_MS
         state.dispatch = page.dispatch
         state.batch = page.hold
