@@ -16,7 +16,6 @@ else ``quasi-periodic or chaotic`` (docs/model.md §8).
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -29,6 +28,7 @@ from ..dynamics.damping import as_law
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..dynamics.poincare import (MAX_REVOLUTIONS, classify_section, count_distinct,
                                  poincare_section)
+from .exports import table_csv
 from .point import resolve_cache
 from .sweep import check_grid, point_params
 from .tasks import run_points
@@ -129,14 +129,7 @@ class BifurcationResult:
 
     def to_csv(self, path=None) -> str:
         """Long CSV (one row per section point) with the inputs as ``# {json}`` lines first."""
-        buf = io.StringIO()
-        buf.write(f"# bearing_app {__version__} bifurcation diagram\n")
-        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
-        self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
-        text = buf.getvalue()
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
+        return table_csv("bifurcation diagram", self.meta, self.to_pandas(), path)
 
     def to_json(self, path=None) -> str:
         doc = {"meta": dict(self.meta), "ric_um": self.ric_um.tolist(),

@@ -6,6 +6,9 @@
 * :func:`rqa_document` / :func:`rqa_json` — the 13 measures with ε, the RQA settings, the
   number of vectors and where the signal came from; strict JSON with NaN as ``null``.
 
+* :func:`table_csv` — a long table (sweep, regime map, bifurcation diagram): ``# `` lines with
+  the tool, the kind of table and every input as JSON, then the table, ``%.12g``.
+
 The sweep's CSV and JSON are :meth:`SweepResult.to_csv` / :meth:`SweepResult.to_json`.
 """
 
@@ -15,11 +18,24 @@ import io
 
 import numpy as np
 
-from .._io import json_text
+from .._io import atomic_write_text, json_text
 from .._version import __version__
 from ..recurrence.measures import MEASURES
 
 __all__ = ["trace_csv", "rqa_document", "rqa_json"]
+
+
+def table_csv(title: str, meta: dict, frame, path=None) -> str:
+    """``frame`` (a pandas DataFrame) as CSV after two comment lines, the title and ``meta`` as
+    JSON (pandas reads it back with ``comment='#'``); written atomically to ``path`` if given."""
+    buf = io.StringIO()
+    buf.write(f"# bearing_app {__version__} {title}\n")
+    buf.write(f"# {json_text(dict(meta), indent=None)}\n")
+    frame.to_csv(buf, index=False, float_format="%.12g")
+    text = buf.getvalue()
+    if path is not None:
+        atomic_write_text(path, text)
+    return text
 
 
 def trace_csv(trajectory, comments=(), bearing=None) -> str:

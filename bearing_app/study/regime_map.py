@@ -17,7 +17,6 @@ points within ``tol_um`` (0 where the section failed) and the section's period (
 
 from __future__ import annotations
 
-import io
 import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
@@ -33,6 +32,7 @@ from ..dynamics.units import scales
 from ..recurrence.measures import MEASURES, RQASettings
 from .bifurcation import (DEFAULT_MAX_PERIOD, DEFAULT_TOL_UM, distinct_points, section_from_cache,
                           section_task, section_to_cache)
+from .exports import table_csv
 from .point import (STAT_COLUMNS, compute_point, point_arrays, point_from_arrays, point_inputs,
                     resolve_cache)
 from .presets import DEFAULT_LAWS
@@ -143,14 +143,7 @@ class RegimeMap:
 
     def to_csv(self, path=None) -> str:
         """Long CSV with the inputs as ``# {json}`` comment lines first (pandas: ``comment='#'``)."""
-        buf = io.StringIO()
-        buf.write(f"# bearing_app {__version__} regime map\n")
-        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
-        self.to_pandas().to_csv(buf, index=False, float_format="%.12g")
-        text = buf.getvalue()
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
+        return table_csv("regime map", self.meta, self.to_pandas(), path)
 
     def to_json(self, path=None) -> str:
         """JSON: ``meta``, the axes, and per law and quantity the 2-D array (rows = axis)."""

@@ -11,15 +11,14 @@ for K windows the median over the windows of each measure, of ε and of each sta
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 
 from .._io import atomic_write_text, json_text, plain
-from .._version import __version__
 from ..recurrence.measures import MEASURES
+from .exports import table_csv
 from .point import STAT_COLUMNS
 from .spread import Explained, explained, explained_table, summary
 
@@ -136,12 +135,5 @@ class SweepResult:
     def to_csv(self, path=None, table: str = "points") -> str:
         """CSV of one table (:data:`TABLES`; the points by default), the inputs as ``# {json}``
         comment lines first (pandas: ``comment='#'``)."""
-        buf = io.StringIO()
         what = "clearance sweep" if table == "points" else f"clearance sweep, {table}"
-        buf.write(f"# bearing_app {__version__} {what}\n")
-        buf.write(f"# {json_text(dict(self.meta), indent=None)}\n")
-        self.to_pandas(table).to_csv(buf, index=False, float_format="%.12g")
-        text = buf.getvalue()
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
+        return table_csv(what, self.meta, self.to_pandas(table), path)
