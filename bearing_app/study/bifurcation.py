@@ -30,7 +30,7 @@ from ..dynamics.poincare import (MAX_REVOLUTIONS, classify_section, count_distin
                                  poincare_section)
 from .exports import table_csv
 from .point import resolve_cache
-from .sweep import check_grid, point_params
+from .sweep import check_base, check_grid, point_params
 from .tasks import run_points
 
 __all__ = ["bifurcation", "BifurcationResult", "section_task", "section_inputs",
@@ -158,10 +158,7 @@ def bifurcation(ric_um, law="stepped", base: ModelParams | None = None,
     bearing = Bearing() if bearing is None else bearing
     grid = check_grid(ric_um, bearing)
     law = as_law(law)
-    base = ModelParams() if base is None else base
-    sim = SimConfig() if sim is None else sim
-    if not isinstance(base, ModelParams):
-        raise ValueError(f"base must be a ModelParams, got {type(base).__name__}")
+    base, sim, _ = check_base(base, sim, rqa=False)
     check_real("base.omega", base.omega, 0.0, 10.0, lo_open=True)
     n = check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
     tol_um = check_real("tol_um", tol_um, 0.0, float("inf"), lo_open=True, unit="µm")

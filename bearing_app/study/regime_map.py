@@ -36,7 +36,7 @@ from .exports import table_csv
 from .point import (STAT_COLUMNS, compute_point, point_arrays, point_from_arrays, point_inputs,
                     resolve_cache)
 from .presets import DEFAULT_LAWS
-from .sweep import _check_laws, _law_label, check_grid, point_params
+from .sweep import _check_laws, _law_label, check_base, check_grid, point_params
 from .tasks import run_points
 
 __all__ = ["regime_map", "RegimeMap", "QUANTITIES", "AXES", "map_point_task",
@@ -186,12 +186,7 @@ def regime_map(ric_um, speed_rpm=None, load_n=None, laws=DEFAULT_LAWS, windows: 
     values = check_axis(axis, speed_rpm if axis == "speed_rpm" else load_n, bearing)
     law_objs = _check_laws(laws)
     windows = check_int("windows", windows, 1, 1)
-    base = ModelParams() if base is None else base
-    sim = SimConfig() if sim is None else sim
-    rqa = RQASettings() if rqa is None else rqa
-    if not isinstance(base, ModelParams):
-        raise ValueError(f"base must be a ModelParams, got {type(base).__name__}")
-    rqa.check_length(sim.n_samples)
+    base, sim, rqa = check_base(base, sim, rqa)
     n = check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
     tol_um = check_real("tol_um", tol_um, 0.0, math.inf, lo_open=True, unit="µm")
     max_period = check_int("max_period", max_period, 1, MAX_REVOLUTIONS)

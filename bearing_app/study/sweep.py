@@ -46,6 +46,20 @@ __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS",
 _WIN, _SUR = "windows__", "surrogates__"
 
 
+def check_base(base, sim, rqa=None):
+    """(base, sim, rqa) with the defaults for None; ``base`` must be a ModelParams and, when an
+    RQA is asked for, ``sim`` long enough for it. ``rqa`` False: no RQA (returned as None)."""
+    base = ModelParams() if base is None else base
+    sim = SimConfig() if sim is None else sim
+    if not isinstance(base, ModelParams):
+        raise ValueError(f"base must be a ModelParams, got {type(base).__name__}")
+    if rqa is False:
+        return base, sim, None
+    rqa = RQASettings() if rqa is None else rqa
+    rqa.check_length(sim.n_samples)
+    return base, sim, rqa
+
+
 def check_grid(ric_um, bearing: Bearing | None = None) -> np.ndarray:
     """A valid clearance grid in µm: non-empty, finite, strictly increasing, inside the model's
     clearance range (ModelParams.ric bounds times x0)."""
@@ -134,12 +148,7 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     bearing = Bearing() if bearing is None else bearing
     grid = check_grid(list(ric_um) if not isinstance(ric_um, np.ndarray) else ric_um, bearing)
     law_objs = _check_laws(laws)
-    base = ModelParams() if base is None else base
-    sim = SimConfig() if sim is None else sim
-    rqa = RQASettings() if rqa is None else rqa
-    if not isinstance(base, ModelParams):
-        raise ValueError(f"base must be a ModelParams, got {type(base).__name__}")
-    rqa.check_length(sim.n_samples)
+    base, sim, rqa = check_base(base, sim, rqa)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     if workers < 1:
         raise ValueError(f"workers = {workers} is outside the allowed range [1, inf)")
