@@ -17,7 +17,7 @@ from bokeh.models import Div
 from . import captions as cap
 from ._page import NOTE, Page, text
 from .state import AppState
-from .sweep_view import SweepGrid, shown_laws
+from .sweep_view import SweepGrid, curves_stale, follow_law, shown_laws
 
 __all__ = ["FocusView"]
 
@@ -73,14 +73,13 @@ class FocusView(pn.viewable.Viewer):
                                   result=s.sweep_result, descriptions=cap.MEASURE_INFO,
                                   height=self.HEIGHT)
             self.figure.name = "focus"
-            self.grid.set_stale(s.sweep_stale or bool(s.pending_changes()))
+            self.grid.set_stale(curves_stale(s))
             self.pane.object = self.figure
 
     def _on_law(self, event):
         if self.grid is not None:
             with self._page.update():
-                self.grid.set_laws(shown_laws(self.state), self.state.sweep_result)
-                self.grid.set_stale(self.state.sweep_stale or bool(self.state.pending_changes()))
+                follow_law(self.grid, self.state)
 
     def _on_result(self, event):
         if self.grid is None:

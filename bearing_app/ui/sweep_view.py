@@ -43,7 +43,7 @@ from .sweep_bands import (BANDS as _BANDS, SUR_COLOR as _SUR_COLOR, band_columns
 from .figures import band_labels, bands_source, lean, legend_above
 from .state import AppState
 
-__all__ = ["SweepGrid", "SweepView", "shown_laws"]
+__all__ = ["SweepGrid", "SweepView", "curves_stale", "follow_law", "shown_laws"]
 
 _TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 class SweepGrid:
@@ -327,9 +327,7 @@ class SweepView(pn.viewable.Viewer):
         if self.grid is None:
             return
         with self._page.update():
-            self.grid.set_laws(shown_laws(self.state), self.state.sweep_result)
-            # renamed before the sweep it starts reports back: dim at once
-            self.grid.set_stale(self.state.sweep_stale or bool(self.state.pending_changes()))
+            follow_law(self.grid, self.state)
 
     def _on_result(self, event):
         if self.grid is None or event.new is None:
@@ -349,12 +347,25 @@ class SweepView(pn.viewable.Viewer):
             return
         self.grid = SweepGrid(s.measures, shown_laws(s), mode=s.overlay, ric=s.marker_ric,
                               result=s.sweep_result, descriptions=cap.MEASURE_INFO)
-        self.grid.set_stale(s.sweep_stale or bool(s.pending_changes()))
+        self.grid.set_stale(curves_stale(s))
         grid = self.grid.panel()
         self._grid_panes = [o for o in getattr(grid, "objects", [])
                             if isinstance(o, pn.pane.Bokeh)]
         self._page.track(self._grid_panes)
         self._holder.objects = [grid]
+
+
+def curves_stale(state: AppState) -> bool:
+    """Whether the curves shown lack the controls' settings: marked stale by the sweep runner,
+    or a sweep input changed whose new sweep has not reported yet."""
+    return state.sweep_stale or bool(state.pending_changes())
+
+
+def follow_law(grid: SweepGrid, state: AppState) -> None:
+    """A new variable law: rename ``grid``'s lines in place and dim them, before the sweep the
+    change starts reports back."""
+    grid.set_laws(shown_laws(state), state.sweep_result)
+    grid.set_stale(curves_stale(state))
 
 
 def shown_laws(state: AppState) -> tuple[str, str]:
