@@ -11,6 +11,9 @@
    Median of 10 moves, alternating direction, after the sweep has finished (JIT warm). Also
    reported: the time until the second message of an update (captions, RQA table, phase
    portrait, sweep markers) has arrived and been painted.
+3. CPU per move: the page's main-thread time (Chrome's Performance metrics) and the server
+   process's CPU time over each move; these hardly change with the machine's load, so they
+   compare two versions of the app where the latencies are noise.
 
 The peer, measured the same way in the same run, is ``benchmarks/peer_app.py``: the same template
 with one slider and one line, i.e. what ``panel serve``, Bokeh and Chromium cost on this machine
@@ -25,6 +28,7 @@ Targets: ≤ 300 ms per move, ≤ 5 s to the first full page.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -76,12 +80,47 @@ def _first_page(page, srv, query: str, app: bool) -> float:
     return page.evaluate("() => window.__first_page") / 1e3 - srv.started_epoch
 
 
-def _moves(page, n: int, tags: list[str], details: bool) -> tuple[list[float], list[float]]:
+class _Work:
+    """CPU time spent by the page's main thread (Chrome's ThreadTime; with the wall time of its
+    script, style and layout parts) and by the server process, between two reads. Unlike the latencies these do
+    not grow when other programs share the cores, so they compare two versions of the app on
+    a busy machine."""
+
+    _KEYS = ("ThreadTime", "ScriptDuration", "RecalcStyleDuration", "LayoutDuration")
+
+    def __init__(self, page, pid: int):
+        self.cdp = page.context.new_cdp_session(page)
+        self.cdp.send("Performance.enable")
+        self.pid = pid
+        self.rows: list[tuple[float, ...]] = []
+
+    def _read(self) -> tuple[float, ...]:
+        m = {x["name"]: x["value"] for x in self.cdp.send("Performance.getMetrics")["metrics"]}
+        with open(f"/proc/{self.pid}/stat") as f:
+            ticks = sum(int(v) for v in f.read().rsplit(")", 1)[1].split()[11:13])
+        return tuple(1e3 * m[k] for k in self._KEYS) + (1e3 * ticks / os.sysconf("SC_CLK_TCK"),)
+
+    def start(self) -> None:
+        self._t0 = self._read()
+
+    def stop(self) -> None:
+        self.rows.append(tuple(b - a for a, b in zip(self._t0, self._read())))
+
+    def summary(self) -> str:
+        med = [statistics.median(col) for col in zip(*self.rows)]
+        return (f"browser main thread {med[0]:4.0f} ms (script {med[1]:.0f}, style {med[2]:.0f}, "
+                f"layout {med[3]:.0f}), server CPU {med[4]:4.0f} ms")
+
+
+def _moves(page, n: int, tags: list[str], details: bool,
+           work: _Work | None = None) -> tuple[list[float], list[float]]:
     page.evaluate(WATCH_SOURCES_JS)
     page.evaluate(MARK_MOUSEUP_JS)
     time.sleep(1.0)
     main, full = [], []
     for k in range(n):
+        if work is not None:
+            work.start()
         before = page.evaluate(_RQA_TEXT_JS) if details else None
         drag_slider(page, 0, 45 if k % 2 == 0 else -40)
         t_up = page.evaluate("() => window.__mouseups[window.__mouseups.length - 1]")
@@ -92,6 +131,8 @@ def _moves(page, n: int, tags: list[str], details: bool) -> tuple[list[float], l
                                    timeout=10_000)
             full.append(next_paint(page) - t_up)
         time.sleep(0.5)
+        if work is not None:
+            work.stop()
     return main, full
 
 
@@ -118,7 +159,8 @@ def main(argv=None):
                 page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
                 next_paint(page)
                 with_sweep = time.perf_counter() - srv.started_at
-                lat, full = _moves(page, args.moves, ["trace", "rp"], details=True)
+                work = _Work(page, srv.proc.pid)
+                lat, full = _moves(page, args.moves, ["trace", "rp"], details=True, work=work)
                 page.close()
             finally:
                 srv.stop()
@@ -127,7 +169,9 @@ def main(argv=None):
                 try:
                     page = browser.new_page(viewport={"width": 1600, "height": 2300})
                     peer_page = _first_page(page, peer, "", app=False)
-                    peer_lat, _ = _moves(page, args.moves, ["trace"], details=False)
+                    peer_work = _Work(page, peer.proc.pid)
+                    peer_lat, _ = _moves(page, args.moves, ["trace"], details=False,
+                                         work=peer_work)
                 finally:
                     peer.stop()
         finally:
@@ -139,10 +183,12 @@ def main(argv=None):
     print(f"RIC slider release → trace + RP repainted, {len(lat)} moves: {_stats(lat)}"
           "   (target ≤ 300 ms)")
     print(f"  ... and the second message (captions, RQA table, phase, markers): {_stats(full)}")
+    print(f"CPU per move, median: {work.summary()}")
     if not args.no_peer:
         print(f"peer (benchmarks/peer_app.py): ready {peer.ready_after:.2f} s, first page "
               f"{peer_page:.2f} s, slider {statistics.median(peer_lat):.0f} ms median "
               f"(all: {', '.join(f'{x:.0f}' for x in peer_lat)})")
+        print(f"peer CPU per move, median: {peer_work.summary()}")
         print(f"app / peer: first page {first_page / peer_page:.2f}×, slider "
               f"{statistics.median(lat) / statistics.median(peer_lat):.2f}×")
 
