@@ -3,10 +3,10 @@ glyph copies Bokeh makes and these figures never show. Private."""
 
 from __future__ import annotations
 
-from bokeh.models import GlyphRenderer
+from bokeh.models import CustomJSTickFormatter, GlyphRenderer
 from bokeh.plotting import figure
 
-__all__ = ["TOOLS", "new_figure", "lean"]
+__all__ = ["TOOLS", "new_figure", "lean", "steady_axis"]
 
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 
@@ -28,3 +28,23 @@ def lean(fig):
             r.nonselection_glyph = None
             r.muted_glyph = None
     return fig
+
+
+# Ticks as JavaScript prints them (6 significant digits at most), right-aligned in `chars`
+# characters: in a monospace font every label is then as wide as the others.
+_STEADY_TICKS = """
+const s = String(Number(tick.toPrecision(6))).replace("-", "\u2212");
+return s.padStart(%d, " ");
+"""
+
+
+def steady_axis(axis, chars: int = 6):
+    """Tick labels of one constant width, so new data does not re-lay out the page.
+
+    A figure whose tick labels change width (new data, a new auto range) makes BokehJS lay out
+    again the whole root it belongs to, with every figure and text in it: ~35 ms of a slider
+    move for the trace and the focus figure beside it. Labels in a monospace font, padded to
+    ``chars`` characters, keep the axis as wide as before, and only the figure repaints."""
+    axis.formatter = CustomJSTickFormatter(code=_STEADY_TICKS % chars)
+    axis.major_label_text_font = "monospace"
+    return axis

@@ -25,7 +25,7 @@ from ..study.classes import CLEARANCE_CLASSES
 from ..study.palette import CLASS_COLORS, LAW_COLORS
 from ..dynamics.frequencies import characteristic_frequencies_dimless
 from ..dynamics.units import scales
-from ._bokeh import lean, new_figure as _fig
+from ._bokeh import lean, new_figure as _fig, steady_axis
 from .rp_figure import _RP_PALETTE, RP_COLOR, RecurrenceFigure, rp_density, rp_png  # noqa: F401
 
 __all__ = ["CLASS_COLORS", "LAW_COLORS", "rp_density", "rp_png", "TraceFigure", "RecurrenceFigure",
@@ -94,6 +94,7 @@ class TraceFigure:
         self.fig.add_tools(HoverTool(renderers=[self.ax], tooltips=[("t", "@t{0.000}"),
                                                                     ("X″", "@ax{0.0000}")]))
         legend_above(self.fig).click_policy = "hide"
+        steady_axis(self.fig.yaxis[0])
         self.units = "SI"
         self._ready: tuple | None = None      # ((trajectory, units, show_y), data): prerender
         lean(self.fig)
@@ -139,6 +140,7 @@ class PhaseFigure:
         r = self.fig.line("x_um", "v", source=self.source, color="#444444", line_width=0.9)
         self.fig.add_tools(HoverTool(renderers=[r], tooltips=[("x", "@x_um{0.000} µm"),
                                                               ("ẋ", "@v{0.000} mm/s")]))
+        steady_axis(self.fig.yaxis[0])
         lean(self.fig)
 
     def update(self, trajectory) -> None:
