@@ -192,9 +192,17 @@ def _line_source(fig, key="ric"):
                 if isinstance(r, GlyphRenderer) and key in r.data_source.data)
 
 
+def _main_item(app, part):
+    """The item of the page's main area that shows ``part`` (a view or a panel object)."""
+    target = part.__panel__() if isinstance(part, pn.viewable.Viewer) else part
+    [item] = [o for o in app.__panel__().main if o is target]
+    return item
+
+
 def _downloads(app) -> dict:
     """The page's download buttons by file name."""
-    return {w.filename: w for w in app.__panel__().main[5].select(pn.widgets.FileDownload)}
+    return {w.filename: w
+            for w in _main_item(app, app.downloads).select(pn.widgets.FileDownload)}
 
 
 def _download(app, filename) -> str:
@@ -203,7 +211,7 @@ def _download(app, filename) -> str:
 
 def _cards(app):
     """The advanced cards of the sidebar."""
-    return app.__panel__().sidebar[0].select(pn.Card)
+    return [c for item in app.__panel__().sidebar for c in item.select(pn.Card)]
 
 
 def test_app_builds_a_template_with_all_views(app):
@@ -220,7 +228,7 @@ def test_app_builds_a_template_with_all_views(app):
     assert len(spectrum["f"]) == len(tr.ax) // 2 + 1
     figs = app.sweep.grid.figures
     assert [f.yaxis[0].axis_label for f in figs] == list(PAPER_NINE)
-    shown = [p.object for p in t.main[4].select(pn.pane.Bokeh)]
+    shown = [p.object for item in t.main for p in item.select(pn.pane.Bokeh)]
     assert all(any(f is o for o in shown) for f in figs)          # and they are in the page
 
 
@@ -546,7 +554,9 @@ def test_focus_figure_shows_the_chosen_quantifier_and_follows_the_point(app):
     np.testing.assert_array_equal(_line_source(focus.figure).data["stepped"],
                                   app.state.sweep_result.curve("stepped", "Trans")[1])
     assert [sp.location for sp in focus.figure.select(type=Span)] == [33.0]
-    shown = [p.object for p in app.__panel__().main[1].select(pn.pane.Bokeh)]
+    top = _main_item(app, app.__panel__().main[2])
+    assert any(p.object is app.trace.figure.fig for p in top.select(pn.pane.Bokeh))
+    shown = [p.object for p in top.select(pn.pane.Bokeh)]
     assert any(o is focus.figure for o in shown)             # beside the trace
     lines = [r for r in focus.figure.renderers if r.glyph.__class__.__name__ == "Line"]
     app.state.sweep_stale = True                             # dimmed with the grid's curves
@@ -593,7 +603,7 @@ def test_error_box_shows_and_hides():
 
 def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    tabs = a.__panel__().main[2].select(pn.Tabs)[0]
+    tabs = _main_item(a, a.recurrence.parts[1]).select(pn.Tabs)[0]
     holders = tabs.objects[1:]                                   # orbit, spectrum, damping
     assert a.recurrence.tabs.built == {} and all(not h.objects for h in holders)
     tabs.active = 2                                              # "Spectrum"

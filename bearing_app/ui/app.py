@@ -141,14 +141,16 @@ class BearingApp(pn.viewable.Viewer):
         # one sweep figure with the point's marker (the focus): moving the slider shows all
         # of them change. Below ~1180 px of window the focus wraps under the trace.
         self.focus = FocusView(self.state, self.page)
-        top = pn.Row(pn.Column(self.trace, sizing_mode="stretch_width",
+        trace_caption, trace = self.trace.parts
+        top = pn.Row(pn.Column(trace, sizing_mode="stretch_width",
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
-        main = [self.error_box, top, self.recurrence, self.rqa, self.sweep, self.downloads]
+        main = [self.error_box, trace_caption, top, *self.recurrence.parts, self.rqa,
+                self.sweep, self.downloads]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(
-            title="Bearing clearance → vibration → recurrence", sidebar=[self.controls],
+            title="Bearing clearance → vibration → recurrence", sidebar=self.controls.items,
             main=main, header_background=_ACCENT, sidebar_width=370,
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:

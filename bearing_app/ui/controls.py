@@ -38,6 +38,8 @@ class Controls(pn.viewable.Viewer):
         self._page = page
         self.advanced_sections: list[pn.Column] = []   # the cards' contents, empty until opened
         self.advanced_cards: list[pn.Card] = []
+        #: The sidebar's items, each laid out on its own (the template's sidebar list).
+        self.items: list = []
         self._layout = self._build()
 
     def __panel__(self):
@@ -68,19 +70,32 @@ class Controls(pn.viewable.Viewer):
             s.param.speed_rpm)
         # what an input refused, at the top of the sidebar and kept in view while it scrolls
         self.input_box = page.watch_text(alert("danger"), _lines, s.param.input_error)
-        self.input_box.object.styles = {**self.input_box.object.styles, "position": "sticky",
-                                        "top": "0", "z-index": "10"}
-        return pn.Column(
-            self.input_box,
-            heading("Clearance and damping"),
-            slider_with_input(s, "ric_um"), ric_note, damping,
-            W.Select.from_param(s.param.variable_law), table,
-            number(s, "c_constant"), c_note, law_note,
-            heading("Recurrence analysis", margin=(10, 10, 0, 10)),
-            slider_with_input(s, "tau"), tau_note, slider_with_input(s, "m"),
-            slider_with_input(s, "rr", format="0.000"), presets,
-            heading("Advanced", margin=(10, 10, 0, 10)), self.speed_warning, self._advanced(),
-            sizing_mode="stretch_width")
+        # sticky as an item of the sidebar of its own (the box inside it would stick only
+        # within the item)
+        sticky = pn.Column(self.input_box, sizing_mode="stretch_width", margin=0,
+                           styles={"position": "sticky", "top": "0", "z-index": "10"})
+        # The notes that change with every RIC move are sidebar items of their own: BokehJS
+        # lays out again the whole item a changed text sits in, and the item with all the
+        # widgets cost ~20 ms per note per move against ~1 ms for a note alone.
+        col = dict(sizing_mode="stretch_width")
+        self.items = [
+            sticky,
+            pn.Column(heading("Clearance and damping"), self._pair("ric_um"), **col),
+            ric_note,
+            pn.Column(damping, W.Select.from_param(s.param.variable_law), table,
+                      number(s, "c_constant"), c_note, **col),
+            law_note,
+            pn.Column(heading("Recurrence analysis", margin=(10, 10, 0, 10)),
+                      self._pair("tau"), tau_note, self._pair("m"),
+                      self._pair("rr", format="0.000"), presets,
+                      heading("Advanced", margin=(10, 10, 0, 10)), self.speed_warning,
+                      self._advanced(), **col)]
+        return pn.Column(*self.items, **col)
+
+    def _pair(self, name: str, **kw):
+        """A slider and its number box; the box follows a slider move in the update's second
+        message, not in a message of its own."""
+        return slider_with_input(self.state, name, defer=self._page.later, **kw)
 
     def _law_note(self, *_):
         s = self.state
@@ -124,12 +139,12 @@ class Controls(pn.viewable.Viewer):
         b = s.bearing
         sc = scales(b)
         return [
-            slider_with_input(s, "speed_rpm", format="0"),
+            self._pair("speed_rpm", format="0"),
             note(lambda v: cap.speed_note(v, rpm_to_omega(v, b)), s.param.speed_rpm),
-            slider_with_input(s, "load_n", format="0.0"),
+            self._pair("load_n", format="0.0"),
             note(lambda v: cap.load_note(v, sc.f0, b.mass_kg * 9.81), s.param.load_n),
             number(s, "load_y_n"),
-            slider_with_input(s, "ecc_um"),
+            self._pair("ecc_um"),
             note(lambda v: cap.ecc_note(v, b.x0_um), s.param.ecc_um),
             text("<b>Waviness</b> (amplitude µm, order)", height=20),
             # short labels: two full ones ("Inner waviness amplitude [µm]") overprint in a row

@@ -37,9 +37,11 @@ __all__ = ["link", "slider", "number", "slider_with_input", "text_input", "UrlSy
 W = pn.widgets
 
 
-def link(widget, state: AppState, name: str, *, widen: bool = False):
+def link(widget, state: AppState, name: str, *, widen: bool = False, defer=None):
     """``widget.value`` ↔ ``state.<name>``, every widget value through :func:`.inputs.apply`.
-    ``widen``: a slider's ``start``/``end`` grow to include a value set beyond them."""
+    ``widen``: a slider's ``start``/``end`` grow to include a value set beyond them.
+    ``defer``: how a new state value reaches the widget, e.g. ``Page.later`` (in the next
+    deferred message, with the state's value of then); default: at once."""
 
     # Threads now passing a value through this link, either way: the echo of a value is not
     # sent back. Served with --num-threads the browser's values arrive on several threads, and
@@ -67,13 +69,21 @@ def link(widget, state: AppState, name: str, *, widen: bool = False):
             # browser may have moved on by the time it arrived (the slider would jump back)
             widget.value = getattr(state, name)
 
-    def to_widget(event):
-        if threading.get_ident() in busy or widget.value == event.new:
+    def show(value):
+        if widget.value == value:
             return
         with passing():
             if widen:
-                _widen(widget, event.new)
-            widget.value = event.new
+                _widen(widget, value)
+            widget.value = value
+
+    def to_widget(event):
+        if threading.get_ident() in busy:
+            return
+        if defer is None:
+            show(event.new)
+        elif widget.value != event.new:
+            defer(lambda: show(getattr(state, name)))
 
     widget._param_name = name      # the control it drives, as from_param marks its widgets
     widget.param.watch(to_state, "value")
@@ -100,23 +110,28 @@ def slider(state: AppState, name: str, cls=None, **kw):
     return link(widget, state, name, widen=True)
 
 
-def number(state: AppState, name: str, cls=None, **kw):
-    """A number input for the parameter's whole range (checked in Python, not clamped)."""
+def number(state: AppState, name: str, cls=None, *, defer=None, **kw):
+    """A number input for the parameter's whole range (checked in Python, not clamped);
+    ``defer`` as in :func:`link`."""
     p = state.param[name]
     cls = cls or (W.IntInput if isinstance(p, param.Integer) else W.FloatInput)
     kw.setdefault("label", p.label)
     if p.step:
         kw.setdefault("step", p.step)
     widget = cls(value=getattr(state, name), **kw)
-    return link(widget, state, name)
+    return link(widget, state, name, defer=defer)
 
 
-def slider_with_input(state: AppState, name: str, cls=None, *, input_width: int = 88, **kw):
+def slider_with_input(state: AppState, name: str, cls=None, *, input_width: int = 88,
+                      defer=None, **kw):
     """:func:`slider` for the useful range and, beside it, :func:`number` for the whole range
-    (unlabelled: the slider's title names both)."""
+    (unlabelled: the slider's title names both). ``defer``: how the number follows the slider
+    (:func:`link`): served, ``Page.later``, so a slider move does not cost a message of its own
+    for the number."""
     s = slider(state, name, cls, **kw)
     # fixed in both directions (Bokeh warns of a fixed size without a height)
-    box = number(state, name, label="", width=input_width, height=32, sizing_mode="fixed",
+    box = number(state, name, defer=defer, label="", width=input_width, height=32,
+                 sizing_mode="fixed",
                  margin=(18, 10, 5, 0), description=f"{state.param[name].label}: "
                  f"{inputs.allowed(state.param[name])}")
     return pn.Row(s, box, sizing_mode="stretch_width")

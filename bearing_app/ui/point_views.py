@@ -44,12 +44,14 @@ class TraceView(_View):
 
     def __init__(self, state, page, **params):
         super().__init__(state, page, **params)
-        self.figure = TraceFigure()
+        self.figure = TraceFigure(height=296)   # as tall as the focus figure and its select
         # Texts that change on every update are Bokeh Divs with fixed heights (see _page);
         # two lines: one on a wide screen, the whole caption wraps to two below ~1400 px
         self.caption = Div(text="", styles=NOTE, sizing_mode="stretch_width", height=36)
-        self._layout = pn.Column(page.pane(self.caption, margin=(0, 10)),
-                                 page.pane(self.figure.fig))
+        # two items for the page (:attr:`parts`): a changed caption re-lays out only the item
+        # it sits in, and the figures beside the trace would be measured again with it
+        self.parts = (page.pane(self.caption, margin=(0, 10)), page.pane(self.figure.fig))
+        self._layout = pn.Column(*self.parts)
         state.param.watch(self._on_view, ["units", "show_y"])
 
     def show(self):
@@ -145,11 +147,11 @@ class RecurrenceView(_View):
         self.tabs = PointTabs(state, page)
         # wraps: below ~870 px of main area (windows under ~1270 px: a projector, a laptop)
         # the tabs go under the recurrence plot instead of being squeezed beside it
-        self._layout = pn.Row(
-            pn.Column(page.pane(self.caption, margin=(0, 10)),
-                      page.pane(self.figure.fig, sizing_mode="fixed"),
-                      width=500, height=520, sizing_mode="fixed"),
-            self.tabs.__panel__(), styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
+        # the caption an item of its own (:attr:`parts`, as the trace's)
+        self.parts = (page.pane(self.caption, margin=(0, 10)), pn.Row(
+            page.pane(self.figure.fig, sizing_mode="fixed", width=500, height=484),
+            self.tabs.__panel__(), styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width"))
+        self._layout = pn.Column(*self.parts, sizing_mode="stretch_width")
 
     def show(self):
         self.figure.update(self.state.rp)

@@ -199,7 +199,7 @@ def test_narrow_window_puts_the_tabs_under_the_recurrence_plot(browser, server, 
             assert tab["y"] > rp["y"] + 450            # below the 500 px RP column
             assert tab["x"] < rp["x"] + 30
         else:
-            assert abs(tab["y"] - rp["y"]) < 40        # the same row
+            assert abs(tab["y"] - (rp["y"] + rp["height"])) < 40   # the row under the caption
             assert tab["x"] > rp["x"] + 450
         overflow = pg.evaluate("""() => [document.documentElement, ...document.querySelectorAll(
             '#main, .main')].map(e => e.scrollWidth - e.clientWidth)""")
