@@ -656,6 +656,44 @@ def test_sweep_grid_renames_a_law_in_lines_legends_tooltips_and_titles():
             [sorted(src.data) for _, src in fresh._sources]
 
 
+def test_renaming_a_law_names_only_columns_that_exist_at_every_step():
+    """BokehJS applies a message's changes one by one and may range or draw between them: after
+    each change of a rename, every field a glyph names is a column of its source, and all
+    columns are as long as each other (a renderer's view sized to another length raised
+    "Size mismatch" in the page)."""
+    from bokeh.models import GlyphRenderer
+    from bearing_app.ui.sweep_view import SweepGrid
+
+    s = small_state(auto_sweep=False)
+    s.start_sweep()
+    s.wait_for_sweep(120)
+    grid = SweepGrid(["DET", "L"], ("constant", "stepped"), mode="overlaid", ric=15.0,
+                     result=s.sweep_result)
+    broken = []
+
+    def check(attr, old, new):
+        for fig in grid.figures:
+            for r in fig.select(type=GlyphRenderer):
+                data = r.data_source.data
+                lengths = {len(v) for v in data.values()}
+                for name in ("y", "y1", "y2", "x"):
+                    field = getattr(r.glyph, name, None)
+                    if isinstance(field, str) and field not in data:
+                        broken.append(f"{attr}: {fig.title.text}: {name}={field!r} missing")
+                if len(lengths) > 1:
+                    broken.append(f"{attr}: {fig.title.text}: column lengths {lengths}")
+
+    for fig in grid.figures:
+        for r in fig.select(type=GlyphRenderer):
+            r.data_source.on_change("data", check)
+            for name in ("y", "y1", "y2"):
+                if hasattr(r.glyph, name):
+                    r.glyph.on_change(name, check)
+    grid.set_laws(("constant", "linear"), s.sweep_result)
+    assert broken == []
+    assert any(r.glyph.y == "linear" for r in grid._lines)
+
+
 def test_close_cancels_a_running_sweep_and_drops_its_result(monkeypatch):
     import random
 
@@ -694,7 +732,7 @@ def test_sweep_heading_keys_the_bands_by_their_colours():
     from bearing_app.ui.figures import CLASS_COLORS, bands_source
 
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
-    heading = a.__panel__().main[4][0].object.text     # the sweep section's heading Div
+    heading = _main_item(a, a.sweep)[0].object.text     # the sweep section's heading Div
     bands = bands_source().data
     for name, color, lo, hi in zip(bands["name"], bands["color"], bands["x0"], bands["x1"]):
         assert CLASS_COLORS[name] == color

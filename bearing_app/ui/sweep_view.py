@@ -172,6 +172,11 @@ class SweepGrid:
         self.laws = laws
         for (measure, src), fig, hover in zip(self._sources, self.figures, self._hovers):
             names = [rename[k] for k in src.data if k in rename]
+            # the new names' columns first, beside the old ones and as long: each field a
+            # renamed glyph names exists when it names it (BokehJS ranges and draws between
+            # the changes of a message, and a missing column was one of another length)
+            src.data = {**src.data, **{rename[k] if k in rename else _renamed(k, rename): v
+                                       for k, v in src.data.items() if k != "ric"}}
             for r in fig.renderers:
                 if r in self._lines:
                     r.glyph.y = rename[r.glyph.y]
