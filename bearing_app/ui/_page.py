@@ -6,9 +6,10 @@
   Jupyter (:meth:`~Page.push`), and defer the second half of an update by
   :attr:`~Page.DETAIL_DELAY_MS` (:meth:`~Page.later`).
 * Texts are Bokeh ``Div`` models in Bokeh panes (:func:`text`, :func:`heading`, :func:`alert`):
-  a Div re-lays out only itself, while a Panel HTML or Markdown pane re-sends its stylesheets
-  and re-lays out the whole main-area item it sits in; and no Panel HTML model in the page
-  means no MathJax bundle (:func:`without_mathjax`).
+  a Panel HTML or Markdown pane re-sends its stylesheets with every change; and no Panel HTML
+  model in the page means no MathJax bundle (:func:`without_mathjax`). A changed Div still
+  makes BokehJS lay out again the whole page item (sidebar or main-area root) it sits in,
+  figures included, so a text that changes with every update is an item of its own.
 """
 
 from __future__ import annotations
