@@ -44,7 +44,11 @@ class Page:
         self._seen_connection = False
         self._bokeh_panes: list = []
         self._deferred: list = []
+        self._soon: list = []         # Page.run's calls from other threads, for the next tick
         self._deferred_lock = threading.Lock()
+        # the session's event loop runs here: built with the session, and every dispatched
+        # callback runs there (see :meth:`run`)
+        self._loop_thread = threading.get_ident()
 
     @property
     def served(self) -> bool:
@@ -62,9 +66,31 @@ class Page:
 
     def _unless_gone(self, fn):
         def run():
+            self._loop_thread = threading.get_ident()
             if not self._gone():
                 fn()
         return run
+
+    def run(self, fn) -> None:
+        """Run ``fn`` as one update of the page (:meth:`apply`) on the session's event loop: at
+        once there (and in Jupyter), otherwise in its next tick. Served with --num-threads,
+        a control's watchers run in Panel's thread pool, where a Bokeh model must not change:
+        without the document lock Bokeh raised ``_pending_writes``, and two threads' holds of
+        the one document ended each other's."""
+        if not self.served or threading.get_ident() == self._loop_thread:
+            self.apply([fn])
+            return
+        # the watchers of one change (a status text, the dimmed curves) go out together
+        with self._deferred_lock:
+            first = not self._soon
+            self._soon.append(fn)
+        if first:
+            self.dispatch(self._flush_soon)
+
+    def _flush_soon(self):
+        with self._deferred_lock:
+            fns, self._soon = self._soon, []
+        self.apply(fns)
 
     def _gone(self) -> bool:
         """Closed, or served and its browser tab has disconnected. Bokeh ends a session only
@@ -172,14 +198,16 @@ class Page:
 
     def watch_text(self, pane, fn, *deps):
         """Keep a text pane (a Div; hidden while the text is empty) equal to ``fn(*values)``."""
-        def update(*events):
+        def show():
             value = fn(*(getattr(d.owner, d.name) for d in deps))
-            with self.update():
-                pane.object.text = value or ""
-                # the Div itself: a Bokeh pane's ``visible`` does not reach the browser, and
-                # setting it copies the served model's stylesheet objects into the pane's
-                # string list (Panel 1.9: a TypeError in the server log, later watchers skipped)
-                pane.object.visible = bool(value)
+            pane.object.text = value or ""
+            # the Div itself: a Bokeh pane's ``visible`` does not reach the browser, and
+            # setting it copies the served model's stylesheet objects into the pane's
+            # string list (Panel 1.9: a TypeError in the server log, later watchers skipped)
+            pane.object.visible = bool(value)
+
+        def update(*events):
+            self.run(show)
 
         for d in deps:
             d.owner.param.watch(update, d.name)

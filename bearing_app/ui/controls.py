@@ -124,8 +124,8 @@ class Controls(pn.viewable.Viewer):
                            sizing_mode="stretch_width", margin=(3, 2))
 
             def fill(event, holder=holder, build=build, label=label, title=title):
-                with self._page.update():   # may run on Panel's thread pool: held, it is safe
-                    label.text = f"{'▸' if event.new else '▾'} {title}"
+                text = f"{'▸' if event.new else '▾'} {title}"
+                self._page.run(lambda: setattr(label, "text", text))
                 if not event.new and not holder.objects:
                     holder.objects = build()
 

@@ -68,30 +68,37 @@ class FocusView(pn.viewable.Viewer):
         s = self.state
         if s.sweep_result is None:
             return
-        with self._page.update():
-            self.grid = SweepGrid([s.focus], shown_laws(s), mode="overlaid", ric=s.marker_ric,
-                                  result=s.sweep_result, descriptions=cap.MEASURE_INFO,
-                                  height=self.HEIGHT)
-            self.figure.name = "focus"
-            self.grid.set_stale(curves_stale(s))
-            self.pane.object = self.figure
+        self._page.run(self._build_figure)
 
+    def _build_figure(self):
+        s = self.state
+        self.grid = SweepGrid([s.focus], shown_laws(s), mode="overlaid", ric=s.marker_ric,
+                              result=s.sweep_result, descriptions=cap.MEASURE_INFO,
+                              height=self.HEIGHT)
+        self.figure.name = "focus"
+        self.grid.set_stale(curves_stale(s))
+        self.pane.object = self.figure
+
+    # on the session's loop (Page.run): a control's change comes from Panel's thread pool
     def _on_law(self, event):
+        self._page.run(self._follow_law)
+
+    def _follow_law(self):
         if self.grid is not None:
-            with self._page.update():
-                follow_law(self.grid, self.state)
+            follow_law(self.grid, self.state)
 
     def _on_result(self, event):
         if self.grid is None:
             self._rebuild()
             return
-        with self._page.update():
-            self.grid.update(event.new)
+        self._page.run(lambda: self.grid.update(self.state.sweep_result))
 
     def _on_stale(self, event):
+        self._page.run(self._show_stale)
+
+    def _show_stale(self):
         if self.grid is not None:
-            with self._page.update():
-                self.grid.set_stale(event.new)
+            self.grid.set_stale(self.state.sweep_stale)
 
     def _move_marker(self):
         if self.grid is not None:

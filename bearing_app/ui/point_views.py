@@ -63,8 +63,7 @@ class TraceView(_View):
                                                            self.state.bearing))
 
     def _on_view(self, *events):
-        with self._page.update():
-            self.show()
+        self._page.run(self.show)
 
 
 class PointTabs(_View):

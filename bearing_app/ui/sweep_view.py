@@ -319,27 +319,30 @@ class SweepView(pn.viewable.Viewer):
         return cap.sweep_status(running, progress, error, len(result),
                                 int(np.sum(result.columns["success"])), result.laws, pending)
 
+    # on the session's loop (Page.run): a control's change comes from Panel's thread pool
     def _on_stale(self, event):
+        self._page.run(self._show_stale)
+
+    def _show_stale(self):
         if self.grid is not None:
-            with self._page.update():
-                self.grid.set_stale(event.new)
+            self.grid.set_stale(self.state.sweep_stale)
 
     def set_marker(self, ric: float | None) -> None:
         if self.grid is not None:
             self.grid.set_marker(ric)
 
     def _on_law(self, event):
-        if self.grid is None:
-            return
-        with self._page.update():
+        self._page.run(self._follow_law)
+
+    def _follow_law(self):
+        if self.grid is not None:
             follow_law(self.grid, self.state)
 
     def _on_result(self, event):
         if self.grid is None or event.new is None:
             self._rebuild()
             return
-        with self._page.update():
-            self.grid.update(event.new)
+        self._page.run(lambda: self.grid.update(self.state.sweep_result))
 
     def _rebuild(self, *events):
         s = self.state

@@ -1,0 +1,67 @@
+"""The page's threading rule: Bokeh models change on the session's event loop only."""
+
+import threading
+
+from bokeh.document import Document
+from bokeh.models import Div
+
+from bearing_app.ui._page import Page
+
+
+class _ServedDoc(Document):
+    """A document as served: a session context, and next-tick callbacks kept to run by hand
+    on "the loop" (the test's own thread)."""
+
+    def __init__(self):
+        super().__init__()
+        self.ticks = []
+        self._session_context = object()
+
+    @property
+    def session_context(self):
+        return self._session_context
+
+    def add_next_tick_callback(self, callback):
+        self.ticks.append(callback)
+
+
+def _served_page():
+    doc = _ServedDoc()
+    page = Page(doc)
+    page._gone = lambda: False        # no Bokeh session behind the fake context
+    return doc, page
+
+
+def _in_thread(fn):
+    t = threading.Thread(target=fn)
+    t.start()
+    t.join()
+
+
+def test_run_on_the_loop_thread_changes_the_models_at_once():
+    doc, page = _served_page()
+    div = Div(text="a")
+    doc.add_root(div)
+    page.run(lambda: setattr(div, "text", "b"))
+    assert div.text == "b" and doc.ticks == []
+
+
+def test_run_from_another_thread_waits_for_the_loop_and_sends_one_message():
+    doc, page = _served_page()
+    divs = [Div(text="a"), Div(text="a")]
+    for d in divs:
+        doc.add_root(d)
+    updates = []                       # Page.apply: one update, i.e. one held message
+    apply = page.apply
+    page.apply = lambda fns: (updates.append(len(fns)), apply(fns))
+
+    def watchers():                   # two watchers of one control, in Panel's thread pool
+        page.run(lambda: setattr(divs[0], "text", "b"))
+        page.run(lambda: setattr(divs[1], "text", "c"))
+
+    _in_thread(watchers)
+    assert [d.text for d in divs] == ["a", "a"]      # nothing changed off the loop
+    assert len(doc.ticks) == 1                        # one callback for both
+    doc.ticks.pop()()                                 # the loop's next tick
+    assert [d.text for d in divs] == ["b", "c"]
+    assert updates == [2]                             # both in one update: one message
