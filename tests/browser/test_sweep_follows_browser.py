@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+from playwright.sync_api import expect as expect_page
 
 from helpers import MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider, slider_handle, slider_title, \
     wait_for_page
@@ -135,9 +136,11 @@ def test_a_burst_of_key_presses_ends_with_one_ric_everywhere(page, server):
         page.keyboard.press("ArrowRight")
         time.sleep(0.05)
     time.sleep(2.0)                                       # let the last point arrive
+    _wait_done(page)             # the sweep's figures and their markers exist from then on
     ric = float(re.search(r"RIC \[µm\]: ([\d.]+)", slider_title(page, 0)).group(1))
     assert ric == 20.0                                    # 15 + 10 × 0.5
-    assert f"{ric:g} µm" in page.locator("text=/RIC .* µm \\(/").first.inner_text()
+    caption = page.locator("text=/RIC .* µm \\(/").first
+    expect_page(caption).to_contain_text(f"RIC {ric:g} µm", timeout=10_000)   # a loaded machine
     page.wait_for_function("(r) => new URLSearchParams(location.search).get('ric_um') == r",
                            arg=f"{ric:g}", timeout=5_000)
     shown = page.evaluate("() => Array.from([...Bokeh.documents[0].all_models].find(m => "
