@@ -167,7 +167,7 @@ def test_advanced_section_opens_and_drives_the_model(page, server):
     drag_slider(page, 4, 400)                                   # to the top of the range
     wait_for_changes(page, ["trace", "rp"], t0)
     page.wait_for_selector("text=/exceeds the 6309's limiting speed of 8500 rpm/",
-                           timeout=10_000)
+                           timeout=30_000)          # behind the point at 15000 rpm when loaded
     rpm = float(re.search(r"\[rpm\]: ([\d.]+)", slider_title(page, 4)).group(1))
     assert rpm > 8500
     page.wait_for_function("(before) => !document.body.innerText.includes(before)", arg=before,
