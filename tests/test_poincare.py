@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 
 import bearing_app as ba
 import naive
-from bearing_app.dynamics.poincare import classify_section, count_distinct
+from bearing_app.dynamics.poincare import classify_section, count_distinct, simulate_with_section
 
 # Contact and contact loss inside the compared revolutions (as the simulator's reference cases).
 CASES = {
@@ -50,6 +50,46 @@ def test_section_points_are_the_trajectory_at_those_instants():
     sec = ba.poincare_section(p, cfg, 100)
     np.testing.assert_array_equal(sec.x, tr.x)
     np.testing.assert_array_equal(sec.y, tr.y)
+
+
+ONE_PASS = [   # (params, config, revolutions): the section ends after, before, with the samples
+    (ba.ModelParams(), ba.SimConfig(t_transient=200.0, dt=0.2, n_samples=1520), 32),
+    (ba.ModelParams(omega=2.0, ric=2.1, fx=0.05), ba.SimConfig(t_transient=200.0, dt=0.2), 16),
+    (ba.ModelParams(omega=0.4, ric=2.5, fx=0.01, ecc=0.1), ba.SimConfig(t_transient=50.0), 200),
+    (ba.ModelParams(omega=0.7), ba.SimConfig(t_transient=50.0, dt=2 * math.pi / 0.7,
+                                             n_samples=100), 100),
+    (ba.ModelParams(), ba.SimConfig(t_transient=0.0, dt=0.5, n_samples=100), 1),
+    (ba.ModelParams(), ba.SimConfig(t_transient=0.0, dt=0.5, n_samples=100), 20),
+    (ba.ModelParams(), ba.SimConfig(t_transient=200.0, max_steps=3000), 50),    # both fail
+    (ba.ModelParams(), ba.SimConfig(t_transient=100.0, dt=0.2, n_samples=1000,
+                                    max_steps=12000), 60),      # only the longer one fails
+]
+
+
+@pytest.mark.parametrize("p, cfg, n", ONE_PASS)
+def test_one_pass_equals_the_two_runs_bit_for_bit(p, cfg, n):
+    """The samples and the section of one run are those of simulate and poincare_section,
+    every bit, the statistics and messages included."""
+    tr, sec = simulate_with_section(p, cfg, n)
+    ref_tr, ref_sec = ba.simulate(p, cfg), ba.poincare_section(p, cfg, n)
+    for k in ("x", "y", "vx", "vy", "ax", "ay", "contacts"):
+        np.testing.assert_array_equal(getattr(tr, k), getattr(ref_tr, k), err_msg=k)
+    for k in ("success", "message", "n_valid", "n_rhs", "n_steps", "n_rejected"):
+        assert getattr(tr, k) == getattr(ref_tr, k), k
+    for k in ("t", "x", "y", "vx", "vy"):
+        np.testing.assert_array_equal(getattr(sec, k), getattr(ref_sec, k), err_msg=k)
+    assert (sec.success, sec.message, sec.n_valid) == (ref_sec.success, ref_sec.message,
+                                                       ref_sec.n_valid)
+
+
+def test_one_pass_cases_cover_what_they_claim():
+    ends = [(cfg.t_end, cfg.t_transient + (n - 1) * 2 * math.pi / p.omega)
+            for p, cfg, n in ONE_PASS]
+    assert any(a < b for a, b in ends) and any(a > b for a, b in ends)
+    assert any(math.isclose(a, b) for a, b in ends)
+    ok = [(ba.simulate(p, c).success, ba.poincare_section(p, c, n).success)
+          for p, c, n in ONE_PASS[-2:]]
+    assert ok[0] == (False, False) and ok[1][0] != ok[1][1]
 
 
 def test_free_shaft_is_period_one():

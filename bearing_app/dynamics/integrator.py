@@ -22,7 +22,6 @@ and are turned to the stage times by angle addition (:func:`bearing_app.dynamics
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -30,6 +29,7 @@ from numba import float64, int64, types
 
 from .model import _accel, _advance, _forces, _phases, _set_ric, ball_table, pack
 from .params import ModelParams, SimConfig
+from .trajectory import Trajectory, _readonly
 
 __all__ = ["simulate", "Trajectory", "STATUS_MESSAGES"]
 
@@ -59,6 +59,7 @@ _SAFETY, _MIN_FACTOR, _MAX_FACTOR, _ERR_EXP = 0.9, 0.2, 10.0, -1.0 / 5.0
 _DIVERGED = 1e6
 
 STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_UNDERFLOW, STATUS_DIVERGED = 0, 1, 2, 3
+STATUS_PAUSED = -1        # internal: the kernel stopped at t_pause and can be resumed
 STATUS_MESSAGES = {
     STATUS_OK: "ok",
     STATUS_MAX_STEPS: "step budget SimConfig.max_steps exhausted",
@@ -88,29 +89,13 @@ def _store(out, contacts, k, x, y, vx, vy, ax, ay, nc):
     contacts[k] = nc
 
 
-@numba.njit(types.UniTuple(int64, 5)(
-    float64[::1], float64[:, ::1], float64, float64, int64, float64, float64, int64,
-    float64[:, ::1], float64[:, ::1], int64[::1]),
-    cache=True, nogil=True)
-def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out, contacts):
-    """Integrate from rest; write samples k = 0..n−1 into ``out`` rows (x, y, vx, vy, ax, ay).
-
-    Returns (status, samples written, rhs calls, accepted steps, rejected steps).
-    """
-    t_end = t_transient + (n_samples - 1) * dt
+@numba.njit(float64(float64[::1], float64[:, ::1], float64, float64, float64, float64, float64),
+            cache=True, nogil=True)
+def _initial_step(p, balls, ax1, ay1, t_end, rtol, atol):
+    """The first step from rest (Hairer, as scipy.integrate._ivp.common.select_initial_step,
+    order 4)."""
     t = 0.0
     x = y = vx = vy = 0.0
-    ax1, ay1, nc = _accel(t, x, y, vx, vy, p, balls)
-    n_rhs = 1
-    k = 0
-    # Samples at the initial instant (only when there is no transient).
-    while k < n_samples and t_transient + k * dt <= t:
-        _store(out, contacts, k, x, y, vx, vy, ax1, ay1, nc)
-        k += 1
-    if k >= n_samples:
-        return STATUS_OK, k, n_rhs, 0, 0
-
-    # Initial step (Hairer, as scipy.integrate._ivp.common.select_initial_step, order 4).
     s0 = atol + abs(x) * rtol
     s1 = atol + abs(y) * rtol
     s2 = atol + abs(vx) * rtol
@@ -124,22 +109,60 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
     h0 = min(h0, t_end - t)
     xa, ya, vxa, vya = x + h0 * vx, y + h0 * vy, vx + h0 * ax1, vy + h0 * ay1
     axa, aya, nc = _accel(t + h0, xa, ya, vxa, vya, p, balls)
-    n_rhs += 1
     d2 = _rms4(vxa - vx, vya - vy, axa - ax1, aya - ay1, s0, s1, s2, s3) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    h = min(100.0 * h0, h1, t_end - t)
+    return min(100.0 * h0, h1, t_end - t)
 
-    n_acc = 0
-    n_rej = 0
+
+@numba.njit(int64(float64[::1], float64[:, ::1], float64[::1], int64[::1], int64[::1], float64,
+                  float64[::1], int64[::1], float64, float64, float64, float64, int64,
+                  float64[:, ::1], float64[:, ::1], int64[::1], float64[:, ::1], int64[::1]),
+            cache=True, nogil=True)
+def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, atol, max_steps,
+            P, out0, c0, out1, c1):
+    """Integrate towards ``t_end``, writing sample k of grid g (τ = τ_transient + k·dts[g],
+    k < ns[g]) into rows (x, y, vx, vy, ax, ay) of ``out0`` / ``out1``; returns the status.
+
+    Resumable: ``st`` = (t, x, y, x′, y′, x″, y″, h) is the state at a step's start, ``cnt`` =
+    (rhs calls of the steps, accepted, rejected, rhs calls of grid 0's samples, of grid 1's),
+    ``ks`` the samples written per grid; all three are updated. ``cnt[0] == 0`` starts from
+    rest. A step that would reach ``t_pause`` is not taken: the kernel saves the state and
+    returns STATUS_PAUSED, so that a grid ending there can be finished by a run cut at its end
+    and the other continued, each exactly as a run of its own (poincare.simulate_with_section).
+    """
+    k0, k1 = ks[0], ks[1]
+    n0, n1 = ns[0], ns[1]
+    if cnt[0] == 0:
+        ax1, ay1, nc = _accel(0.0, 0.0, 0.0, 0.0, 0.0, p, balls)
+        # Samples at the initial instant (only when there is no transient).
+        while k0 < n0 and t_transient + k0 * dts[0] <= 0.0:
+            _store(out0, c0, k0, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
+            k0 += 1
+        while k1 < n1 and t_transient + k1 * dts[1] <= 0.0:
+            _store(out1, c1, k1, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
+            k1 += 1
+        ks[0], ks[1] = k0, k1
+        cnt[0] = 1
+        if k0 >= n0 and k1 >= n1:
+            return STATUS_OK
+        st[:] = 0.0
+        st[5], st[6] = ax1, ay1
+        st[7] = _initial_step(p, balls, ax1, ay1, t_end, rtol, atol)
+        cnt[0] = 2
+    t, x, y, vx, vy, h = st[0], st[1], st[2], st[3], st[4], st[7]
+    n_rhs, n_acc, n_rej = cnt[0], cnt[1], cnt[2]
     status = STATUS_OK
     # K1 = f(t, y): velocities and accelerations of the current state (FSAL).
-    k1x, k1y, k1vx, k1vy = vx, vy, ax1, ay1
-    while k < n_samples:
+    k1x, k1y, k1vx, k1vy = vx, vy, st[5], st[6]
+    while k0 < n0 or k1 < n1:
         if n_acc + n_rej >= max_steps:
             status = STATUS_MAX_STEPS
+            break
+        if t + h >= t_pause:
+            status = STATUS_PAUSED
             break
         min_step = 10.0 * (np.nextafter(t, np.inf) - t)
         ph0 = _phases(t, p)
@@ -225,30 +248,41 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
         if status != STATUS_OK:
             break
         n_acc += 1
-        # Samples inside (t, t_new]: dense output, then the right-hand side at the sample.
-        while k < n_samples:
-            ts = t_transient + k * dt
-            if ts > t_new:
-                break
-            if ts == t_new:
-                sx, sy, svx, svy = xn, yn, vxn, vyn
-                sax, say, snc = a7x, a7y, nc7
+        # Samples inside (t, t_new] of each grid: dense output, then the rhs at the sample.
+        for g in range(2):
+            kg = k0 if g == 0 else k1
+            ng = n0 if g == 0 else n1
+            out = out0 if g == 0 else out1
+            contacts = c0 if g == 0 else c1
+            while kg < ng:
+                ts = t_transient + kg * dts[g]
+                if ts > t_new:
+                    break
+                if ts == t_new:
+                    sx, sy, svx, svy = xn, yn, vxn, vyn
+                    sax, say, snc = a7x, a7y, nc7
+                else:
+                    th = (ts - t) / h
+                    w0 = th * (P[0, 0] + th * (P[0, 1] + th * (P[0, 2] + th * P[0, 3])))
+                    w2 = th * (P[2, 0] + th * (P[2, 1] + th * (P[2, 2] + th * P[2, 3])))
+                    w3 = th * (P[3, 0] + th * (P[3, 1] + th * (P[3, 2] + th * P[3, 3])))
+                    w4 = th * (P[4, 0] + th * (P[4, 1] + th * (P[4, 2] + th * P[4, 3])))
+                    w5 = th * (P[5, 0] + th * (P[5, 1] + th * (P[5, 2] + th * P[5, 3])))
+                    w6 = th * (P[6, 0] + th * (P[6, 1] + th * (P[6, 2] + th * P[6, 3])))
+                    sx = x + h * (w0 * k1x + w2 * vx3 + w3 * vx4 + w4 * vx5 + w5 * vx6 + w6 * vxn)
+                    sy = y + h * (w0 * k1y + w2 * vy3 + w3 * vy4 + w4 * vy5 + w5 * vy6 + w6 * vyn)
+                    svx = vx + h * (w0 * k1vx + w2 * a3x + w3 * a4x + w4 * a5x + w5 * a6x
+                                    + w6 * a7x)
+                    svy = vy + h * (w0 * k1vy + w2 * a3y + w3 * a4y + w4 * a5y + w5 * a6y
+                                    + w6 * a7y)
+                    sax, say, snc = _accel(ts, sx, sy, svx, svy, p, balls)
+                    cnt[3 + g] += 1
+                _store(out, contacts, kg, sx, sy, svx, svy, sax, say, snc)
+                kg += 1
+            if g == 0:
+                k0 = kg
             else:
-                th = (ts - t) / h
-                w0 = th * (P[0, 0] + th * (P[0, 1] + th * (P[0, 2] + th * P[0, 3])))
-                w2 = th * (P[2, 0] + th * (P[2, 1] + th * (P[2, 2] + th * P[2, 3])))
-                w3 = th * (P[3, 0] + th * (P[3, 1] + th * (P[3, 2] + th * P[3, 3])))
-                w4 = th * (P[4, 0] + th * (P[4, 1] + th * (P[4, 2] + th * P[4, 3])))
-                w5 = th * (P[5, 0] + th * (P[5, 1] + th * (P[5, 2] + th * P[5, 3])))
-                w6 = th * (P[6, 0] + th * (P[6, 1] + th * (P[6, 2] + th * P[6, 3])))
-                sx = x + h * (w0 * k1x + w2 * vx3 + w3 * vx4 + w4 * vx5 + w5 * vx6 + w6 * vxn)
-                sy = y + h * (w0 * k1y + w2 * vy3 + w3 * vy4 + w4 * vy5 + w5 * vy6 + w6 * vyn)
-                svx = vx + h * (w0 * k1vx + w2 * a3x + w3 * a4x + w4 * a5x + w5 * a6x + w6 * a7x)
-                svy = vy + h * (w0 * k1vy + w2 * a3y + w3 * a4y + w4 * a5y + w5 * a6y + w6 * a7y)
-                sax, say, snc = _accel(ts, sx, sy, svx, svy, p, balls)
-                n_rhs += 1
-            _store(out, contacts, k, sx, sy, svx, svy, sax, say, snc)
-            k += 1
+                k1 = kg
         t = t_new
         x, y, vx, vy = xn, yn, vxn, vyn
         k1x, k1y, k1vx, k1vy = vxn, vyn, a7x, a7y
@@ -257,81 +291,56 @@ def _dopri5(p, balls, t_transient, dt, n_samples, rtol, atol, max_steps, P, out,
                 and math.isfinite(vx) and math.isfinite(vy)):
             status = STATUS_DIVERGED
             break
-    return status, k, n_rhs, n_acc, n_rej
+    st[0], st[1], st[2], st[3], st[4] = t, x, y, vx, vy
+    st[5], st[6], st[7] = k1vx, k1vy, h
+    cnt[0], cnt[1], cnt[2] = n_rhs, n_acc, n_rej
+    ks[0], ks[1] = k0, k1
+    return status
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
+def _call(p, balls, config, st, cnt, ks, dts, ns, t_end, t_pause, outs, cons) -> int:
+    return int(_dopri5(p, balls, st, cnt, ks, config.t_transient, dts, ns, t_end, t_pause,
+                       config.rtol, config.atol, config.max_steps, _P, outs[0], cons[0], outs[1],
+                       cons[1]))
 
 
-@dataclass(frozen=True, eq=False)
-class Trajectory:
-    """The kept samples of one run (dimensionless), with the integrator's statistics.
-
-    ``ax`` is X″ evaluated from the right-hand side at each sample: the vertical acceleration
-    the paper analyses. ``contacts[k]`` is the number of balls with δ̃ > 0 at sample k. On
-    failure (``success=False``) the arrays hold the samples reached before the failure
-    (``n_valid`` of them) followed by NaN.
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    ax: np.ndarray
-    ay: np.ndarray
-    contacts: np.ndarray
-    success: bool
-    status: int
-    message: str
-    n_valid: int
-    n_rhs: int
-    n_steps: int
-    n_rejected: int
-    params: ModelParams = field(repr=False)
-    config: SimConfig = field(repr=False)
-
-    @property
-    def contact_loss_fraction(self) -> float:
-        """Fraction of valid samples at which no ball touches (shaft floating in the clearance)."""
-        if self.n_valid == 0:
-            return math.nan
-        return float(np.mean(self.contacts[: self.n_valid] == 0))
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        """The dimensionless sample arrays by name."""
-        return {k: getattr(self, k) for k in ("t", "x", "y", "vx", "vy", "ax", "ay", "contacts")}
-
-    def physical(self, bearing=None) -> dict[str, np.ndarray]:
-        """The samples in engineering units: t [s], x, y [µm], vx, vy [m/s], ax, ay [m/s²]."""
-        from .units import accel_si, scales, time_s
-        b = {} if bearing is None else {"bearing": bearing}
-        s = scales(**b)
-        um = s.x0 * 1e6
-        return {"t_s": time_s(self.t, **b), "x_um": self.x * um, "y_um": self.y * um,
-                "vx_m_s": self.vx * s.x0 * s.omega0, "vy_m_s": self.vy * s.x0 * s.omega0,
-                "ax_m_s2": accel_si(self.ax, **b), "ay_m_s2": accel_si(self.ay, **b)}
-
-    def table(self, bearing=None) -> dict[str, np.ndarray]:
-        """The columns of an exported trace, each quantity dimensionless and in SI units:
-        t, t_s, x, x_um, y, y_um, ax, ax_m_s2, ay, ay_m_s2, contacts."""
-        si = self.physical(bearing)
-        return {"t": self.t, "t_s": si["t_s"], "x": self.x, "x_um": si["x_um"], "y": self.y,
-                "y_um": si["y_um"], "ax": self.ax, "ax_m_s2": si["ax_m_s2"], "ay": self.ay,
-                "ay_m_s2": si["ay_m_s2"], "contacts": self.contacts}
+def _run_grids(p: np.ndarray, balls: np.ndarray, config: SimConfig, grids) -> list[tuple]:
+    """One run from rest sampled on one or two grids ``(dt, n)`` after config's transient, per
+    grid ``(out, contacts, status, samples, rhs calls, accepted, rejected)``: each grid's
+    numbers exactly (bit for bit) those of a run of its own. The step sequence does not depend
+    on the end time except for the step cut to land on it, so the run pauses before the
+    shorter grid's final step, finishes that grid from a copy of the state, and continues."""
+    dts = np.array([g[0] for g in grids] + [1.0] * (2 - len(grids)))
+    ns = np.array([g[1] for g in grids] + [0] * (2 - len(grids)), dtype=np.int64)
+    outs = [np.full((6, n), np.nan) for n in ns]
+    cons = [np.full(n, -1, dtype=np.int64) for n in ns]
+    ends = [config.t_transient + (n - 1) * dt for dt, n in grids]
+    st, cnt, ks = np.zeros(8), np.zeros(5, dtype=np.int64), np.zeros(2, dtype=np.int64)
+    if len(grids) == 1 or ends[0] == ends[1]:
+        res = [(_call(p, balls, config, st, cnt, ks, dts, ns, max(ends), math.inf, outs, cons),
+                ks, cnt)] * len(grids)
+    elif min(ends) < 1e-3:       # the first step from rest (≤ 1e-4) may be cut by that end
+        return [_run_grids(p, balls, config, [g])[0] for g in grids]
+    else:
+        short = int(ends[1] < ends[0])
+        status = _call(p, balls, config, st, cnt, ks, dts, ns, max(ends), ends[short], outs,
+                       cons)
+        res = [(status, ks, cnt)] * 2
+        if status == STATUS_PAUSED:
+            st2, cnt2, ks2 = st.copy(), cnt.copy(), ks.copy()
+            ks2[1 - short] = ns[1 - short]
+            res[short] = (_call(p, balls, config, st2, cnt2, ks2, dts, ns, ends[short],
+                                math.inf, outs, cons), ks2, cnt2)
+            ks[short] = ns[short]
+            res[1 - short] = (_call(p, balls, config, st, cnt, ks, dts, ns, max(ends), math.inf,
+                                    outs, cons), ks, cnt)
+    return [(outs[g], cons[g], status, int(k[g]), int(c[0] + c[3 + g]), int(c[1]), int(c[2]))
+            for g, (status, k, c) in enumerate(res)]
 
 
 def _run(p: np.ndarray, balls: np.ndarray, config: SimConfig):
     """Call the kernel on packed parameters (no validation: tests use it to force failures)."""
-    n = config.n_samples
-    out = np.full((6, n), np.nan)
-    contacts = np.full(n, -1, dtype=np.int64)
-    status, k, n_rhs, n_acc, n_rej = _dopri5(
-        p, balls, config.t_transient, config.dt, n, config.rtol, config.atol, config.max_steps,
-        _P, out, contacts)
-    return out, contacts, int(status), int(k), int(n_rhs), int(n_acc), int(n_rej)
+    return _run_grids(p, balls, config, [(config.dt, config.n_samples)])[0]
 
 
 def simulate(params: ModelParams | None = None, config: SimConfig | None = None) -> Trajectory:
@@ -354,7 +363,12 @@ def simulate(params: ModelParams | None = None, config: SimConfig | None = None)
         raise ValueError(f"params must be a ModelParams, got {type(params).__name__}")
     if not isinstance(config, SimConfig):
         raise ValueError(f"config must be a SimConfig, got {type(config).__name__}")
-    out, contacts, status, k, n_rhs, n_acc, n_rej = _run(pack(params), ball_table(params), config)
+    return _trajectory(params, config, _run(pack(params), ball_table(params), config))
+
+
+def _trajectory(params: ModelParams, config: SimConfig, run: tuple) -> Trajectory:
+    """The Trajectory of one grid's result of :func:`_run_grids`."""
+    out, contacts, status, k, n_rhs, n_acc, n_rej = run
     t = config.t_transient + np.arange(config.n_samples) * config.dt
     message = STATUS_MESSAGES[status]
     if status != STATUS_OK:
@@ -369,20 +383,6 @@ def simulate(params: ModelParams | None = None, config: SimConfig | None = None)
         message=message, n_valid=k, n_rhs=n_rhs, n_steps=n_acc, n_rejected=n_rej,
         params=params, config=config)
 
-
 def _warm() -> None:
     simulate(ModelParams(), SimConfig(t_transient=1.0, n_samples=100))
 
-
-def _run_stroboscopic(p: np.ndarray, balls: np.ndarray, config: SimConfig, period: float,
-                      n: int):
-    """The kernel sampled at τ_k = τ_transient + k·period, k = 0..n−1 (the stroboscopic
-    section of :mod:`bearing_app.dynamics.poincare`): config's transient and tolerances, its
-    sampling step and length replaced. The dense output is evaluated inside the steps exactly as
-    for the regular samples, so the steps themselves are those of any run with this end time."""
-    out = np.full((6, n), np.nan)
-    contacts = np.full(n, -1, dtype=np.int64)
-    status, k, n_rhs, n_acc, n_rej = _dopri5(
-        p, balls, config.t_transient, period, n, config.rtol, config.atol, config.max_steps,
-        _P, out, contacts)
-    return out, int(status), int(k), int(n_acc), int(n_rej)

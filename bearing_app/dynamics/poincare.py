@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validation import check_int, check_real
-from .integrator import STATUS_MESSAGES, STATUS_OK, _readonly, _run_stroboscopic
+from .integrator import STATUS_MESSAGES, STATUS_OK, _run_grids, _trajectory
 from .model import ball_table, pack
 from .params import ModelParams, SimConfig
+from .trajectory import Trajectory, _readonly
 
-__all__ = ["poincare_section", "PoincareSection", "count_distinct", "classify_section",
-           "section_period",
-           "MAX_REVOLUTIONS"]
+__all__ = ["poincare_section", "simulate_with_section", "PoincareSection", "count_distinct",
+           "classify_section", "section_period", "MAX_REVOLUTIONS"]
 
 MAX_REVOLUTIONS = 100_000
 
@@ -63,15 +63,38 @@ def poincare_section(params: ModelParams | None = None, config: SimConfig | None
     """
     params = ModelParams() if params is None else params
     config = SimConfig() if config is None else config
+    n = _check(params, config, n_revolutions)
+    period = 2.0 * math.pi / params.omega
+    run = _run_grids(pack(params), ball_table(params), config, [(period, n)])[0]
+    return _section(params, config, n, run)
+
+
+def simulate_with_section(params: ModelParams | None = None, config: SimConfig | None = None,
+                          n_revolutions: int = 200) -> tuple[Trajectory, PoincareSection]:
+    """``(simulate(params, config), poincare_section(params, config, n_revolutions))`` from one
+    run: one transient instead of two, and both results bit for bit those of the two calls
+    (the samples and the section points are read from the same steps' dense output)."""
+    params = ModelParams() if params is None else params
+    config = SimConfig() if config is None else config
+    n = _check(params, config, n_revolutions)
+    period = 2.0 * math.pi / params.omega
+    samples, section = _run_grids(pack(params), ball_table(params), config,
+                                  [(config.dt, config.n_samples), (period, n)])
+    return _trajectory(params, config, samples), _section(params, config, n, section)
+
+
+def _check(params, config, n_revolutions) -> int:
     if not isinstance(params, ModelParams):
         raise ValueError(f"params must be a ModelParams, got {type(params).__name__}")
     if not isinstance(config, SimConfig):
         raise ValueError(f"config must be a SimConfig, got {type(config).__name__}")
     check_real("params.omega", params.omega, 0.0, 10.0, lo_open=True)
-    n = check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
+    return check_int("n_revolutions", n_revolutions, 1, MAX_REVOLUTIONS)
+
+
+def _section(params: ModelParams, config: SimConfig, n: int, run: tuple) -> PoincareSection:
+    out, _, status, k, _, n_acc, n_rej = run
     period = 2.0 * math.pi / params.omega
-    out, status, k, n_acc, n_rej = _run_stroboscopic(pack(params), ball_table(params), config,
-                                                     period, n)
     message = STATUS_MESSAGES[status]
     if status != STATUS_OK:
         message = f"{message}: {k} of {n} revolutions reached ({n_acc} steps accepted, {n_rej} rejected)"
@@ -80,7 +103,6 @@ def poincare_section(params: ModelParams | None = None, config: SimConfig | None
                            vx=_readonly(out[2]), vy=_readonly(out[3]),
                            success=status == STATUS_OK, message=message, n_valid=k,
                            params=params, config=config)
-
 
 def count_distinct(points: np.ndarray, tol: float) -> int:
     """Number of distinct points of ``points`` (n, d) within ``tol`` (max-norm): each point
