@@ -102,10 +102,72 @@ def _serial():
     ({"speed_rpm": [0.0, 4000.0]}, "speed_rpm = 0"),
     ({"speed_rpm": [1e6]}, "speed_rpm = 1e\\+06 is outside the allowed range"),
     ({"speed_rpm": None, "load_n": [1e6]}, "load_n = 1e\\+06 is outside"),
-    ({"windows": 2}, "windows = 2"), ({"ric_um": [500.0]}, "ric_um = 500"),
+    ({"windows": 0}, "windows = 0"),
+    ({"windows": 10 ** 4}, "windows = 10000 is outside"), ({"ric_um": [500.0]}, "ric_um = 500"),
     ({"laws": ()}, "laws"), ({"n_revolutions": 0}, "n_revolutions"),
     ({"executor": object()}, "executor")])
 def test_bad_input(kw, match):
     args = dict(ric_um=[5.0], speed_rpm=[4000.0], sim=SIM, rqa=RQA, cache=None, n_revolutions=4)
     with pytest.raises(ValueError, match=match):
         ba.regime_map(**{**args, **kw})
+
+
+def _windows_ref(law, rpm, r, k):
+    """The K windows of the point, each the RQA of its slice of one longer run."""
+    from bearing_app.study.windows import analyse_windows
+    p = point_params(ba.ModelParams(), r, as_law(law), ba.Bearing())
+    p = p.replace(omega=rpm / omega_to_rpm(1.0))
+    return analyse_windows(p, SIM, RQA, windows=k, cache=None).windows
+
+
+def test_a_windowed_cell_is_the_mean_and_spread_of_its_windows():
+    m = small_map(laws=("stepped",), windows=3)
+    assert m.windows == 3
+    for i, rpm in enumerate(SPEEDS):
+        for j, r in enumerate(RIC):
+            wins = _windows_ref("stepped", rpm, r, 3)
+            for k in ("DET", "LAM", "ENTR"):
+                vals = np.array([w.measures[k] for w in wins])
+                if np.all(np.isnan(vals)):
+                    assert np.isnan(m.get("stepped", k)[i, j])
+                    continue
+                good = vals[~np.isnan(vals)]
+                assert m.get("stepped", k)[i, j] == pytest.approx(good.mean(), rel=1e-14)
+                sd = m.std("stepped", k)[i, j]
+                assert (np.isnan(sd) if len(good) < 2
+                        else sd == pytest.approx(good.std(ddof=1), rel=1e-12))
+            peaks = [w.stats["peak_m_s2"] for w in wins]
+            assert m.get("stepped", "peak_m_s2")[i, j] == pytest.approx(np.mean(peaks), rel=1e-14)
+            assert m.get("stepped", "success")[i, j] == all(w.success for w in wins)
+    assert np.all(np.isnan(small_map(laws=("stepped",)).std("stepped", "DET")))
+    with pytest.raises(ValueError, match="n_distinct.*no spread"):
+        m.std("stepped", "n_distinct")
+
+
+def test_windowed_exports_carry_the_spread():
+    m = small_map(laws=("stepped",), windows=2)
+    df = m.to_pandas()
+    assert {"DET_std", "rms_m_s2_std", "eps_std"} <= set(df.columns)
+    np.testing.assert_array_equal(df["DET_std"].to_numpy(),
+                                  m.std("stepped", "DET").ravel())
+    doc = json.loads(m.to_json())
+    assert doc["meta"]["windows"] == 2 and len(doc["std"]["stepped"]["DET"]) == 2
+    assert "DET_std" not in small_map(laws=("stepped",)).to_pandas().columns
+
+
+def test_a_windowed_sweep_on_the_map_shares_its_windows(tmp_path):
+    """With K = 2 the map's row at the base load reads the sweep's window entries, and is the
+    mean of the sweep's windows table."""
+    store = ResultCache(tmp_path)
+    base = ba.ModelParams()
+    sw = ba.sweep(RIC, ("stepped",), base=base, sim=SIM, rqa=RQA, cache=store, workers=1,
+                  windows=2)
+    f0 = ba.scales().f0
+    hits, writes = store.stats["memory_hits"], store.stats["writes"]
+    m = ba.regime_map(RIC, load_n=[base.fx * f0, 2 * base.fx * f0], laws=("stepped",),
+                      base=base, sim=SIM, rqa=RQA, cache=store, n_revolutions=4, windows=2)
+    assert store.stats["memory_hits"] - hits >= 2 * len(RIC)
+    # written: the other row's 2 × 3 windows and the 2 × 3 sections, nothing for the base row
+    assert store.stats["writes"] - writes == 2 * len(RIC) + 2 * len(RIC)
+    det = sw.windows["DET"].reshape(len(RIC), 2)
+    np.testing.assert_allclose(m.get("stepped", "DET")[0], np.nanmean(det, axis=1), rtol=1e-14)

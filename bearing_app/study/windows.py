@@ -40,7 +40,7 @@ from .point import (PointResult, analyse_samples, failed_point, get_point, point
                     put_point, resolve_cache)
 
 __all__ = ["WindowsResult", "analyse_windows", "check_windows", "check_surrogates",
-           "SURROGATE_MAX_ITER"]
+           "SURROGATE_MAX_ITER", "window_keys", "window_points"]
 
 #: iAAFT rounds per surrogate at most in a sweep (docs/rqa.md §5: the spectrum is within ≈ 7 % at
 #: 100 rounds for the impacting bearing, ≈ 5 % at the fixed point after ≈ 500, for 5× the time).
@@ -75,6 +75,29 @@ def _window_inputs(base: dict, k: int, final: bool) -> tuple[str, dict]:
     return "window", {**base, "window": k, "final": final}
 
 
+def window_keys(base: dict, n_win: int) -> list[tuple[str, dict]]:
+    """The cache (kind, inputs) of each of the K windows of the point whose
+    :func:`~bearing_app.study.point.point_inputs` are ``base``."""
+    return [_window_inputs(base, k, k == n_win - 1) for k in range(n_win)]
+
+
+def window_points(tr, params: ModelParams, settings: RQASettings, bearing: Bearing,
+                  n_win: int, need) -> list:
+    """The PointResult of each window k of the run ``tr`` (K·n samples) with ``need[k]``,
+    None for the others; a window the run did not reach is a failed point."""
+    n = tr.config.n_samples // n_win
+    ax, contacts = np.asarray(tr.ax), np.asarray(tr.contacts)
+    out = []
+    for k in range(n_win):
+        valid = tr.success if n_win == 1 else tr.n_valid >= (k + 1) * n
+        sl = slice(k * n, (k + 1) * n)
+        out.append(None if not need[k] else
+                   analyse_samples(np.ascontiguousarray(ax[sl]), contacts[sl], params, settings,
+                                   bearing) if valid
+                   else failed_point(params, f"simulation failed: {tr.message}"))
+    return out
+
+
 def _surrogate_seed(seed: int, kind: str, inputs: dict, k: int) -> int:
     word = int(make_key(kind, inputs)[:15], 16)
     state = np.random.SeedSequence([seed, k, word]).generate_state(2, np.uint32)
@@ -92,7 +115,7 @@ def analyse_windows(params: ModelParams, sim: SimConfig, settings: RQASettings, 
     seed = check_seed(seed)
     store = resolve_cache(cache)
     base = point_inputs(params, sim, settings, bearing)
-    keys = [_window_inputs(base, k, k == n_win - 1) for k in range(n_win)]
+    keys = window_keys(base, n_win)
     sur_keys = [(kind, {**inp, "surrogates": n_sur, "seed": seed,
                         "max_iter": SURROGATE_MAX_ITER}) for kind, inp in keys]
 
@@ -125,14 +148,13 @@ def _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got,
     n_win, n = len(keys), sim.n_samples
     run = sim if n_win == 1 else sim.replace(n_samples=n_win * n)
     tr = simulate(params, run)
-    ax, contacts = np.asarray(tr.ax), np.asarray(tr.contacts)
+    ax = np.asarray(tr.ax)
+    fresh = window_points(tr, params, settings, bearing, n_win, [g is None for g in got])
     for k, (kind, inp) in enumerate(keys):
         valid = tr.success if n_win == 1 else tr.n_valid >= (k + 1) * n
         sl = slice(k * n, (k + 1) * n)
         if got[k] is None:
-            got[k] = (analyse_samples(np.ascontiguousarray(ax[sl]), contacts[sl], params,
-                                      settings, bearing) if valid
-                      else failed_point(params, f"simulation failed: {tr.message}"))
+            got[k] = fresh[k]
             if store is not None:
                 put_point(store, kind, inp, got[k])
         if n_sur and sur[k] is None:
