@@ -28,6 +28,8 @@ from .downloads import Downloads
 from .focus_view import FocusView
 from . import notebook
 from .input_widgets import UrlSync
+from .maps_state import MapState
+from .maps_view import MapsView
 from .point_views import RecurrenceView, RQATable, TraceView
 from .state import AppState
 from .sweep_view import SweepView
@@ -66,6 +68,7 @@ class BearingApp(pn.viewable.Viewer):
         self.rqa = RQATable(state, page)
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         self.sweep = SweepView(state, page)
+        self.maps = MapsView(MapState(state), page)
         self.error_box = page.watch_text(alert("danger"), lambda e: e, state.param.error)
         self.controls = Controls(state, page)
         self.downloads = Downloads(state)
@@ -75,6 +78,7 @@ class BearingApp(pn.viewable.Viewer):
             # a closed tab: no more sends to its socket, and its sweep stops
             quiet_closed_pages()
             page.on_close.append(state.close)
+            page.on_close.append(self.maps.maps.close)
             page.doc.on_session_destroyed(lambda session_context: self.close())
         if start_sweep:
             if page.served:
@@ -101,6 +105,7 @@ class BearingApp(pn.viewable.Viewer):
         """The page is gone: stop its sweep and send it nothing more."""
         self.page.close()
         self.state.close()
+        self.maps.maps.close()
 
     # --- results → views --------------------------------------------------------------------
     def _on_results(self, *events):
@@ -146,7 +151,7 @@ class BearingApp(pn.viewable.Viewer):
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
         main = [self.error_box, trace_caption, top, *self.recurrence.parts, self.rqa,
-                self.sweep, self.downloads]
+                self.sweep, self.downloads, self.maps]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(
@@ -155,5 +160,5 @@ class BearingApp(pn.viewable.Viewer):
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:
             # not Location.sync: it drops a link's refused values without a word
-            self.url = UrlSync(self.state, pn.state.location)
+            self.url = UrlSync(self.state, pn.state.location, self.maps.maps)
         return template

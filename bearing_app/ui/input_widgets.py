@@ -143,15 +143,19 @@ def text_input(state: AppState, name: str, **kw):
 
 
 class UrlSync:
-    """The page's query string ↔ the controls of ``state`` (see the module docstring)."""
+    """The page's query string ↔ the controls of ``state`` and of ``others`` (more param
+    states with ``control_names()`` and ``input_error``, e.g. a section's); see the module
+    docstring."""
 
-    def __init__(self, state: AppState, location):
+    def __init__(self, state: AppState, location, *others):
         self.state, self.location = state, location
-        self.names = state.control_names()
+        self.states = (state, *others)
+        self.names = [n for s in self.states for n in s.control_names()]
         self._named: set[str] = set()      # controls the link carried: they stay in the URL
         self._writing = False
         self._read(location.search)
-        state.param.watch(self._on_state, self.names)
+        for s in self.states:
+            s.param.watch(self._on_state, s.control_names())
         # the browser reports its address once the page is up (and on navigation)
         location.param.watch(self._on_search, "search")
         self._write()
@@ -159,6 +163,10 @@ class UrlSync:
     def _read(self, search: str) -> None:
         query = dict(urllib.parse.parse_qsl((search or "").lstrip("?"), keep_blank_values=True))
         self._named |= {k for k in query if k in self.names}
+        for other in self.states[1:]:
+            own = {k: query.pop(k) for k in list(query) if k in other.control_names()}
+            if own:
+                inputs.apply(other, own, text=True, link=True)
         inputs.apply(self.state, query, text=True, link=True)
 
     def _on_search(self, event) -> None:
@@ -172,8 +180,8 @@ class UrlSync:
 
     def query(self) -> dict[str, str]:
         """The URL's query: every control that differs from its default or that the link named."""
-        s = self.state
-        return {n: inputs.to_text(s.param[n], getattr(s, n)) for n in self.names
+        return {n: inputs.to_text(s.param[n], getattr(s, n)) for s in self.states
+                for n in s.control_names()
                 if n in self._named or getattr(s, n) != s.param[n].default}
 
     def _write(self) -> None:
