@@ -2,8 +2,8 @@
 law, and the bifurcation diagram over RIC, in a collapsed card built when first opened.
 
 Plain Bokeh figures built once and updated in place, like every live view of the app
-(benchmarks/maps_marker.py: moving the current point's marker costs ~0.1 ms as one data
-source's new data, against ~10–40 ms through a HoloViews stream). The map is an ``image``
+(benchmarks/maps_marker.py: moving the current point's marker costs 0.05 ms as one data
+source's new data, against 16–90 ms through a HoloViews stream, server side). The map is an ``image``
 glyph over the grid's cells with a colour bar; the current point a cross whose one-row source
 follows the RIC slider and the speed or load, in the update's second message and only while the
 section is open; the bifurcation diagram the section points (x, µm) against RIC with a dashed
@@ -164,11 +164,11 @@ class MapsView(pn.viewable.Viewer):
         m, page = self.maps, self._page
         self.figures = f = MapFigures(self.app.bearing.limiting_speed_rpm)
         f.map.on_event(Tap, self._on_tap)
-        quantity = link(W.Select(name="Quantity", value=m.map_quantity, width=200,
+        quantity = link(W.Select(label="Quantity", value=m.map_quantity, width=200,
                                  options={v: k for k, v in QUANTITY_LABELS.items()}),
                         m, "map_quantity")
-        axis = W.RadioButtonGroup.from_param(m.param.map_axis, button_type="primary",
-                                             button_style="outline", width=140,
+        axis = W.RadioButtonGroup.from_param(m.param.map_axis, color="primary",
+                                             variant="outline", width=140,
                                              margin=(26, 10, 5, 10))
         fixed = {"sizing_mode": "fixed", "height": 64}
         speed = pn.Row(number(m, "map_speed_lo", width=130), number(m, "map_speed_hi", width=130),
@@ -179,9 +179,9 @@ class MapsView(pn.viewable.Viewer):
                       **fixed)
         size = pn.Row(number(m, "map_ric_n", width=120), number(m, "map_axis_n", width=170),
                       width=320, **fixed)
-        compute = W.Button(name="Compute", button_type="primary", width=100,
+        compute = W.Button(label="Compute", color="primary", width=100,
                            margin=(26, 10, 5, 10), on_click=lambda e: m.compute())
-        cancel = W.Button(name="Cancel", width=90, margin=(26, 10, 5, 10),
+        cancel = W.Button(label="Cancel", width=90, margin=(26, 10, 5, 10),
                           on_click=lambda e: m.cancel(),
                           disabled=pn.bind(lambda r: not r, m.param.map_running))
         self.progress = W.Progress(value=0, max=100, width=220, margin=(34, 10, 5, 10),
