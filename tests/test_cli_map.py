@@ -46,6 +46,18 @@ def test_map_over_load_as_json(tmp_path):
     assert doc["meta"]["base"]["omega"] == pytest.approx(ba.dynamics.units.rpm_to_omega(6000))
 
 
+def test_map_over_windows_carries_the_spread(tmp_path):
+    out = tmp_path / "map.csv"
+    assert main(["map", "--ric-um", "10,40", "--speed-rpm", "4000,8000", "--laws", "stepped",
+                 "--revolutions", "4", "--windows", "2", *SMALL, "--quiet", "-o", str(out)]) == 0
+    df = pd.read_csv(out, comment="#")
+    ref = ba.regime_map([10.0, 40.0], speed_rpm=[4000.0, 8000.0], laws=("stepped",),
+                        base=to_model(DEFAULT.operating), sim=SIM, rqa=DEFAULT.rqa,
+                        n_revolutions=4, windows=2, cache=None)
+    np.testing.assert_allclose(df["DET_std"].to_numpy(), ref.std("stepped", "DET").ravel(),
+                               rtol=1e-11)
+
+
 def test_bifurcation_csv(tmp_path, capsys):
     out = tmp_path / "bif.csv"
     assert main(["bifurcation", "--ric-um", "5:45:20", "--revolutions", "6", *SMALL,
@@ -72,6 +84,8 @@ def test_bifurcation_csv(tmp_path, capsys):
     (["--ric-um", "5,6", "--speed-rpm", "4000,5000", "--scheduler", "tcp://x:1",
       "--workers", "2"], "--scheduler and --workers"),
     (["--ric-um", "5,6", "--speed-rpm", "4000,5000", "--load-x-n", "100"], "--load-x-n"),
+    (["--ric-um", "5,6", "--speed-rpm", "4000,5000", "--windows", "0"], "--windows"),
+    (["--ric-um", "5,6", "--speed-rpm", "4000,5000", "--windows", "100000"], "--windows"),
 ])
 def test_map_bad_input_exits_2_naming_the_option(argv, option, tmp_path, capsys):
     out = tmp_path / "map.csv"

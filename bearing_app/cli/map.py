@@ -17,6 +17,8 @@ MAPPED = (*SWEPT, "speed_rpm", "load_x_n")
 
 
 def add_parser(sub) -> None:
+    from ..study.presets import WINDOWS_SPEC
+    from ._options import number_type, spec_range
     from .sweep import _laws_help, _parse_laws
 
     p = sub.add_parser("map", help="RQA, vibration and Poincaré points over clearance × speed "
@@ -40,6 +42,12 @@ def add_parser(sub) -> None:
                    help="shaft revolutions of each point's section, default 32")
     g.add_argument("--tol-um", type=float, default=None, metavar="UM",
                    help="two section points closer than this in x and y are one, default 0.02")
+    g.add_argument("--windows", type=number_type("--windows", WINDOWS_SPEC), default=1,
+                   metavar="K",
+                   help=f"{WINDOWS_SPEC.label}: consecutive windows of --n-samples after one "
+                        f"transient, range {spec_range(WINDOWS_SPEC)} with K × n-samples within "
+                        "--n-samples' range, default 1. K > 1: each cell is the mean over the "
+                        "windows, and the output carries each quantity's spread (QUANTITY_std)")
     add_model_args(p, exclude=MAPPED, damping_law=False)
     for opt in ("--damping-ns-m", "--damping-law", "--load-x-n"):
         p.add_argument(opt, action=Refuse, dest="_refused",
@@ -93,6 +101,8 @@ def run(args) -> int:
     check_vectors(settings.check_length(config.n_samples), settings,
                   f"--n-samples {config.n_samples}",
                   lambda most: f"give at most --n-samples {most} (each point is one RQA)")
+    from .sweep import _check_windows
+    _check_windows(args, config)
     n = DEFAULT_MAP_REVOLUTIONS if args.revolutions is None else args.revolutions
     tol = DEFAULT_TOL_UM if args.tol_um is None else args.tol_um
     laws = DEFAULT_LAWS if args.laws is None else args.laws
@@ -102,7 +112,7 @@ def run(args) -> int:
     try:
         with open_executor(args) as executor:
             res = _run_map(regime_map, ric, grid_kw, laws, base, config, settings, executor,
-                           bar, open_cache(args), n, tol)
+                           bar, open_cache(args), n, tol, args.windows)
     finally:
         if bar is not None:
             bar.close()
@@ -117,11 +127,11 @@ def run(args) -> int:
 
 
 def _run_map(regime_map, ric, grid_kw, laws, base, config, settings, executor, bar, cache, n,
-             tol):
+             tol, windows):
     try:
         return regime_map(ric, **grid_kw, laws=laws, base=base, sim=config, rqa=settings,
                           executor=executor, progress=bar, cache=cache, n_revolutions=n,
-                          tol_um=tol)
+                          tol_um=tol, windows=windows)
     except ValueError as exc:
         msg = str(exc)
         for api, opt in (("n_revolutions", "--revolutions"), ("tol_um", "--tol-um")):

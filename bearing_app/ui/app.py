@@ -8,6 +8,7 @@ displays in Jupyter):
 * :class:`~.point_views.TraceView`, :class:`~.point_views.RecurrenceView` (with the tabs) and
   :class:`~.point_views.RQATable` — the current point;
 * :class:`~.sweep_view.SweepView` — the quantifiers against clearance;
+* :class:`~.maps_view.MapsView` — regime map and bifurcation diagram, computed when opened;
 * :class:`~.downloads.Downloads` — the files.
 
 The figures are built once and updated in place; the changes of one update go to the browser
