@@ -119,12 +119,14 @@ def _initial_step(p, balls, ax1, ay1, t_end, rtol, atol):
 
 @numba.njit(int64(float64[::1], float64[:, ::1], float64[::1], int64[::1], int64[::1], float64,
                   float64[::1], int64[::1], float64, float64, float64, float64, int64,
-                  float64[:, ::1], float64[:, ::1], int64[::1], float64[:, ::1], int64[::1]),
+                  float64[:, ::1], float64[:, ::1], int64[::1]),
             cache=True, nogil=True)
 def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, atol, max_steps,
-            P, out0, c0, out1, c1):
+            P, out, contacts):
     """Integrate towards ``t_end``, writing sample k of grid g (τ = τ_transient + k·dts[g],
-    k < ns[g]) into rows (x, y, vx, vy, ax, ay) of ``out0`` / ``out1``; returns the status.
+    k < ns[g]) into rows (x, y, vx, vy, ax, ay) of ``out``, column k for grid 0 and ns[0] + k
+    for grid 1 (one array: choosing between two per step costs ~20 % of the run); returns the
+    status.
 
     Resumable: ``st`` = (t, x, y, x′, y′, x″, y″, h) is the state at a step's start, ``cnt`` =
     (rhs calls of the steps, accepted, rejected, rhs calls of grid 0's samples, of grid 1's),
@@ -135,14 +137,15 @@ def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, a
     """
     k0, k1 = ks[0], ks[1]
     n0, n1 = ns[0], ns[1]
+    dt0, dt1 = dts[0], dts[1]
     if cnt[0] == 0:
         ax1, ay1, nc = _accel(0.0, 0.0, 0.0, 0.0, 0.0, p, balls)
         # Samples at the initial instant (only when there is no transient).
-        while k0 < n0 and t_transient + k0 * dts[0] <= 0.0:
-            _store(out0, c0, k0, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
+        while k0 < n0 and t_transient + k0 * dt0 <= 0.0:
+            _store(out, contacts, k0, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
             k0 += 1
-        while k1 < n1 and t_transient + k1 * dts[1] <= 0.0:
-            _store(out1, c1, k1, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
+        while k1 < n1 and t_transient + k1 * dt1 <= 0.0:
+            _store(out, contacts, n0 + k1, 0.0, 0.0, 0.0, 0.0, ax1, ay1, nc)
             k1 += 1
         ks[0], ks[1] = k0, k1
         cnt[0] = 1
@@ -153,7 +156,7 @@ def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, a
         st[7] = _initial_step(p, balls, ax1, ay1, t_end, rtol, atol)
         cnt[0] = 2
     t, x, y, vx, vy, h = st[0], st[1], st[2], st[3], st[4], st[7]
-    n_rhs, n_acc, n_rej = cnt[0], cnt[1], cnt[2]
+    n_rhs, n_acc, n_rej, m0, m1 = cnt[0], cnt[1], cnt[2], cnt[3], cnt[4]
     status = STATUS_OK
     # K1 = f(t, y): velocities and accelerations of the current state (FSAL).
     k1x, k1y, k1vx, k1vy = vx, vy, st[5], st[6]
@@ -249,13 +252,13 @@ def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, a
             break
         n_acc += 1
         # Samples inside (t, t_new] of each grid: dense output, then the rhs at the sample.
-        for g in range(2):
+        for g in range(1 if k1 >= n1 else 2):      # grid 1 only while it has samples to take
             kg = k0 if g == 0 else k1
             ng = n0 if g == 0 else n1
-            out = out0 if g == 0 else out1
-            contacts = c0 if g == 0 else c1
+            dtg = dt0 if g == 0 else dt1
+            col = 0 if g == 0 else n0
             while kg < ng:
-                ts = t_transient + kg * dts[g]
+                ts = t_transient + kg * dtg
                 if ts > t_new:
                     break
                 if ts == t_new:
@@ -276,8 +279,11 @@ def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, a
                     svy = vy + h * (w0 * k1vy + w2 * a3y + w3 * a4y + w4 * a5y + w5 * a6y
                                     + w6 * a7y)
                     sax, say, snc = _accel(ts, sx, sy, svx, svy, p, balls)
-                    cnt[3 + g] += 1
-                _store(out, contacts, kg, sx, sy, svx, svy, sax, say, snc)
+                    if g == 0:
+                        m0 += 1
+                    else:
+                        m1 += 1
+                _store(out, contacts, col + kg, sx, sy, svx, svy, sax, say, snc)
                 kg += 1
             if g == 0:
                 k0 = kg
@@ -293,15 +299,14 @@ def _dopri5(p, balls, st, cnt, ks, t_transient, dts, ns, t_end, t_pause, rtol, a
             break
     st[0], st[1], st[2], st[3], st[4] = t, x, y, vx, vy
     st[5], st[6], st[7] = k1vx, k1vy, h
-    cnt[0], cnt[1], cnt[2] = n_rhs, n_acc, n_rej
+    cnt[0], cnt[1], cnt[2], cnt[3], cnt[4] = n_rhs, n_acc, n_rej, m0, m1
     ks[0], ks[1] = k0, k1
     return status
 
 
-def _call(p, balls, config, st, cnt, ks, dts, ns, t_end, t_pause, outs, cons) -> int:
+def _call(p, balls, config, st, cnt, ks, dts, ns, t_end, t_pause, out, contacts) -> int:
     return int(_dopri5(p, balls, st, cnt, ks, config.t_transient, dts, ns, t_end, t_pause,
-                       config.rtol, config.atol, config.max_steps, _P, outs[0], cons[0], outs[1],
-                       cons[1]))
+                       config.rtol, config.atol, config.max_steps, _P, out, contacts))
 
 
 def _run_grids(p: np.ndarray, balls: np.ndarray, config: SimConfig, grids) -> list[tuple]:
@@ -312,30 +317,31 @@ def _run_grids(p: np.ndarray, balls: np.ndarray, config: SimConfig, grids) -> li
     shorter grid's final step, finishes that grid from a copy of the state, and continues."""
     dts = np.array([g[0] for g in grids] + [1.0] * (2 - len(grids)))
     ns = np.array([g[1] for g in grids] + [0] * (2 - len(grids)), dtype=np.int64)
-    outs = [np.full((6, n), np.nan) for n in ns]
-    cons = [np.full(n, -1, dtype=np.int64) for n in ns]
+    out = np.full((6, ns[0] + ns[1]), np.nan)
+    cons = np.full(ns[0] + ns[1], -1, dtype=np.int64)
     ends = [config.t_transient + (n - 1) * dt for dt, n in grids]
     st, cnt, ks = np.zeros(8), np.zeros(5, dtype=np.int64), np.zeros(2, dtype=np.int64)
     if len(grids) == 1 or ends[0] == ends[1]:
-        res = [(_call(p, balls, config, st, cnt, ks, dts, ns, max(ends), math.inf, outs, cons),
+        res = [(_call(p, balls, config, st, cnt, ks, dts, ns, max(ends), math.inf, out, cons),
                 ks, cnt)] * len(grids)
     elif min(ends) < 1e-3:       # the first step from rest (≤ 1e-4) may be cut by that end
         return [_run_grids(p, balls, config, [g])[0] for g in grids]
     else:
         short = int(ends[1] < ends[0])
-        status = _call(p, balls, config, st, cnt, ks, dts, ns, max(ends), ends[short], outs,
+        status = _call(p, balls, config, st, cnt, ks, dts, ns, max(ends), ends[short], out,
                        cons)
         res = [(status, ks, cnt)] * 2
         if status == STATUS_PAUSED:
             st2, cnt2, ks2 = st.copy(), cnt.copy(), ks.copy()
             ks2[1 - short] = ns[1 - short]
             res[short] = (_call(p, balls, config, st2, cnt2, ks2, dts, ns, ends[short],
-                                math.inf, outs, cons), ks2, cnt2)
+                                math.inf, out, cons), ks2, cnt2)
             ks[short] = ns[short]
             res[1 - short] = (_call(p, balls, config, st, cnt, ks, dts, ns, max(ends), math.inf,
-                                    outs, cons), ks, cnt)
-    return [(outs[g], cons[g], status, int(k[g]), int(c[0] + c[3 + g]), int(c[1]), int(c[2]))
-            for g, (status, k, c) in enumerate(res)]
+                                    out, cons), ks, cnt)
+    cols = [slice(0, ns[0]), slice(ns[0], ns[0] + ns[1])]
+    return [(out[:, cols[g]], cons[cols[g]], status, int(k[g]), int(c[0] + c[3 + g]), int(c[1]),
+             int(c[2])) for g, (status, k, c) in enumerate(res)]
 
 
 def _run(p: np.ndarray, balls: np.ndarray, config: SimConfig):
