@@ -147,11 +147,10 @@ class MapsView(pn.viewable.Viewer):
 
     # --- open / close -------------------------------------------------------------------------
     def _on_collapsed(self, event) -> None:
-        with self._page.update():
-            self.label.text = f"{'▸' if event.new else '▾'} Maps: regime map and bifurcation " \
-                              "diagram"
-            if not event.new and not self.holder.objects:
-                self.holder.objects = self._build()
+        text = f"{'▸' if event.new else '▾'} Maps: regime map and bifurcation diagram"
+        self._page.run(lambda: setattr(self.label, "text", text))   # on the session's loop
+        if not event.new and not self.holder.objects:
+            self.holder.objects = self._build()
         if self.maps.map_open == event.new:       # the card's state → the control (and URL)
             self.maps.map_open = not event.new
 
