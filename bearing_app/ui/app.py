@@ -8,6 +8,7 @@ displays in Jupyter):
 * :class:`~.point_views.TraceView`, :class:`~.point_views.RecurrenceView` (with the tabs) and
   :class:`~.point_views.RQATable` — the current point;
 * :class:`~.sweep_view.SweepView` — the quantifiers against clearance;
+* :class:`~.maps_view.MapsView` — regime map and bifurcation diagram, computed when opened;
 * :class:`~.downloads.Downloads` — the files.
 
 The figures are built once and updated in place; the changes of one update go to the browser
@@ -28,6 +29,8 @@ from .downloads import Downloads
 from .focus_view import FocusView
 from . import notebook
 from .input_widgets import UrlSync
+from .maps_state import MapState
+from .maps_view import MapsView
 from .point_views import RecurrenceView, RQATable, TraceView
 from .state import AppState
 from .sweep_view import SweepView
@@ -66,6 +69,7 @@ class BearingApp(pn.viewable.Viewer):
         self.rqa = RQATable(state, page)
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         self.sweep = SweepView(state, page)
+        self.maps = MapsView(MapState(state), page)
         self.error_box = page.watch_text(alert("danger"), lambda e: e, state.param.error)
         self.controls = Controls(state, page)
         self.downloads = Downloads(state)
@@ -75,6 +79,7 @@ class BearingApp(pn.viewable.Viewer):
             # a closed tab: no more sends to its socket, and its sweep stops
             quiet_closed_pages()
             page.on_close.append(state.close)
+            page.on_close.append(self.maps.maps.close)
             page.doc.on_session_destroyed(lambda session_context: self.close())
         if start_sweep:
             if page.served:
@@ -101,6 +106,7 @@ class BearingApp(pn.viewable.Viewer):
         """The page is gone: stop its sweep and send it nothing more."""
         self.page.close()
         self.state.close()
+        self.maps.maps.close()
 
     # --- results → views --------------------------------------------------------------------
     def _on_results(self, *events):
@@ -146,7 +152,7 @@ class BearingApp(pn.viewable.Viewer):
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
         main = [self.error_box, trace_caption, top, *self.recurrence.parts, self.rqa,
-                self.sweep, self.downloads]
+                self.sweep, self.downloads, self.maps]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(
@@ -155,5 +161,5 @@ class BearingApp(pn.viewable.Viewer):
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:
             # not Location.sync: it drops a link's refused values without a word
-            self.url = UrlSync(self.state, pn.state.location)
+            self.url = UrlSync(self.state, pn.state.location, self.maps.maps)
         return template
