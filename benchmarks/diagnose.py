@@ -30,6 +30,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 import bearing_app as ba  # noqa: E402
 from bearing_app.study.cache import ResultCache  # noqa: E402
 from bearing_app.study.diagnose import window_quantifiers, to_model_grid  # noqa: E402
+from bearing_app.study.diagnosis import posterior_summary  # noqa: E402
 from bearing_app.study.presets import DEFAULT  # noqa: E402
 
 SPEEDS = (7200.0, 8060.0)
@@ -47,11 +48,16 @@ def accuracy(n_seeds: int, cache) -> dict:
         t = m.answer.reveal()
         d = _diagnose(m, m.speed_rpm, t["law"], cache)
         lo, hi = d.interval_um
+        # the untempered interval, from the same log-likelihood (docs/diagnose.md §3.1)
+        prior = np.full(d.grid_um.size, 1.0 / d.grid_um.size)
+        lo1, hi1 = posterior_summary(d.grid_um, d.log_likelihood, prior)["interval_um"]
+        lam = d.calibration["applied"]
         rows.append({"seed": seed, "ric": t["ric_um"], "law": t["law"],
                      "noise": t["noise_rms_fraction"], "map": d.map_um, "lo": lo, "hi": hi,
-                     "in_range": d.in_range, "p": d.fit_p})
+                     "lo1": lo1, "hi1": hi1, "lam": lam, "in_range": d.in_range, "p": d.fit_p})
         print(f"seed {seed:3d} {t['law']:8s} noise {100 * t['noise_rms_fraction']:4.1f} % "
-              f"RIC {t['ric_um']:5.1f} µm  MAP {d.map_um:5.1f}  90 % [{lo:5.1f}, {hi:5.1f}]  "
+              f"RIC {t['ric_um']:5.1f} µm  MAP {d.map_um:5.1f}  90 % [{lo:5.1f}, {hi:5.1f}] "
+              f"(λ {lam:.3g}; untempered [{lo1:5.1f}, {hi1:5.1f}])  "
               f"{'in' if d.in_range else 'OUT'} (p {d.fit_p:.2g})", flush=True)
     return rows
 
@@ -112,12 +118,19 @@ def main(argv=None) -> int:
     covered = [r["lo"] <= r["ric"] <= r["hi"] for r in rows]
     in_rng = [r["in_range"] for r in rows]
     cov_in = [c for c, i in zip(covered, in_rng) if i]
+    cov1_in = [r["lo1"] <= r["ric"] <= r["hi1"] for r in rows if r["in_range"]]
+    width = [r["hi"] - r["lo"] for r in rows if r["in_range"]]
+    width1 = [r["hi1"] - r["lo1"] for r in rows if r["in_range"]]
     by_law = {law: [abs(r["map"] - r["ric"]) for r in rows if r["law"] == law and r["in_range"]]
               for law in ("constant", "stepped")}
     print()
     print(f"records: {len(rows)}; in range at the true speed: {sum(in_rng)} ({100 * np.mean(in_rng):.0f} %)")
     print(f"coverage of the 90 % interval: {100 * np.mean(cov_in):.0f} % of the in-range records "
-          f"({sum(cov_in)}/{len(cov_in)}); {100 * np.mean(covered):.0f} % of all")
+          f"({sum(cov_in)}/{len(cov_in)}); {100 * np.mean(covered):.0f} % of all; median width "
+          f"{statistics.median(width):.2f} µm; λ {min(r['lam'] for r in rows):.3g}–"
+          f"{max(r['lam'] for r in rows):.3g}")
+    print(f"untempered (λ = 1): {100 * np.mean(cov1_in):.0f} % of the in-range records "
+          f"({sum(cov1_in)}/{len(cov1_in)}); median width {statistics.median(width1):.2f} µm")
     print(f"median |MAP − truth| (in range): {statistics.median(err):.2f} µm "
           f"(constant {statistics.median(by_law['constant']) if by_law['constant'] else float('nan'):.2f}, "
           f"stepped {statistics.median(by_law['stepped']) if by_law['stepped'] else float('nan'):.2f}); "

@@ -25,9 +25,8 @@ def _diag(x, cache, fs=FS, **kw):
 
 def test_known_clearances_are_found(cache):
     """Noise-free records at clearances between grid points: most are in range, the MAP is
-    within a few µm (a blind guess is off by 12.5 µm in the median) and the interval holds the
-    truth in about half of them or more (its measured coverage is below its nominal 90 %,
-    docs/diagnose.md §5)."""
+    within a few µm (a blind guess is off by 12.5 µm in the median) and the calibrated interval
+    holds the truth in most of them (docs/diagnose.md §3.1; 8 records cannot show 90 %)."""
     rng = np.random.default_rng(0)
     errs, hits, in_range, n = [], 0, 0, 8
     for seed in range(n):
@@ -39,7 +38,7 @@ def test_known_clearances_are_found(cache):
         in_range += d.in_range
         hits += d.in_range and d.interval_um[0] <= ric <= d.interval_um[1]
         errs.append(abs(d.map_um - ric))
-    assert in_range >= 6 and hits >= 4 and np.median(errs) < 3.0, (in_range, hits, errs)
+    assert in_range >= 6 and hits >= 5 and np.median(errs) < 3.0, (in_range, hits, errs)
 
 
 def test_a_sine_and_white_noise_are_out_of_range(cache):

@@ -8,10 +8,13 @@ Data only. Two sources, cited next to the numbers:
   the SKF and NSK catalogues' deep-groove chapters. The 6309 row (40 < d ≤ 50) equals the
   paper's Table II (:mod:`bearing_app.study.classes`), which is how the two are checked.
 * **Internal geometry** (number of balls Z, ball diameter D, pitch diameter d_p) is rarely
-  published; only bearings with a stated source are listed: the 6309 of the paper
+  published; it is given only where a source states it: the 6309 of the paper
   (docs/model.md §1), and the SKF 6205-2RS JEM and 6203-2RS JEM of the Case Western Reserve
   University Bearing Data Center (drive-end and fan-end bearings of its test rig, dimensions in
-  inches converted at 25.4 mm).
+  inches converted at 25.4 mm). The 6206 (d = 30 mm) and the 6305 (d = 25 mm), common motor
+  bearings, are listed by bore (ISO 15 boundary dimensions) for their clearance classes; their
+  makers do not publish Z, D and d_p, so the engineer gives them (from the bearing's datasheet
+  or by counting and measuring) with :meth:`BearingType.given`.
 
 The model also needs the Hertz contact constant K_b and the supported mass, which depend on the
 groove curvatures and on the machine; only the 6309's (the paper's) are known here, so
@@ -60,12 +63,36 @@ class BearingType:
 
     name: str
     bore_mm: float
-    z: int
-    ball_diameter_mm: float
-    pitch_diameter_mm: float
+    z: int | None                      #: None where the geometry is not published
+    ball_diameter_mm: float | None
+    pitch_diameter_mm: float | None
     source: str
     k_b: float | None = None           #: Hertz constant [N/m^1.5], where published
     mass_kg: float | None = None       #: supported mass of the source's rig, where published
+
+    #: The fields :meth:`model` needs, in the order front ends ask for them.
+    SETUP = ("z", "ball_diameter_mm", "pitch_diameter_mm", "k_b", "mass_kg")
+
+    @property
+    def modelled(self) -> bool:
+        """Whether every field the model needs is known."""
+        return all(getattr(self, f) is not None for f in self.SETUP)
+
+    def given(self, **setup) -> "BearingType":
+        """This bearing with the engineer's own geometry, Hertz constant or mass (any of
+        :attr:`SETUP`; None leaves a value as it is), each checked against
+        :class:`~bearing_app.dynamics.params.Bearing`'s range."""
+        from dataclasses import replace
+        from .._fields import field_specs
+        specs = field_specs(Bearing)
+        bad = [k for k in setup if k not in self.SETUP]
+        if bad:
+            raise ValueError(f"{bad[0]} is not a bearing setting; those are {', '.join(self.SETUP)}")
+        new = {k: specs[k].check(k, v) for k, v in setup.items() if v is not None}
+        if not new:
+            return self
+        return replace(self, **new, source=self.source + "; " + ", ".join(
+            f"{k} = {v:g}" for k, v in new.items()) + " given by the user")
 
     @property
     def classes(self) -> tuple[ClearanceClass, ...]:
@@ -77,6 +104,10 @@ class BearingType:
         ``mass_kg`` default to the published ones and are required where there are none."""
         k_b = self.k_b if k_b is None else k_b
         mass_kg = self.mass_kg if mass_kg is None else mass_kg
+        geometry = [n for n in self.SETUP[:3] if getattr(self, n) is None]
+        if geometry:
+            raise ValueError(f"{', '.join(geometry)} must be given for the {self.name}: its "
+                             "internal geometry is not published (BearingType.given)")
         missing = [n for n, v in (("k_b", k_b), ("mass_kg", mass_kg)) if v is None]
         if missing:
             raise ValueError(f"{' and '.join(missing)} must be given for the {self.name}: its "
@@ -88,6 +119,8 @@ class BearingType:
 
 _CWRU = ("Case Western Reserve University Bearing Data Center, bearing specifications "
          "(https://engineering.case.edu/bearingdatacenter)")
+_ISO15 = ("bore from ISO 15:2017 boundary dimensions (d × D × B: 6206 30 × 62 × 16 mm, 6305 "
+          "25 × 62 × 17 mm); internal geometry not published")
 _D = Bearing()
 
 BEARINGS: dict[str, BearingType] = {b.name: b for b in (
@@ -95,6 +128,8 @@ BEARINGS: dict[str, BearingType] = {b.name: b for b in (
                 "the paper's 6309 (docs/model.md §1)", k_b=_D.k_b, mass_kg=_D.mass_kg),
     BearingType("6205", 25.0, 9, 0.3126 * 25.4, 1.537 * 25.4, _CWRU + ", SKF 6205-2RS JEM"),
     BearingType("6203", 17.0, 8, 0.2656 * 25.4, 1.122 * 25.4, _CWRU + ", SKF 6203-2RS JEM"),
+    BearingType("6206", 30.0, None, None, None, _ISO15),
+    BearingType("6305", 25.0, None, None, None, _ISO15),
 )}
 
 

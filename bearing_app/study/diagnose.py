@@ -17,7 +17,9 @@ speed and load, and
    shrunk, locally pooled covariance, in standardised quantifier space), turns the scores into a
    posterior (flat prior unless given), and reports MAP, the 90 % credible interval, the
    posterior mass of each clearance class, which measures carried the decision, whether the
-   windows resemble any simulated clearance at all, and a trend over blocks of windows.
+   windows resemble any simulated clearance at all, and a trend over blocks of windows;
+5. tempers the likelihood by the λ that makes the reference's own held-out runs covered by
+   their 90 % intervals 90 % of the time (:mod:`bearing_app.study.calibration`).
 """
 
 from __future__ import annotations
@@ -30,14 +32,17 @@ import numpy as np
 from .._fields import field_specs
 from .._validation import check_choice, check_int
 from ..dynamics.damping import as_law
+from ..dynamics.params import SimConfig
 from ..dynamics.units import OperatingPoint, scales, to_model
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from .bearings import BearingType, bearing_type
+from .calibration import calibrate
 from .diagnosis import Diagnosis
 from .presets import DEFAULT
 from .reference import (DEFAULT_MEASURES, DEFAULT_WINDOWS, WINDOWS, Density, build_reference,
                         check_measures)
 from .signal_checks import FS_HZ, check_signal
+from .point import resolve_cache
 from .sweep import check_grid
 
 __all__ = ["diagnose", "UNITS", "G0", "to_model_grid", "window_quantifiers",
@@ -104,6 +109,14 @@ def _check_inputs(fs_hz, speed_rpm, load_n, units, law):
     return fs_hz, op.replace(speed_rpm=speed_rpm, load_x_n=load_n), units, law
 
 
+def _sim(settings: RQASettings, dt, n_rp):
+    """The preset's simulation with ``dt`` and ``n_rp`` vectors (None: the preset's)."""
+    specs = field_specs(SimConfig)
+    n = DEFAULT.n_rp if n_rp is None else field_specs(DEFAULT)["n_rp"].check("n_rp", n_rp)
+    sim = DEFAULT.sim if dt is None else DEFAULT.sim.replace(dt=specs["dt"].check("dt", dt))
+    return sim.replace(n_samples=n + (settings.m - 1) * settings.tau)
+
+
 def _check_prior(prior, n: int) -> np.ndarray:
     if prior is None:
         return np.full(n, 1.0 / n)
@@ -115,8 +128,9 @@ def _check_prior(prior, n: int) -> np.ndarray:
 
 
 def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, law="stepped",
-             ric_um=None, windows=None, measures=None, rqa=None, prior=None,
-             trend_block: int = TREND_BLOCK, cache="default", workers=None) -> Diagnosis:
+             ric_um=None, windows=None, measures=None, rqa=None, prior=None, dt=None,
+             n_rp=None, trend_block: int = TREND_BLOCK, cache="default",
+             workers=None) -> Diagnosis:
     """A posterior over the radial internal clearance of the bearing that made ``signal``.
 
     Parameters
@@ -132,6 +146,9 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
     windows : K, windows per clearance in the reference (default 8)
     measures : the quantifiers compared (default :data:`~bearing_app.study.reference.DEFAULT_MEASURES`)
     rqa : RQASettings of the windows and the reference (default: the app's)
+    dt, n_rp : the model grid Δτ and the RQA vectors N per window (default: the app's 0.2 and
+        1500); :func:`bearing_app.dynamics.sampling.from_rate` converts a rate in kHz and a
+        window in ms to them
     prior : weights over the grid (default flat)
     trend_block : windows per block of :attr:`Diagnosis.trend`
     cache, workers : as for :func:`~bearing_app.study.sweep.sweep`
@@ -148,7 +165,7 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
     grid = _default_grid(bt) if ric_um is None else check_grid(ric_um, bt.model())
     prior_w = _check_prior(prior, grid.size)
 
-    sim = DEFAULT.sim_for(settings)
+    sim = _sim(settings, dt, n_rp)
     s = scales(model_bearing)
     fs_model = s.omega0 / sim.dt
     if fs_hz < fs_model * (1 - 1e-9):
@@ -171,13 +188,20 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
     density = Density(ref)
     yq = np.column_stack([quant[k] for k in density.names])
     ok = np.all(np.isfinite(yq), axis=1)
+    store = resolve_cache(cache)
+    n_ok = int(ok.sum())
+    cal = calibrate(ref, n_ok, store)
+    cal_block = calibrate(ref, trend_block, store) if n_ok >= 2 * trend_block else None
     inputs = {"fs_hz": fs_hz, "speed_rpm": op.speed_rpm, "load_n": op.load_x_n, "units": units,
-              "bearing": bt.name, "law": law_obj.to_dict(), "ric_um": [float(r) for r in grid],
+              "bearing": bt.name, "bearing_model": model_bearing.to_dict(),
+              "bearing_source": bt.source, "law": law_obj.to_dict(), "ric_um": [float(r) for r in grid],
               "windows": k_ref, "measures": list(names), "rqa": settings.to_dict(),
               "prior": None if prior is None else [float(p) for p in prior_w],
               "trend_block": trend_block, "n_samples": int(x.size),
-              "resampled_hz": fs_reached, "model_dt": sim.dt, "window_samples": n_win}
+              "resampled_hz": fs_reached, "model_dt": sim.dt, "window_samples": n_win,
+              "n_rp": n_win - (settings.m - 1) * settings.tau}
     return Diagnosis.from_scores(density, yq[ok], prior_w, inputs, bt.classes,
+                                 calibration=cal, block_calibration=cal_block,
                                  window_rows={k: v[ok] for k, v in quant.items()},
                                  window_index=np.flatnonzero(ok),
                                  n_dropped=int((~ok).sum()), block=trend_block,

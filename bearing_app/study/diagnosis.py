@@ -1,5 +1,8 @@
 """The result of :func:`bearing_app.study.diagnose.diagnose`: the posterior over RIC and what
 follows from it (docs/diagnose.md §4–5), with a one-paragraph summary and a JSON export.
+
+The posterior uses the likelihood tempered by the reference's calibration
+(:mod:`bearing_app.study.calibration`); :attr:`Diagnosis.log_likelihood` is the untempered one.
 """
 
 from __future__ import annotations
@@ -89,15 +92,23 @@ class Diagnosis:
     trend: list = field(repr=False)
     classes: tuple = field(repr=False)
     notes: tuple = ()
+    #: λ of the tempered likelihood and how it was found (Calibration.to_dict), or None
+    calibration: dict | None = None
 
     @classmethod
     def from_scores(cls, density, yq, prior, inputs, classes, *, window_rows, window_index,
-                    n_dropped, block, window_s, p_in_range) -> "Diagnosis":
+                    n_dropped, block, window_s, p_in_range, calibration=None,
+                    block_calibration=None) -> "Diagnosis":
         grid = density.ref.grid_um
         yz = density.standardise(yq)
         notes = [f"{n} is constant over the reference and was left out" for n in density.dropped]
+        lam = 1.0 if calibration is None else calibration.for_windows(yz.shape[0])
+        if calibration is not None and calibration.held_out and not calibration.reached:
+            notes.append(f"the posterior could not be calibrated: even tempered by λ = {lam:.3g} "
+                         f"its 90 % interval held only {100 * calibration.coverage:.0f} % of the "
+                         "reference's own held-out runs, so it is too narrow")
         ll, q_m, q_s = density.score(yz)
-        best = posterior_summary(grid, ll, prior)
+        best = posterior_summary(grid, lam * ll, prior)
         d = len(density.names)
         if yz.shape[0] == 0:
             notes.append("no window of the record could be analysed")
@@ -112,15 +123,18 @@ class Diagnosis:
                 bits[name] = math.nan
                 continue
             ll_j = density.score(yz, [c for c in range(d) if c != j])[0]
-            bits[name] = _kl_bits(post, posterior_summary(grid, ll_j, prior)["posterior"])
-        trend = _trend(density, yz, prior, window_index, block, window_s, p_in_range)
+            bits[name] = _kl_bits(post, posterior_summary(grid, lam * ll_j, prior)["posterior"])
+        lam_b = 1.0 if block_calibration is None else block_calibration.for_windows(block)
+        trend = _trend(density, yz, prior, window_index, block, window_s, p_in_range, lam_b)
+        cal = None if calibration is None else {**calibration.to_dict(), "applied": lam,
+                                                "record_windows": int(yz.shape[0])}
         return cls(inputs=inputs, grid_um=grid, posterior=post, log_likelihood=ll,
                    map_um=best["map_um"], interval_um=best["interval_um"],
                    class_probability=probs, measure_bits=bits,
                    in_range=bool(yz.shape[0] > 0 and fit_p >= p_in_range), fit_p=fit_p,
                    p_threshold=p_in_range, n_windows=int(yz.shape[0]), n_dropped=n_dropped,
                    window_s=window_s, windows=window_rows, trend=trend, classes=tuple(classes),
-                   notes=tuple(notes))
+                   notes=tuple(notes), calibration=cal)
 
     def measures_by_weight(self) -> list[tuple[str, float]]:
         return sorted(((k, v) for k, v in self.measure_bits.items() if math.isfinite(v)),
@@ -153,7 +167,17 @@ class Diagnosis:
                 f"so these need not add up to 100 %). The measures that carried the decision: "
                 f"{top}. The windows fit the simulated ones as well as those fit each other "
                 f"(χ² test p = {self.fit_p:.2g} ≥ {self.p_threshold:g}); the posterior is "
-                "conditional on the model, the given speed, load and damping law." + self._notes())
+                "conditional on the model, the given speed, load and damping law"
+                + self._calibration_text() + "." + self._notes())
+
+    def _calibration_text(self) -> str:
+        c = self.calibration
+        if not c or not c["held_out"]:
+            return ""
+        return (f", and its likelihood is tempered by λ = {c['applied']:.3g} so that the 90 % "
+                f"intervals of the reference's own held-out runs held their clearance "
+                f"{100 * c['coverage']:.0f} % of the time (untempered: "
+                f"{100 * c['coverage_untempered']:.0f} %)")
 
     def _notes(self) -> str:
         extra = list(self.notes)
@@ -171,7 +195,8 @@ class Diagnosis:
                            "class_probability": self.class_probability if self.in_range else None,
                            "measure_bits": self.measure_bits, "n_windows": self.n_windows,
                            "n_dropped": self.n_dropped, "window_s": self.window_s,
-                           "notes": list(self.notes), "summary": self.summary()},
+                           "notes": list(self.notes), "calibration": self.calibration,
+                           "summary": self.summary()},
                 "grid_um": self.grid_um.tolist(), "posterior": self.posterior.tolist(),
                 "windows": {k: np.asarray(v).tolist() for k, v in self.windows.items()},
                 "trend": self.trend}
@@ -184,7 +209,7 @@ class Diagnosis:
         return text
 
 
-def _trend(density, yz, prior, window_index, block, window_s, p_in_range) -> list:
+def _trend(density, yz, prior, window_index, block, window_s, p_in_range, lam=1.0) -> list:
     """Per block of ``block`` consecutive windows: its own MAP, interval and fit, with times."""
     n = yz.shape[0]
     if n < 2 * block:
@@ -194,7 +219,7 @@ def _trend(density, yz, prior, window_index, block, window_s, p_in_range) -> lis
     for b in range(n // block):
         sl = slice(b * block, (b + 1) * block)
         ll, q_m, q_s = density.score(yz[sl])
-        s = posterior_summary(grid, ll, prior)
+        s = posterior_summary(grid, lam * ll, prior)
         i_best = int(np.argmax(ll))
         p = _fit_p(float(q_m[i_best]), float(q_s[i_best]), block, len(density.names))
         idx = window_index[sl]

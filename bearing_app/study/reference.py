@@ -21,6 +21,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,7 +103,8 @@ class Density:
         z = (ref.values[:, :, keep] - self.center) / self.scale
         finite = np.all(np.isfinite(z), axis=2)
         self.counts = np.sum(finite, axis=1)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)    # a run of no valid window: NaN
             self.run_mean = np.nanmean(np.where(finite[:, :, None], z, np.nan), axis=1)
         self.valid = self.counts >= 2
         self.within = self._within(z, finite)
