@@ -44,3 +44,23 @@ def test_geometry_in_mm_and_the_model():
     assert bearing_type("6309").model() == ba.Bearing()
     with pytest.raises(ValueError, match="bearing = '9999' is not one of 6309"):
         bearing_type("9999")
+
+
+def test_6206_and_6305_have_their_iso_classes_and_ask_for_their_geometry():
+    """Both bores lie in ISO 5753-1's 24 < d ≤ 30 mm row (CN 5–20 µm, C3 13–28 µm)."""
+    for name, bore in (("6206", 30.0), ("6305", 25.0)):
+        b = bearing_type(name)
+        assert b.bore_mm == bore and not b.modelled
+        assert [(c.name, c.lo_um, c.hi_um) for c in b.classes] == [
+            ("C2", 1, 11), ("CN", 5, 20), ("C3", 13, 28), ("C4", 23, 41)]
+        with pytest.raises(ValueError, match=f"z, ball_diameter_mm, pitch_diameter_mm must be "
+                                             f"given for the {name}"):
+            b.model()
+    own = bearing_type("6206").given(z=9, ball_diameter_mm=9.5, pitch_diameter_mm=46.0,
+                                     k_b=8e9, mass_kg=5.0)
+    assert own.modelled and own.model().gamma == pytest.approx(9.5 / 46.0)
+    assert "given by the user" in own.source and own.classes == bearing_type("6206").classes
+    with pytest.raises(ValueError, match="z = 2"):
+        bearing_type("6206").given(z=2)
+    with pytest.raises(ValueError, match="colour is not a bearing setting"):
+        bearing_type("6206").given(colour=1)

@@ -88,3 +88,47 @@ def test_bad_files_exit_2_naming_the_file(tmp_path, capsys, name, body, fragment
     err = capsys.readouterr().err
     assert code == 2 and fragment in err, err
     assert not out.exists()
+
+
+def test_report_zip_is_named_by_bearing_law_and_ric(tmp_path, record, capsys):
+    import zipfile
+    np.save(tmp_path / "rec.npy", record.signal)
+    rep = tmp_path / "r.zip"
+    code = main(["diagnose", str(tmp_path / "rec.npy"), "--fs-hz", "25600", "--speed-rpm",
+                 str(SPEED), "--load-n", str(LOAD), "--windows", "4", "--report", str(rep)])
+    assert code == 0 and "wrote the report" in capsys.readouterr().err
+    names = zipfile.ZipFile(rep).namelist()
+    stem = names[0].split("/")[0]
+    assert stem.startswith("6309_stepped_RIC") and stem.endswith("um")
+    assert {f"{stem}/posterior_{stem}.png", f"{stem}/diagnosis_{stem}.json",
+            f"{stem}/settings_{stem}.json", f"{stem}/rqa_windows_{stem}.csv"} <= set(names)
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--bearing", "6305"], "--bearing 6305: --z, --ball-mm, --pitch-mm, --k-b, --mass-kg must be given"),
+    (["--bearing", "6206", "--z", "2"], "--z"),
+    (["--rate-khz", "0.1"], "--rate-khz = 0.1 kHz gives Δτ"),
+    (["--window-ms", "1"], "--window-ms = 1 ms"),
+    (["--report", "r.txt"], "--report = 'r.txt' must end in .zip"),
+])
+def test_bad_setup_exits_2_naming_the_option(tmp_path, record, capsys, extra, fragment):
+    np.save(tmp_path / "rec.npy", record.signal)
+    code = main(["diagnose", str(tmp_path / "rec.npy"), "--fs-hz", "25600", "--speed-rpm",
+                 str(SPEED), "--load-n", str(LOAD), *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and fragment in err, err
+
+
+def test_rate_and_window_are_shown_both_ways_and_used(tmp_path, record, capsys):
+    """12 kHz and 120 ms: Δτ = ω0/12 000 and N = 1440 samples, said on stderr and used."""
+    np.save(tmp_path / "rec.npy", record.signal)
+    out = tmp_path / "d.json"
+    code = main(["diagnose", str(tmp_path / "rec.npy"), "--fs-hz", "25600", "--speed-rpm",
+                 str(SPEED), "--load-n", str(LOAD), "--windows", "2", "--rate-khz", "12",
+                 "--window-ms", "120", "-o", str(out)])
+    err = capsys.readouterr().err
+    omega0 = ba.scales().omega0
+    assert code == 0 and "12 kHz, 120 ms ↔ Δτ = " in err and "N = 1440 samples" in err, err
+    doc = json.loads(out.read_text())
+    assert doc["inputs"]["model_dt"] == pytest.approx(omega0 / 12000.0)
+    assert doc["inputs"]["window_samples"] == 1440

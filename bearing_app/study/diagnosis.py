@@ -8,6 +8,7 @@ The posterior uses the likelihood tempered by the reference's calibration
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,6 +95,8 @@ class Diagnosis:
     notes: tuple = ()
     #: λ of the tempered likelihood and how it was found (Calibration.to_dict), or None
     calibration: dict | None = None
+    #: the reference's curves: {quantifier: (mean, sd) over its windows per grid clearance}
+    reference: dict = field(default_factory=dict, repr=False)
 
     @classmethod
     def from_scores(cls, density, yq, prior, inputs, classes, *, window_rows, window_index,
@@ -134,7 +137,7 @@ class Diagnosis:
                    in_range=bool(yz.shape[0] > 0 and fit_p >= p_in_range), fit_p=fit_p,
                    p_threshold=p_in_range, n_windows=int(yz.shape[0]), n_dropped=n_dropped,
                    window_s=window_s, windows=window_rows, trend=trend, classes=tuple(classes),
-                   notes=tuple(notes), calibration=cal)
+                   notes=tuple(notes), calibration=cal, reference=_curves(density))
 
     def measures_by_weight(self) -> list[tuple[str, float]]:
         return sorted(((k, v) for k, v in self.measure_bits.items() if math.isfinite(v)),
@@ -207,6 +210,18 @@ class Diagnosis:
         if path is not None:
             atomic_write_text(path, text)
         return text
+
+
+def _curves(density) -> dict:
+    """Mean and standard deviation of each compared quantifier over the reference's windows,
+    per grid clearance (in the quantifier's own units): the sweep curves a record is read on."""
+    out = {}
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)       # a clearance of no valid window
+        for j, name in enumerate(density.ref.names):
+            v = density.ref.values[:, :, j]
+            out[name] = (np.nanmean(v, axis=1), np.nanstd(v, axis=1))
+    return out
 
 
 def _trend(density, yz, prior, window_index, block, window_s, p_in_range, lam=1.0) -> list:
