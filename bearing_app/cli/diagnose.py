@@ -149,7 +149,8 @@ def run(args) -> int:
     try:
         d = diagnose(x, fs, args.speed_rpm, args.load_n, units=args.units, law=args.law,
                      bearing=bt, windows=args.windows, dt=dt, n_rp=n_rp,
-                     cache=open_cache(args) if not args.no_cache else None)
+                     cache=open_cache(args) if not args.no_cache else None,
+                     progress=_reference_bar())
     except ValueError as exc:
         text = _in_option_terms(str(exc))
         raise CliError(text if text.startswith("--") else f"FILE: {text}") from None
@@ -164,6 +165,19 @@ def run(args) -> int:
         write_report(args.report, d, x, fs, {"command": "bearing-app diagnose", **settings})
         print(f"wrote the report to {args.report}", file=sys.stderr)
     return 0
+
+
+def _reference_bar():
+    """A progress bar on stderr for a reference that is computed (none for a cached one)."""
+    from .sweep import _ProgressBar
+    bar = _ProgressBar(sys.stderr, label="reference")
+    started = []
+
+    def progress(done: int, total: int) -> None:
+        if done < total or started:
+            started.append(True)
+            bar(done, total)
+    return progress
 
 
 def _check_report(path: str) -> None:

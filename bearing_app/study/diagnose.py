@@ -130,7 +130,7 @@ def _check_prior(prior, n: int) -> np.ndarray:
 def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, law="stepped",
              ric_um=None, windows=None, measures=None, rqa=None, prior=None, dt=None,
              n_rp=None, trend_block: int = TREND_BLOCK, cache="default",
-             workers=None) -> Diagnosis:
+             workers=None, progress=None, nice: int = 0) -> Diagnosis:
     """A posterior over the radial internal clearance of the bearing that made ``signal``.
 
     Parameters
@@ -151,7 +151,9 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
         window in ms to them
     prior : weights over the grid (default flat)
     trend_block : windows per block of :attr:`Diagnosis.trend`
-    cache, workers : as for :func:`~bearing_app.study.sweep.sweep`
+    cache, workers, nice : as for :func:`~bearing_app.study.sweep.sweep`
+    progress : ``progress(done, total)`` as the reference's clearances are computed (a cached
+        reference: once, done = total)
     """
     fs_hz, op, units, law_obj = _check_inputs(fs_hz, speed_rpm, load_n, units, law)
     bt = bearing_type("6309" if bearing is None else bearing)
@@ -184,7 +186,7 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
 
     base = to_model(op, model_bearing, damping=law_obj)
     ref = build_reference(grid, law_obj, base, sim, settings, model_bearing, k_ref, names,
-                          cache=cache, workers=workers)
+                          cache=cache, workers=workers, progress=progress, nice=nice)
     density = Density(ref)
     yq = np.column_stack([quant[k] for k in density.names])
     ok = np.all(np.isfinite(yq), axis=1)

@@ -74,11 +74,12 @@ class Reference:
 
 
 def build_reference(grid, law, base, sim, settings, bearing, k: int, names, *, cache="default",
-                    workers=None) -> Reference:
-    """The sweep with ``windows = k`` at ``base`` (its ric and c replaced per grid clearance)."""
+                    workers=None, progress=None, nice: int = 0) -> Reference:
+    """The sweep with ``windows = k`` at ``base`` (its ric and c replaced per grid clearance);
+    ``progress(done, total)`` and ``nice`` as for the sweep."""
     from .sweep import sweep
     res = sweep(grid, laws=(law,), base=base, sim=sim, rqa=settings, bearing=bearing,
-                windows=k, cache=cache, workers=workers)
+                windows=k, cache=cache, workers=workers, progress=progress, nice=nice)
     tab = res.windows
     g = len(res.columns["ric_um"])
     ok = np.asarray(tab["success"], dtype=bool).reshape(g, k)
