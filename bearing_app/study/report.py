@@ -30,7 +30,7 @@ from .._png import Canvas
 from .._version import __version__
 from .palette import CLASS_COLORS
 
-__all__ = ["report_stem", "report_files", "report_zip", "write_report"]
+__all__ = ["report_stem", "report_files", "report_zip", "write_report", "first_window_rp"]
 
 _BLUE, _RED, _GREY = "#1f4e9c", "#c0392b", "#888888"
 W, H = 640, 300
@@ -72,25 +72,34 @@ def _signal_png(x: np.ndarray, fs_hz: float) -> bytes:
     return c.png()
 
 
-def _rp_png(d, x: np.ndarray, fs_hz: float) -> bytes | None:
-    """The recurrence plot of the record's first window, as the reference sees it."""
+def first_window_rp(d, x_si: np.ndarray, fs_hz: float):
+    """The recurrence matrix of the record's first window (``x_si`` in m/s²), as the diagnosis
+    saw it: on the model grid, dimensionless, with its RQA settings; None if there is none."""
     from ..dynamics.params import Bearing
     from ..dynamics.units import scales
-    from ..recurrence.matrix import block_density, recurrence_matrix
+    from ..recurrence.matrix import recurrence_matrix
     from ..recurrence.settings import RQASettings
     from .diagnose import to_model_grid
     i = d.inputs
     bearing = Bearing.from_dict(i["bearing_model"])
     s = scales(bearing)
-    y, _ = to_model_grid(x, fs_hz, s.omega0 / i["model_dt"])
+    y, _ = to_model_grid(np.asarray(x_si, dtype=float), fs_hz, s.omega0 / i["model_dt"])
     seg = y[:i["window_samples"]] / s.a0
     if seg.size < i["window_samples"]:
         return None
     st = RQASettings.from_dict(i["rqa"])
     try:
-        rm = recurrence_matrix(seg, st.m, st.tau, st.threshold, st.metric, st.theiler,
-                               st.convention, st.normalize)
+        return recurrence_matrix(seg, st.m, st.tau, st.threshold, st.metric, st.theiler,
+                                 st.convention, st.normalize)
     except ValueError:
+        return None
+
+
+def _rp_png(d, x: np.ndarray, fs_hz: float) -> bytes | None:
+    """The recurrence plot of the record's first window (:func:`first_window_rp`)."""
+    from ..recurrence.matrix import block_density
+    rm = first_window_rp(d, x, fs_hz)
+    if rm is None:
         return None
     dens, _ = block_density(rm, 300)
     img = np.flipud(dens)[:, :, None]                 # row 0 at the top: i = N − 1

@@ -24,6 +24,7 @@ import param
 from ._page import Page, alert, local_stylesheets, quiet_closed_pages, without_mathjax
 from .captions import MEASURE_INFO
 from .controls import Controls
+from .diagnose_view import DiagnoseView
 from .downloads import Downloads
 from .focus_view import FocusView
 from . import notebook
@@ -145,8 +146,9 @@ class BearingApp(pn.viewable.Viewer):
         top = pn.Row(pn.Column(trace, sizing_mode="stretch_width",
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
+        self.diagnose = DiagnoseView(self.page)
         main = [self.error_box, trace_caption, top, *self.recurrence.parts, self.rqa,
-                self.sweep, self.downloads]
+                self.sweep, self.downloads, self.diagnose]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(

@@ -1,0 +1,72 @@
+"""In the page: the "Diagnose a signal" section. Opened, it takes an uploaded CSV and shows its
+posterior and class probabilities; a file that is not a signal is a message in the page; the
+mystery bearing's answer is hidden until "Reveal". Screenshots of the opened section go to
+$BEARING_APP_SHOTS (if set) at 1600×1000 and 1024×768."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bearing_app as ba
+from helpers import wait_for_page
+
+pytestmark = pytest.mark.browser
+
+POSTERIOR_JS = """() => [...Bokeh.documents[0].all_models].filter(
+  m => m.type === 'ColumnDataSource' && 'p' in m.data && 'r' in m.data)
+  .map(m => Array.from(m.data.p).reduce((a, b) => a + b, 0))"""
+
+
+def _shots(page, name):
+    out = os.environ.get("BEARING_APP_SHOTS")
+    if not out:
+        return
+    Path(out).mkdir(parents=True, exist_ok=True)
+    for w, h in ((1600, 1000), (1024, 768)):
+        page.set_viewport_size({"width": w, "height": h})
+        page.locator("text=Class probabilities").first.scroll_into_view_if_needed()
+        page.screenshot(path=str(Path(out) / f"{name}-{w}x{h}.png"))
+    page.set_viewport_size({"width": 1600, "height": 2300})
+
+
+def test_upload_bad_file_and_mystery(page, server, tmp_path):
+    m = ba.mystery_signal(11, ric_um=18.0, law="stepped", speed_rpm=8060.0, load_n=118.0,
+                          noise=0.02)
+    csv = tmp_path / "record.csv"
+    t = np.arange(m.signal.size) / m.fs_hz
+    np.savetxt(csv, np.column_stack([t, m.signal]), delimiter=",", header="t_s,ax",
+               comments="", fmt="%.9g")
+    bad = tmp_path / "notes.csv"
+    bad.write_text("name,comment\nbob,hi\n")
+
+    page.goto(server.url)
+    wait_for_page(page)
+    assert page.locator("input[type=file]").count() == 0        # closed: nothing built
+    page.get_by_text("Diagnose a signal").click()
+    page.wait_for_selector("input[type=file]", state="attached", timeout=30_000)
+    page.set_input_files("input[type=file]", str(csv))
+    page.wait_for_selector("text=Class probabilities", timeout=180_000)
+    sums = page.evaluate(POSTERIOR_JS)
+    assert sums and abs(max(sums) - 1.0) < 1e-6
+    assert page.locator("text=/resembles the simulated bearing at RIC/").count() >= 1
+    for name in ("C2", "CN", "C3", "C4"):
+        assert page.locator(f"td:has-text('{name}')").count() >= 1
+    _shots(page, "diagnose-upload")
+
+    page.set_input_files("input[type=file]", str(bad))
+    page.wait_for_selector("text=/notes.csv' has no numeric column/", timeout=30_000)
+
+    assert not page.get_by_role("button", name="Reveal").is_visible()
+    page.get_by_role("button", name="Mystery bearing").click()
+    page.get_by_role("button", name="Reveal").wait_for(state="visible", timeout=30_000)
+    speed = ba.mystery_signal(1).speed_rpm          # given with the record, like a tachometer
+    page.wait_for_selector(f"text=/7 windows of 137 ms, {speed:g} rpm/", timeout=180_000)
+    assert page.locator("text=/The answer: RIC/").count() == 0   # sealed
+    page.get_by_role("button", name="Reveal").click()
+    page.wait_for_selector("text=/The answer: RIC \\d/", timeout=30_000)
+    _shots(page, "diagnose-mystery")
+    assert page.console_errors == []
