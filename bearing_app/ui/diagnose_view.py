@@ -100,7 +100,8 @@ class DiagnoseView(pn.viewable.Viewer):
         self.status = self._page.watch_text(text("", styles=NOTE), lambda t: t, s.param.status)
         self.answer = self._page.watch_text(alert("warning"), lambda a: a, s.param.answer)
         self.summary = text("", styles={"font-size": "13px"})
-        self.classes = text("", styles={"font-size": "13px"})
+        self.classes = text("", styles={"font-size": "13px"}, width=300,
+                            sizing_mode="fixed")
         self._figures()
         pane = self._page.pane
         sig, rpf, post, curve, trend = (pane(f) for f in (
@@ -115,15 +116,17 @@ class DiagnoseView(pn.viewable.Viewer):
             pn.Row(self.diagnose_btn, self.mystery_btn,
                    pn.widgets.IntInput.from_param(s.param.seed, width=90)),
             self.reveal_btn, self.answer, self.download, width=360)
+        flex = {"min-width": "480px", "flex": "1 1 480px"}
+        for p in (sig, post, curve, trend):
+            p.styles = flex
+        wrap = {"flex-wrap": "wrap"}
         main = pn.Column(self.message_box, self.status, self.progress, self.summary,
-                         pn.Row(sig, rpf, sizing_mode="stretch_width"),
-                         pn.Row(post, self.classes, sizing_mode="stretch_width"),
-                         pn.Row(pn.Column(pn.widgets.Select.from_param(s.param.measure,
-                                                                       width=160), curve,
-                                          sizing_mode="stretch_width"), trend,
-                                sizing_mode="stretch_width"),
-                         sizing_mode="stretch_width")
-        self.card.objects = [pn.Row(side, main, sizing_mode="stretch_width")]
+                         pn.Row(sig, rpf, styles=wrap, sizing_mode="stretch_width"),
+                         pn.Row(post, self.classes, styles=wrap, sizing_mode="stretch_width"),
+                         pn.widgets.Select.from_param(s.param.measure, width=160),
+                         pn.Row(curve, trend, styles=wrap, sizing_mode="stretch_width"),
+                         sizing_mode="stretch_width", styles=flex)
+        self.card.objects = [pn.Row(side, main, styles=wrap, sizing_mode="stretch_width")]
         s.param.watch(lambda *e: self._show_signal(), ["signal"])
         s.param.watch(lambda *e: self._show_diagnosis(), ["diagnosis"])
         s.param.watch(lambda *e: self._show_curve(), ["measure"])

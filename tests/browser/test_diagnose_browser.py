@@ -28,7 +28,9 @@ def _shots(page, name):
     Path(out).mkdir(parents=True, exist_ok=True)
     for w, h in ((1600, 1000), (1024, 768)):
         page.set_viewport_size({"width": w, "height": h})
-        page.locator("text=Class probabilities").first.scroll_into_view_if_needed()
+        page.get_by_text("Diagnose a signal").evaluate("e => e.scrollIntoView({block: 'start'})")
+        page.mouse.wheel(0, 150)
+        page.wait_for_timeout(300)
         page.screenshot(path=str(Path(out) / f"{name}-{w}x{h}.png"))
     page.set_viewport_size({"width": 1600, "height": 2300})
 
