@@ -270,9 +270,10 @@ def _class_table(d) -> str:
     rows = []
     for c in d.classes:
         p = d.class_probability[c.name]
-        bar = (f"<div style='display:inline-block;width:{int(120 * p)}px;height:10px;"
+        bar = (f"<div style='display:inline-block;width:{int(90 * p)}px;height:10px;"
                f"background:{CLASS_COLORS.get(c.name, '#888')}'></div>")
-        rows.append(f"<tr><td><b>{c.name}</b></td><td>{c.lo_um:g}–{c.hi_um:g} µm</td>"
+        rows.append(f"<tr style='white-space:nowrap'><td><b>{c.name}</b></td>"
+                    f"<td>{c.lo_um:g}–{c.hi_um:g} µm</td>"
                     f"<td style='text-align:right'>{100 * p:.0f} %</td><td>{bar}</td></tr>")
     return ("<div class='diagnose-classes'><b>Class probabilities</b> (posterior mass of each "
             "range; the classes overlap)<table>" + "".join(rows) + "</table></div>")
