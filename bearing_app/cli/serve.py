@@ -40,7 +40,10 @@ def run(args) -> int:
     cmd = ["panel", "serve", str(ui / "serve_app.py"),
            "--port", str(args.port), "--address", args.address,
            "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
-           "--index", "serve_app", "--liveness"]
+           "--index", "serve_app", "--liveness",
+           # an uploaded record arrives base64-coded in one message: room for the diagnose
+           # section's 100 MB limit (Bokeh's default, 20 MB, would drop the page's connection)
+           "--websocket-max-message-size", str(150 * 1024 * 1024)]
     for origin in args.allow_websocket_origin or []:
         cmd += ["--allow-websocket-origin", origin]
     if args.show:

@@ -117,6 +117,24 @@ def _sim(settings: RQASettings, dt, n_rp):
     return sim.replace(n_samples=n + (settings.m - 1) * settings.tau)
 
 
+def _record_windows(signal, units, fs_hz, fs_model, sim, settings, s):
+    """The checked record in m/s², the rate it was resampled to, and its windows' quantifiers."""
+    if fs_hz < fs_model * (1 - 1e-9):
+        raise ValueError(f"fs_hz = {fs_hz:g} Hz is below the model's sampling rate "
+                         f"{fs_model:.6g} Hz (Δτ = {sim.dt:g}): the record lacks the upper band "
+                         "the reference has; record at a higher rate")
+    n_win = sim.n_samples
+    x = check_signal(signal, "signal") * UNITS[units]
+    need = int(math.ceil(n_win * fs_hz / fs_model)) + 1
+    if x.size < need:
+        raise ValueError(f"signal has {x.size} samples ({1e3 * x.size / fs_hz:.3g} ms at "
+                         f"{fs_hz:g} Hz); one RQA window needs {need} ({1e3 * need / fs_hz:.3g} "
+                         "ms): record longer")
+    y, fs_reached = to_model_grid(x, fs_hz, fs_model)
+    quant = window_quantifiers(y / s.a0, n_win, settings, s.a0)
+    return x, fs_reached, quant
+
+
 def _check_prior(prior, n: int) -> np.ndarray:
     if prior is None:
         return np.full(n, 1.0 / n)
@@ -170,19 +188,8 @@ def diagnose(signal, fs_hz, speed_rpm, load_n, *, units="m/s2", bearing=None, la
     sim = _sim(settings, dt, n_rp)
     s = scales(model_bearing)
     fs_model = s.omega0 / sim.dt
-    if fs_hz < fs_model * (1 - 1e-9):
-        raise ValueError(f"fs_hz = {fs_hz:g} Hz is below the model's sampling rate "
-                         f"{fs_model:.6g} Hz (Δτ = {sim.dt:g}): the record lacks the upper band "
-                         "the reference has; record at a higher rate")
+    x, fs_reached, quant = _record_windows(signal, units, fs_hz, fs_model, sim, settings, s)
     n_win = sim.n_samples
-    x = check_signal(signal, "signal") * UNITS[units]
-    need = int(math.ceil(n_win * fs_hz / fs_model)) + 1
-    if x.size < need:
-        raise ValueError(f"signal has {x.size} samples ({1e3 * x.size / fs_hz:.3g} ms at "
-                         f"{fs_hz:g} Hz); one RQA window needs {need} ({1e3 * need / fs_hz:.3g} "
-                         "ms): record longer")
-    y, fs_reached = to_model_grid(x, fs_hz, fs_model)
-    quant = window_quantifiers(y / s.a0, n_win, settings, s.a0)
 
     base = to_model(op, model_bearing, damping=law_obj)
     ref = build_reference(grid, law_obj, base, sim, settings, model_bearing, k_ref, names,
