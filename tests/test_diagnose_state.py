@@ -108,3 +108,27 @@ def test_a_bearing_without_geometry_asks_for_it_and_the_grid_shows_both_ways(sta
     s = state.sampling()
     assert s.n_samples == 2000 and s.dt == pytest.approx(ba.scales(bt.model()).omega0 / 20000)
     assert "20 kHz, 100 ms ↔ Δτ" in state.sampling_text()
+
+
+def test_the_view_is_built_when_opened_and_shows_the_result(state):
+    """The section's Bokeh sources, without a browser: nothing before the Card opens; then the
+    posterior, the class table, the windows at the MAP on the reference curve and the trend."""
+    from bearing_app.ui._page import Page
+    from bearing_app.ui.diagnose_view import DiagnoseView
+    view = DiagnoseView(Page(), state)
+    assert not view.built and view.card.collapsed
+    view.card.collapsed = False
+    assert view.built
+    m = ba.mystery_signal(6, ric_um=12.0, law="stepped", speed_rpm=SPEED, load_n=LOAD,
+                          noise=0.0, duration_s=2.2)
+    state.param.update(signal=np.asarray(m.signal), signal_fs_hz=m.fs_hz, source="test")
+    state.run(wait=True)
+    d = state.diagnosis
+    assert list(view.post_src.data["p"]) == list(d.posterior)
+    assert "Class probabilities" in view.classes.object.text
+    assert set(view.win_src.data["r"]) == {d.map_um}
+    assert len(view.win_src.data["y"]) == d.n_windows and view.trend_fig.visible
+    assert len(view.trend_src.data["t"]) == len(d.trend) == 2
+    assert view.download.filename == state.report_name() and not view.download.disabled
+    state.measure = "RTE"
+    assert list(view.win_src.data["y"]) == list(d.windows["RTE"])

@@ -71,7 +71,7 @@ class DiagnoseView(pn.viewable.Viewer):
         """The widgets and figures (once, when the Card first opens)."""
         self.built = True
         s = self.state
-        self.upload = pn.widgets.FileInput(accept=".csv,.npy,.wav", name="record",
+        self.upload = pn.widgets.FileInput(accept=".csv,.npy,.wav", label="record",
                                            sizing_mode="stretch_width")
         self.upload.param.watch(self._on_upload, ["value"])
         fields = [pn.widgets.FloatInput.from_param(s.param.fs_khz, step=0.1),
@@ -86,11 +86,11 @@ class DiagnoseView(pn.viewable.Viewer):
                              "rate_khz", "window_ms"))]
         self.sampling_note = self._page.note(lambda *v: s.sampling_text(), *(
             getattr(s.param, n) for n in ("rate_khz", "window_ms", "bearing", "k_b", "mass_kg")))
-        self.diagnose_btn = pn.widgets.Button(name="Diagnose", button_type="primary")
+        self.diagnose_btn = pn.widgets.Button(label="Diagnose", color="primary")
         self.diagnose_btn.on_click(lambda e: s.run())
-        self.mystery_btn = pn.widgets.Button(name="Mystery bearing", button_type="default")
+        self.mystery_btn = pn.widgets.Button(label="Mystery bearing", color="default")
         self.mystery_btn.on_click(self._on_mystery)
-        self.reveal_btn = pn.widgets.Button(name="Reveal", button_type="warning", visible=False)
+        self.reveal_btn = pn.widgets.Button(label="Reveal", color="warning", visible=False)
         self.reveal_btn.on_click(lambda e: s.reveal())
         self.download = pn.widgets.FileDownload(callback=self._report, filename="diagnosis.zip",
                                                 label="Report (zip)", disabled=True)
