@@ -43,9 +43,13 @@ def _npy(x) -> bytes:
     ("r.npy", b"not an array at all", "'r.npy' is not a readable .npy array"),
     ("r.npy", None, "is constant"),
     ("r.wav", b"RIFF....WAVE", "'r.wav' is not a readable WAV file"),
+    ("r.npy", "clipped", "is clipped"),
+    ("r.npy", "all-nan", "contains NaN or inf (1000 of 1000"),
 ])
 def test_bad_files_are_messages_naming_the_file(state, name, data, fragment):
-    data = _npy(np.zeros(1000)) if data is None else data
+    made = {None: np.zeros(1000), "clipped": np.clip(np.sin(np.arange(3000) / 7.0), -0.5, 0.5),
+            "all-nan": np.full(1000, np.nan)}
+    data = _npy(made[data]) if data in made else data
     assert not state.load_file(name, data)
     assert fragment in state.message and "/tmp" not in state.message, state.message
     assert state.signal is None

@@ -14,5 +14,11 @@
 ``classes``               the clearance classes C2, CN, C3, C4 of the 6309
 ``bearings``              a small table of deep-groove bearings and ISO 5753-1's classes by bore
 ``palette``               colours and labels of classes, laws and measures (app and figures)
+``diagnose``              a posterior over RIC for a measured record (docs/diagnose.md)
+``reference``             the reference sweep of a diagnosis and its density
+``calibration``           the likelihood's temper, by leave-one-run-out on the reference
+``diagnosis``             the Diagnosis: MAP, interval, class masses, fit, trend, JSON
+``mystery``               a simulated record at a sealed clearance
+``report``                the diagnosis report zip: PNG figures, settings, RQA CSV, JSON
 ========================  ===================================================================
 """

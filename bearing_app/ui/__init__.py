@@ -10,8 +10,9 @@ underneath) or display it in Jupyter. ``AppState`` is its state (param only), us
   updated in place (their shared defaults in :mod:`._bokeh`);
 * one ``Viewer`` per concern: :mod:`.controls` (the sidebar), :mod:`.point_views` (trace,
   recurrence plot and tabs, RQA table), :mod:`.focus_view` (one sweep figure beside the trace),
-  :mod:`.sweep_view` (the sweep section), :mod:`.downloads`; :mod:`.app` composes them into the
-  template;
+  :mod:`.sweep_view` (the sweep section), :mod:`.downloads`, :mod:`.diagnose_view` (diagnose
+  a measured signal, its state in :mod:`.diagnose_state`, param only); :mod:`.app` composes
+  them into the template;
 * :mod:`.inputs` — every value a user types or links, checked before the state gets it
   (param only); :mod:`.input_widgets` — the widgets and the URL that pass through it;
 * :mod:`.notebook` — the app in Jupyter without a CDN;

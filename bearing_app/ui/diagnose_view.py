@@ -100,7 +100,7 @@ class DiagnoseView(pn.viewable.Viewer):
         self.status = self._page.watch_text(text("", styles=NOTE), lambda t: t, s.param.status)
         self.answer = self._page.watch_text(alert("warning"), lambda a: a, s.param.answer)
         self.summary = text("", styles={"font-size": "13px"})
-        self.classes = text("", styles={"font-size": "13px"}, width=300,
+        self.classes = text("", styles={"font-size": "13px"}, width=330,
                             sizing_mode="fixed")
         self._figures()
         pane = self._page.pane
@@ -270,7 +270,7 @@ def _class_table(d) -> str:
     rows = []
     for c in d.classes:
         p = d.class_probability[c.name]
-        bar = (f"<div style='display:inline-block;width:{int(90 * p)}px;height:10px;"
+        bar = (f"<div style='display:inline-block;width:{int(60 * p)}px;height:10px;"
                f"background:{CLASS_COLORS.get(c.name, '#888')}'></div>")
         rows.append(f"<tr style='white-space:nowrap'><td><b>{c.name}</b></td>"
                     f"<td>{c.lo_um:g}–{c.hi_um:g} µm</td>"

@@ -32,6 +32,10 @@ def _shots(page, name):
         page.mouse.wheel(0, 150)
         page.wait_for_timeout(300)
         page.screenshot(path=str(Path(out) / f"{name}-{w}x{h}.png"))
+        page.mouse.move(w * 0.7, h * 0.6)            # over the main area, which scrolls
+        page.mouse.wheel(0, h - 200)                 # the curve and the trend below
+        page.wait_for_timeout(300)
+        page.screenshot(path=str(Path(out) / f"{name}-{w}x{h}-lower.png"))
     page.set_viewport_size({"width": 1600, "height": 2300})
 
 
