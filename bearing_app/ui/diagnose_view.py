@@ -100,8 +100,7 @@ class DiagnoseView(pn.viewable.Viewer):
         self.status = self._page.watch_text(text("", styles=NOTE), lambda t: t, s.param.status)
         self.answer = self._page.watch_text(alert("warning"), lambda a: a, s.param.answer)
         self.summary = text("", styles={"font-size": "13px"})
-        self.classes = text("", styles={"font-size": "13px"}, width=330,
-                            sizing_mode="fixed")
+        self.classes = text("", styles={"font-size": "13px"})
         self._figures()
         pane = self._page.pane
         sig, rpf, post, curve, trend = (pane(f) for f in (
@@ -122,7 +121,7 @@ class DiagnoseView(pn.viewable.Viewer):
         wrap = {"flex-wrap": "wrap"}
         main = pn.Column(self.message_box, self.status, self.progress, self.summary,
                          pn.Row(sig, rpf, styles=wrap, sizing_mode="stretch_width"),
-                         pn.Row(post, self.classes, styles=wrap, sizing_mode="stretch_width"),
+                         pn.Row(post, styles=wrap, sizing_mode="stretch_width"), self.classes,
                          pn.widgets.Select.from_param(s.param.measure, width=160),
                          pn.Row(curve, trend, styles=wrap, sizing_mode="stretch_width"),
                          sizing_mode="stretch_width", styles=flex)
