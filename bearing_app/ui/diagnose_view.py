@@ -115,7 +115,7 @@ class DiagnoseView(pn.viewable.Viewer):
             pn.Row(self.diagnose_btn, self.mystery_btn,
                    pn.widgets.IntInput.from_param(s.param.seed, width=90)),
             self.reveal_btn, self.answer, self.download, width=360)
-        flex = {"min-width": "480px", "flex": "1 1 480px"}
+        flex = {"min-width": "400px", "flex": "1 1 480px"}
         for p in (sig, post, curve, trend):
             p.styles = flex
         wrap = {"flex-wrap": "wrap"}
@@ -124,7 +124,8 @@ class DiagnoseView(pn.viewable.Viewer):
                          pn.Row(post, styles=wrap, sizing_mode="stretch_width"), self.classes,
                          pn.widgets.Select.from_param(s.param.measure, width=160),
                          pn.Row(curve, trend, styles=wrap, sizing_mode="stretch_width"),
-                         sizing_mode="stretch_width", styles=flex)
+                         sizing_mode="stretch_width",
+                         styles={"flex": "1 1 480px", "min-width": "0"})
         self.card.objects = [pn.Row(side, main, styles=wrap, sizing_mode="stretch_width")]
         s.param.watch(lambda *e: self._show_signal(), ["signal"])
         s.param.watch(lambda *e: self._show_diagnosis(), ["diagnosis"])
