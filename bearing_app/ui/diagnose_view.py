@@ -54,7 +54,7 @@ class DiagnoseView(pn.viewable.Viewer):
         super().__init__(state=state, **params)
         self._page = page
         state.dispatch = page.dispatch
-        self.built = False
+        self.built = self._requested = False
         self.card = pn.Card(title="Diagnose a signal — which clearance made this vibration?",
                             collapsed=True, sizing_mode="stretch_width", margin=(10, 10))
         self.card.param.watch(self._on_open, ["collapsed"])
@@ -63,8 +63,9 @@ class DiagnoseView(pn.viewable.Viewer):
         return self.card
 
     def _on_open(self, event):
-        if not event.new and not self.built:
-            self.build()
+        if not event.new and not self._requested:
+            self._requested = True
+            self._page.run(self.build)          # new models: on the session's loop
 
     # --- building ----------------------------------------------------------------------------
     def build(self):
@@ -127,12 +128,15 @@ class DiagnoseView(pn.viewable.Viewer):
                          sizing_mode="stretch_width",
                          styles={"flex": "1 1 480px", "min-width": "0"})
         self.card.objects = [pn.Row(side, main, styles=wrap, sizing_mode="stretch_width")]
-        s.param.watch(lambda *e: self._show_signal(), ["signal"])
-        s.param.watch(lambda *e: self._show_diagnosis(), ["diagnosis"])
-        s.param.watch(lambda *e: self._show_curve(), ["measure"])
-        s.param.watch(lambda *e: self._show_rp(), ["rp"])
-        s.param.watch(lambda *e: self._show_progress(), ["busy", "progress"])
-        s.param.watch(lambda *e: self._show_mystery(), ["mystery", "answer"])
+        # a widget's watchers may run in Panel's thread pool: Bokeh models change on the
+        # session's loop only (Page.run)
+        run = self._page.run
+        s.param.watch(lambda *e: run(self._show_signal), ["signal"])
+        s.param.watch(lambda *e: run(self._show_diagnosis), ["diagnosis"])
+        s.param.watch(lambda *e: run(self._show_curve), ["measure"])
+        s.param.watch(lambda *e: run(self._show_rp), ["rp"])
+        s.param.watch(lambda *e: run(self._show_progress), ["busy", "progress"])
+        s.param.watch(lambda *e: run(self._show_mystery), ["mystery", "answer"])
         self._show_signal()
         self._show_diagnosis()
 
