@@ -21,6 +21,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,11 +74,12 @@ class Reference:
 
 
 def build_reference(grid, law, base, sim, settings, bearing, k: int, names, *, cache="default",
-                    workers=None) -> Reference:
-    """The sweep with ``windows = k`` at ``base`` (its ric and c replaced per grid clearance)."""
+                    workers=None, progress=None, nice: int = 0) -> Reference:
+    """The sweep with ``windows = k`` at ``base`` (its ric and c replaced per grid clearance);
+    ``progress(done, total)`` and ``nice`` as for the sweep."""
     from .sweep import sweep
     res = sweep(grid, laws=(law,), base=base, sim=sim, rqa=settings, bearing=bearing,
-                windows=k, cache=cache, workers=workers)
+                windows=k, cache=cache, workers=workers, progress=progress, nice=nice)
     tab = res.windows
     g = len(res.columns["ric_um"])
     ok = np.asarray(tab["success"], dtype=bool).reshape(g, k)
@@ -102,7 +104,8 @@ class Density:
         z = (ref.values[:, :, keep] - self.center) / self.scale
         finite = np.all(np.isfinite(z), axis=2)
         self.counts = np.sum(finite, axis=1)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)    # a run of no valid window: NaN
             self.run_mean = np.nanmean(np.where(finite[:, :, None], z, np.nan), axis=1)
         self.valid = self.counts >= 2
         self.within = self._within(z, finite)
