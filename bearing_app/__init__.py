@@ -34,6 +34,7 @@ _MODULES = {
     "recurrence.measures": ("rqa", "rqa_from_matrix", "RQAResult", "MEASURES", "RQASettings"),
     "recurrence.conventions": ("Convention", "CRP", "PYUNICORN"),
     "recurrence.surrogates": ("iaaft",),
+    "recurrence.structures": ("line_segments", "triangle_sample"),
     "recurrence.cost": ("rqa_cost",),
     "recurrence._parallel": ("set_threads",),
     "study.sweep": ("sweep", "SweepResult"),

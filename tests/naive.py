@@ -308,6 +308,50 @@ def rqa_measures(rec, *, theiler=1, lmin=2, vmin=2, convention="crp"):
     return {key: float(out[key]) for key in order}
 
 
+def rqa_line_segments(rec, kind, min_length=1, include_loi=True):
+    """The structures of recurrence.structures.KINDS as a sorted list of (row, col, length),
+    read off a dense 0/1 matrix cell by cell (docs/rqa.md §2, §3)."""
+    rec = np.asarray(rec, dtype=np.int64)
+    n = len(rec)
+    out = []
+
+    def runs(cells, value):
+        """(first index, length) of each maximal run of ``value``."""
+        found, start = [], None
+        for k, c in enumerate(list(cells) + [1 - value]):
+            if c == value and start is None:
+                start = k
+            elif c != value and start is not None:
+                found.append((start, k - start))
+                start = None
+        return found
+
+    if kind == "diagonal":
+        for k in range(-(n - 1), n):
+            if k == 0 and not include_loi:
+                continue
+            rows = [i for i in range(n) if 0 <= i + k < n]
+            for first, length in runs([rec[i, i + k] for i in rows], 1):
+                out.append((rows[first], rows[first] + k, length))
+    for j in range(n if kind != "diagonal" else 0):
+        col = [int(rec[i, j]) for i in range(n)]
+        if kind == "vertical":
+            out += [(r, j, length) for r, length in runs(col, 1)]
+        elif kind == "gaps":                              # successive recurrent rows
+            ones = [i for i in range(n) if col[i]]
+            out += [(a, j, b - a) for a, b in zip(ones, ones[1:])]
+        elif kind == "restarts":                          # run starts after a 0, not row 0
+            starts = [i for i in range(1, n) if col[i] == 1 and col[i - 1] == 0]
+            out += [(a, j, b - a) for a, b in zip(starts, starts[1:])]
+        elif kind == "rpde":                              # LOI set, inner white runs, d = run + 1
+            col[j] = 1
+            out += [(r - 1, j, length + 1) for r, length in runs(col, 0)
+                    if r > 0 and r + length < n]
+        elif kind == "white":
+            out += [(r, j, length) for r, length in runs(col, 0)]
+    return sorted(t for t in out if t[2] >= min_length)
+
+
 def rqa_pair_values(x, m, tau, metric, kmin):
     """(i, j, s) for all pairs j − i ≥ kmin, vectorised over pairs but with the same arithmetic as
     rqa_distance: a sequential loop over the coordinates (squared sum for the Euclidean norm,

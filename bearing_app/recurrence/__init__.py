@@ -12,6 +12,8 @@ Nothing here knows about bearings.
                           front ends and the builder below them; LOI, symmetry, packing kernels
 ``lines``                 diagonal and vertical line histograms, recurrence times
 ``network``               clustering and transitivity from bit-set intersections
+``structures``            what each measure counts, as segments of the plot (from the line
+                          kernels) and a sample of the network's triangles
 ``measures``              the 13 measures (names, one-line descriptions, one small function
                           each), RQAResult, ``rqa``, ``rqa_from_matrix``
 ``names``                 the 13 names and the parts of the computation each one needs

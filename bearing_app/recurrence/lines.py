@@ -16,6 +16,9 @@ symmetric, so the runs of a column are the runs of the row with the same index.
   "rpde" — in R with the main diagonal set to 1, the white runs not touching the top or bottom
   border, histogram of d = run length + 1 (docs/rqa.md §2 RTE); "white" — every white run (maximal
   run of 0) in R, those touching the borders included, histogram of the length (docs/rqa.md §3).
+* :func:`diagonal_segments`, :func:`column_segments` — the lines and intervals themselves, as
+  (row, column, length): the diagonal ones from the histogram's own pass, the column ones from
+  the run finder of the vertical statistics (for :mod:`.structures`).
 """
 
 from __future__ import annotations
@@ -27,8 +30,9 @@ from numba import boolean, int64, uint64, void
 from . import _parallel
 from ._bitset import _ALL, _BITS_RO, _ONE, _ZERO, ctz, popcount
 
-__all__ = ["diagonal_histogram", "vertical_statistics", "count_bits", "WHITE_RPDE", "WHITE_ALL",
-           "WHITE_NONE"]
+__all__ = ["diagonal_histogram", "vertical_statistics", "count_bits", "diagonal_segments",
+           "column_segments", "WHITE_RPDE", "WHITE_ALL", "WHITE_NONE", "COLUMN_VERTICAL",
+           "COLUMN_GAPS", "COLUMN_RESTARTS", "COLUMN_RPDE", "COLUMN_WHITE"]
 
 _S63 = np.uint64(63)
 
@@ -37,10 +41,30 @@ WHITE_RPDE = 0
 WHITE_ALL = 1
 WHITE_NONE = 2
 
+#: the structures of :func:`column_segments` (docs/rqa.md §2, §3): vertical lines; the gaps
+#: between successive recurrent rows (T1); between successive restarts (T2, "crp"); the inner
+#: white runs with the LOI set, as d = run + 1 (RTE, "crp"); every white run (T2, RTE, "pyunicorn")
+COLUMN_VERTICAL, COLUMN_GAPS, COLUMN_RESTARTS, COLUMN_RPDE, COLUMN_WHITE = range(5)
 
-@numba.njit(void(_BITS_RO, int64, boolean, int64[::1], int64[::1]), cache=True, nogil=True)
-def _diagonal_hist(bits, n, include_loi, hist, start):
+
+@numba.njit(int64(int64[:, ::1], int64, int64, int64, int64), cache=True, nogil=True)
+def _put(seg, found, row, col, length):
+    """Write a segment at index ``found`` if seg has room; return found + 1."""
+    if found < seg.shape[0]:
+        seg[found, 0] = row
+        seg[found, 1] = col
+        seg[found, 2] = length
+    return found + 1
+
+
+@numba.njit(int64(_BITS_RO, int64, boolean, int64[::1], int64[::1], int64, int64[:, ::1]),
+            cache=True, nogil=True)
+def _diagonal_hist(bits, n, include_loi, hist, start, lmin, seg):
+    """P(l) into hist; the lines of length ≥ lmin of the upper triangle and the LOI are also
+    written to seg (row, column, length of their first point) while it has room. Returns how
+    many such lines there are (the mirror images of the off-LOI lines not counted)."""
     nwords = bits.shape[1]
+    found = 0
     for i in range(n - 1):
         w0 = (i + 1) >> 6
         for wi in range(w0, nwords):
@@ -68,24 +92,31 @@ def _diagonal_hist(bits, n, include_loi, hist, start):
                 if starts & bit:
                     start[k] = i
                 if ends & bit:
-                    hist[i - start[k] + 1] += 2                   # and its mirror image
+                    length = i - start[k] + 1
+                    hist[length] += 2                             # and its mirror image
+                    if length >= lmin:
+                        found = _put(seg, found, start[k], start[k] + k, length)
     if include_loi:
         run = 0
-        for i in range(n):
-            if (bits[i, i >> 6] >> np.uint64(i & 63)) & _ONE:
+        for i in range(n + 1):
+            if i < n and (bits[i, i >> 6] >> np.uint64(i & 63)) & _ONE:
                 run += 1
             elif run:
                 hist[run] += 1
+                if run >= lmin:
+                    found = _put(seg, found, i - run, i - run, run)
                 run = 0
-        if run:
-            hist[run] += 1
+    return found
 
 
 def diagonal_histogram(bits: np.ndarray, n: int, include_loi: bool) -> np.ndarray:
     """P(l) for l = 0..N (P(0) = 0) of an N×N symmetric bit-set matrix."""
     hist = np.zeros(n + 1, dtype=np.int64)
-    _diagonal_hist(bits, n, include_loi, hist, np.zeros(n, dtype=np.int64))
+    _diagonal_hist(bits, n, include_loi, hist, np.zeros(n, dtype=np.int64), n + 1, _NO_SEGMENTS)
     return hist
+
+
+_NO_SEGMENTS = np.zeros((0, 3), dtype=np.int64)
 
 
 @numba.njit(uint64(_BITS_RO, int64, int64, int64), cache=True, nogil=True)
@@ -157,6 +188,69 @@ def _vertical(bits, n, r0, r1, white_mode, vhist, whist, sums, rs, re):
             nr = _row_runs(bits, i, i, rs, re)       # main diagonal set to 1
             for r in range(nr - 1):                   # inner white runs: d = length + 1
                 whist[rs[r + 1] - re[r]] += 1
+
+
+@numba.njit(int64(_BITS_RO, int64, int64, int64, int64[:, ::1], int64[::1], int64[::1]),
+            cache=True, nogil=True)
+def _column_segments(bits, n, kind, min_length, seg, rs, re):
+    """The column structures of :data:`COLUMN_KINDS` ``kind`` with length ≥ min_length, found
+    by the run finder of :func:`_vertical` (:func:`_row_runs`; row i's runs are column i's):
+    written to seg (row, column, length) while it has room. Returns how many there are."""
+    found = 0
+    for i in range(n):
+        nr = _row_runs(bits, i, i if kind == COLUMN_RPDE else -1, rs, re)
+        if kind == COLUMN_VERTICAL:
+            for r in range(nr):
+                if re[r] - rs[r] + 1 >= min_length:
+                    found = _put(seg, found, rs[r], i, re[r] - rs[r] + 1)
+        elif kind == COLUMN_GAPS:                    # successive recurrent rows (T1)
+            for r in range(nr):
+                if min_length <= 1:
+                    for row in range(rs[r], re[r]):
+                        found = _put(seg, found, row, i, 1)
+                if r + 1 < nr and rs[r + 1] - re[r] >= min_length:
+                    found = _put(seg, found, re[r], i, rs[r + 1] - re[r])
+        elif kind == COLUMN_RESTARTS:                # successive restarts (T2, "crp")
+            first = 0 if nr == 0 or rs[0] > 0 else 1
+            for r in range(first, nr - 1):
+                if rs[r + 1] - rs[r] >= min_length:
+                    found = _put(seg, found, rs[r], i, rs[r + 1] - rs[r])
+        elif kind == COLUMN_RPDE:                    # inner white runs, LOI set (RTE, "crp")
+            for r in range(nr - 1):
+                if rs[r + 1] - re[r] >= min_length:
+                    found = _put(seg, found, re[r], i, rs[r + 1] - re[r])
+        else:                                        # every white run (T2, RTE "pyunicorn")
+            lo = 0
+            for r in range(nr + 1):
+                hi = rs[r] if r < nr else n
+                if hi - lo >= max(min_length, 1):
+                    found = _put(seg, found, lo, i, hi - lo)
+                if r < nr:
+                    lo = re[r] + 1
+    return found
+
+
+def column_segments(bits: np.ndarray, n: int, kind: int, min_length: int) -> np.ndarray:
+    """The (row, column, length) rows of :func:`_column_segments`, all of them (two passes:
+    count, then write)."""
+    rs, re = np.empty(n // 2 + 1, dtype=np.int64), np.empty(n // 2 + 1, dtype=np.int64)
+    count = _column_segments(bits, n, kind, min_length, _NO_SEGMENTS, rs, re)
+    seg = np.empty((count, 3), dtype=np.int64)
+    _column_segments(bits, n, kind, min_length, seg, rs, re)
+    return seg
+
+
+def diagonal_segments(bits: np.ndarray, n: int, include_loi: bool, lmin: int) -> np.ndarray:
+    """The (row, column, length) of the first point of every diagonal line of length ≥ lmin
+    found by the histogram's own pass (:func:`_diagonal_hist`): the upper triangle's lines,
+    then the LOI's if included. Mirror images are not repeated."""
+    hist = np.zeros(n + 1, dtype=np.int64)
+    count = _diagonal_hist(bits, n, include_loi, hist, np.zeros(n, dtype=np.int64), lmin,
+                           _NO_SEGMENTS)
+    seg = np.empty((count, 3), dtype=np.int64)
+    hist[:] = 0
+    _diagonal_hist(bits, n, include_loi, hist, np.zeros(n, dtype=np.int64), lmin, seg)
+    return seg
 
 
 def vertical_statistics(bits: np.ndarray, n: int, white_mode: int):
