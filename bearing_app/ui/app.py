@@ -27,6 +27,7 @@ from .captions import MEASURE_INFO
 from .controls import Controls
 from .diagnose_view import DiagnoseView
 from .downloads import Downloads
+from .explain_view import ExplainView
 from .focus_view import FocusView
 from . import notebook
 from .input_widgets import UrlSync
@@ -68,6 +69,7 @@ class BearingApp(pn.viewable.Viewer):
         self.trace = TraceView(state, page)
         self.recurrence = RecurrenceView(state, page)
         self.rqa = RQATable(state, page)
+        self.explain = ExplainView(state, page, self.recurrence, self.trace)
         state.param.watch(self._on_results, ["trajectory", "rp", "point", "marker_ric"])
         self.sweep = SweepView(state, page)
         self.maps = MapsView(MapState(state), page)

@@ -91,7 +91,7 @@ class PointTabs(_View):
                                styles={"min-width": "360px"})
 
         def show_tab(event):
-            if event.new >= 1 and not holders[event.new - 1].objects:
+            if 1 <= event.new <= len(holders) and not holders[event.new - 1].objects:
                 name = names[event.new - 1]
                 holders[event.new - 1].objects = (
                     [page.pane(self.orbit_caption, margin=(0, 10))] if name == "orbit" else []

@@ -91,6 +91,8 @@ class RecurrenceFigure:
         #: Block size and pixel repeat of the image shown (f pairs per pixel, k pixels per pair).
         self.block, self.repeat = 1, 1
         self.on_zoom: Callable[[], None] = self.show_window
+        #: Called after the window drawn changed (a zoom, a pan, a reset, a new size of plot).
+        self.on_window: list[Callable[[], None]] = []
         self._ready: tuple | None = None      # (rp, window, view) rendered by prerender
         self._own_change = False
         for rng in (self.fig.x_range, self.fig.y_range):
@@ -155,10 +157,13 @@ class RecurrenceFigure:
             view = _render(rp, window, self.max_px)
         self._ready = None
         self.png_bytes = view["png_bytes"]
+        moved = window != self.window
         self.window, self.block, self.repeat = window, view["block"], view["repeat"]
         self.source.data = view["data"]
         if self.fig.title.text != view["title"]:
             self.fig.title.text = view["title"]
+        for fn in self.on_window if moved else ():
+            fn()
 
 
 def _render(rp, window, max_px: int) -> dict:
