@@ -11,7 +11,7 @@ from bearing_app.recurrence.names import FORMULAS
 from bearing_app.recurrence.structures import line_segments
 from bearing_app.ui import explain_text as txt
 from bearing_app.ui.app import BearingApp
-from bearing_app.ui.explain_state import (MeasureStructures, box_selection, interval_selection,
+from bearing_app.ui.explain_state import (TRIPLES, MeasureStructures, box_selection, interval_selection,
                                           selection_spans)
 
 from app_state_helpers import _private_cache, two_point_state  # noqa: F401 (a fixture)
@@ -60,7 +60,8 @@ def test_a_large_plot_draws_a_subset_and_says_so(app):
     st = MeasureStructures(app.state.rp, "LAM")
     drawn = st.draw(max_drawn=50)
     assert drawn.shown <= 50 < drawn.available == st.facts["count"]
-    assert txt.drawn_note(drawn.shown, drawn.available, None).startswith(
+    assert drawn.how.startswith("every ") and drawn.how.endswith(" column")
+    assert txt.drawn_note(drawn.shown, drawn.available, None, drawn.how).startswith(
         f"showing {drawn.shown} of {drawn.available:,}".replace(",", " "))
     window = (10, 60, 100, 150)
     inside = st.draw(window, max_drawn=10**6)
@@ -82,9 +83,9 @@ def test_the_sampled_triangles_are_the_networks(app):
     ex = app.explain
     ex.explain.measure = "Clust"
     f = ex.structures.facts
-    assert f["count"] == 300 and 0 < f["closed"] < 300
+    assert f["count"] == TRIPLES and 0 < f["closed"] < TRIPLES
     assert len(ex.marked_source.data["x0"]) == 3 * f["closed"]
-    assert _n_drawn(app) == 3 * (300 - f["closed"])
+    assert _n_drawn(app) == 3 * (TRIPLES - f["closed"])
     m = app.state.rp.matrix
     # every corner of a closed triangle is a recurrence
     for key in ("0", "1"):
@@ -143,3 +144,18 @@ def test_a_new_point_redraws_the_chosen_measure(app):
     app.state.ric_um = 42.0
     assert ex.structures is not first and ex.structures.rp is app.state.rp
     assert _n_drawn(app) == len(line_segments(app.state.rp, "diagonal", 2))
+
+
+def test_the_intervals_of_t2_alternate_and_count_t2(app):
+    ex = app.explain
+    ex.explain.measure = "T2"
+    seg = line_segments(app.state.rp, "restarts", 1)
+    # 300 columns on 450 pixels: every 2nd column, so that neighbouring ones do not merge
+    drawn = len(ex.lines_source.data["x0"]) + len(ex.marked_source.data["x0"])
+    assert "every 2nd column" in ex.note.text and f"showing {drawn} of" in ex.note.text
+    everything = ex.structures.draw(px=10_000)               # wide enough for every column
+    lines, marked = everything.lines, everything.marked
+    assert len(lines["x0"]) + len(marked["x0"]) == len(seg) and everything.how == ""
+    heights = np.r_[lines["y1"] - lines["y0"], marked["y1"] - marked["y0"]]
+    assert heights.sum() / len(seg) == pytest.approx(app.state.point["T2"], rel=1e-12)
+    assert 0 < len(marked["x0"]) < len(seg)

@@ -27,7 +27,7 @@ import param
 from ..recurrence.names import MEASURES
 from ..recurrence.structures import line_segments, structure_of, triangle_sample
 
-__all__ = ["CHOICES", "MAX_DRAWN", "ExplainState", "MeasureStructures", "box_selection",
+__all__ = ["CHOICES", "COLUMN_KINDS", "MAX_DRAWN", "TRIPLES", "ExplainState", "MeasureStructures", "box_selection",
            "interval_selection", "selection_spans"]
 
 #: The choices of the measure buttons.
@@ -36,7 +36,7 @@ CHOICES = ("none", *MEASURES)
 #: ~30 000 vertical lines; a few thousand already fill the 450-pixel plot).
 MAX_DRAWN = 4000
 #: Triples drawn for Clust and Trans.
-TRIPLES = 300
+TRIPLES = 40
 
 
 class ExplainState(param.Parameterized):
@@ -51,13 +51,15 @@ class ExplainState(param.Parameterized):
 @dataclass
 class Drawn:
     """Segments in plot coordinates: ``lines`` (the structures) and ``marked`` (emphasised:
-    the longest line; the closed triangles), each {x0, y0, x1, y1} float32; ``shown`` of
-    ``available`` structures in the window are drawn."""
+    the longest line; the closed triangles; every other interval of a column), each
+    {x0, y0, x1, y1} float32; ``shown`` of ``available`` structures in the window are drawn,
+    chosen as ``how`` says ("": all)."""
 
     lines: dict
     marked: dict
     shown: int
     available: int
+    how: str = ""
 
 
 def _empty() -> dict:
@@ -146,15 +148,35 @@ class MeasureStructures:
         top = seg.length == seg.length.max()
         self.facts["longest"] = int(seg.length.max())
         self.facts["n_longest"] = int(top.sum())
-        self._marked = self._lines[top]
+        if self.measure in ("Lmax", "Vmax"):
+            self._marked = self._lines[top]
 
     # --- drawing -----------------------------------------------------------------------------
-    def draw(self, window=None, max_drawn: int = MAX_DRAWN) -> Drawn:
+    def draw(self, window=None, max_drawn: int = MAX_DRAWN, px: int = 450) -> Drawn:
         """The segments crossing ``window`` (x0, x1, y0, y1) or the whole plot (None), at most
-        ``max_drawn`` of each set: an evenly spaced subset of them beyond that."""
-        lines, available = _thin(_inside(self._lines, window), max_drawn)
-        marked, _ = _thin(_inside(self._marked, window), max_drawn)
-        return Drawn(_columns(lines), _columns(marked), len(lines), available)
+        ``max_drawn`` of them: beyond that every k-th column of the plot's column structures,
+        an evenly spaced subset of the diagonal lines. Successive intervals of a column
+        (T1, T2, RTE) alternate between the two sets, so that each can be told apart, and
+        the columns drawn are at least :data:`COLUMN_GAP_PX` apart on a plot ``px`` wide."""
+        seg = _inside(self._lines, window)
+        if self.kind in COLUMN_KINDS:
+            width = self.rp.n if window is None else window[1] - window[0]
+            lines, how = _thin(seg, max_drawn, True, math.ceil(width * COLUMN_GAP_PX / px))
+        else:
+            lines, how = _thin(seg, max_drawn, by_column=self.kind == "vertical")
+        marked, _ = _thin(_inside(self._marked, window), max_drawn, by_column=False)
+        if self.kind in COLUMN_KINDS:
+            odd = _odd_in_column(lines)
+            lines, marked = lines[~odd], lines[odd]
+        shown = len(lines) + (len(marked) if self.kind in COLUMN_KINDS else 0)
+        return Drawn(_columns(lines), _columns(marked), shown, len(seg), how)
+
+
+#: The kinds whose structures are intervals stacked in a column, and the least distance of
+#: two columns drawn of them, in pixels (their intervals tile the columns: closer columns
+#: would merge into one patch).
+COLUMN_KINDS = ("gaps", "restarts", "rpde", "white")
+COLUMN_GAP_PX = 3
 
 
 def _inside(seg: np.ndarray, window) -> np.ndarray:
@@ -166,12 +188,34 @@ def _inside(seg: np.ndarray, window) -> np.ndarray:
     return seg[(hi_x >= x0) & (lo_x <= x1) & (hi_y >= y0) & (lo_y <= y1)]
 
 
-def _thin(seg: np.ndarray, max_drawn: int):
-    """(every k-th segment, k = ⌈len / max_drawn⌉; how many there were)."""
+def _thin(seg: np.ndarray, max_drawn: int, by_column: bool, min_step: int = 1):
+    """(at most max_drawn of the segments, every min_step-th column or more; how they were
+    chosen: "" for all of them)."""
     n = len(seg)
-    if n <= max_drawn:
-        return seg, n
-    return seg[::math.ceil(n / max_drawn)], n
+    if n <= max_drawn and min_step <= 1:
+        return seg, ""
+    k = max(math.ceil(n / max_drawn), min_step)
+    if by_column:
+        cols = np.floor(seg[:, 0]).astype(np.int64)
+        for step in range(k, k + 64):        # columns hold different numbers of structures
+            kept = cols % step == 0
+            if kept.sum() <= max_drawn:
+                return seg[kept], f"every {_ordinal(step)} column"
+    return seg[::k], "an evenly spaced subset"
+
+
+def _ordinal(k: int) -> str:
+    return f"{k}{'th' if 10 <= k % 100 <= 20 else {1: 'st', 2: 'nd', 3: 'rd'}.get(k % 10, 'th')}"
+
+
+def _odd_in_column(seg: np.ndarray) -> np.ndarray:
+    """True for the 2nd, 4th, … segment of each column (the passes list a column's in order)."""
+    if len(seg) == 0:
+        return np.zeros(0, dtype=bool)
+    x = seg[:, 0]
+    first = np.r_[True, x[1:] != x[:-1]]
+    start = np.maximum.accumulate(np.where(first, np.arange(len(x)), 0))
+    return (np.arange(len(x)) - start) % 2 == 1
 
 
 def _columns(seg: np.ndarray) -> dict:

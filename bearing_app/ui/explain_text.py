@@ -14,11 +14,12 @@ from ..recurrence.measures import DESCRIPTIONS
 from ..recurrence.names import FORMULAS, FORMULAS_PYUNICORN
 from .captions import MEASURE_INFO, fmt
 
-__all__ = ["LINE_COLOR", "MARK_COLOR", "explain_html", "drawn_note", "selection_text",
+__all__ = ["LINE_COLOR", "MARK_COLOR", "ALT_COLOR", "OPEN_COLOR", "explain_html", "drawn_note", "selection_text",
            "HOW_TO_SELECT"]
 
-#: The colours of the structures and of the emphasised ones (the longest line; closed triangles)
-LINE_COLOR, MARK_COLOR = "#ff7f0e", "#d62728"
+#: The colours of the structures, of the emphasised ones (the longest line; closed triangles),
+#: of every other interval of a column, and of the open triples
+LINE_COLOR, MARK_COLOR, ALT_COLOR, OPEN_COLOR = "#ff7f0e", "#d62728", "#8c3b00", "#7f7f7f"
 
 HOW_TO_SELECT = ("<b>Linked selection.</b> With the box-select tool of the recurrence plot "
                  "(its toolbar), drag a box: its columns i and rows j are marked as two time "
@@ -37,6 +38,8 @@ def _what(measure: str, f: dict, value: float | None) -> str:
     kind, K = f["kind"], f["K"]
     orange = f"<span style='color:{LINE_COLOR}'>■</span>"
     red = f"<span style='color:{MARK_COLOR}'>■</span>"
+    grey = f"<span style='color:{OPEN_COLOR}'>■</span>"
+    brown = f"<span style='color:{ALT_COLOR}'>■</span>"
     if kind == "points":
         return (f"RR counts every recurrent point: the K = {_n(K)} dark cells of the plot "
                 f"itself (nothing is drawn over them). RR = {v}.")
@@ -58,25 +61,26 @@ def _what(measure: str, f: dict, value: float | None) -> str:
             text += f"ENTR = {v}: the spread of their lengths."
         return text
     if kind == "gaps":
-        return (f"{orange} the {_n(f['drawable'])} white gaps between successive recurrent "
+        return (f"{orange}{brown} the {_n(f['drawable'])} white gaps between successive recurrent "
                 f"points of a column. T1 averages them with the {_n(f['steps'])} steps of one "
                 f"between neighbouring points of a vertical line: T1 = {_n(f['gap_sum'])} / "
                 f"{_n(f['gap_count'])} = {v}.")
     if kind == "restarts":
-        return (f"{orange} the {_n(f['count'])} intervals from the start of one run of "
+        return (f"{orange}{brown} the {_n(f['count'])} intervals from the start of one run of "
                 "recurrences in a column to the start of the next (a white gap plus the run "
                 f"before it): T2 = {_n(f['total'])} / {_n(f['count'])} = {v}.")
     if kind == "rpde":
-        return (f"{orange} the {_n(f['count'])} white gaps between two recurrences of a column "
+        return (f"{orange}{brown} the {_n(f['count'])} white gaps between two recurrences of a column "
                 "(the main diagonal counted as recurrent), each a return time t = gap + 1; "
                 f"RTE is the entropy of their lengths over ln T_max = ln {f['t_max']}: RTE = {v}.")
     if kind == "white":
-        return (f"{orange} the {_n(f['count'])} white vertical lines (runs of non-recurrence "
+        return (f"{orange}{brown} the {_n(f['count'])} white vertical lines (runs of non-recurrence "
                 f"in a column, {_n(f['total'])} cells). {measure} = {v}.")
     share = f["closed"] / f["count"] if f["count"] else float("nan")
     se = (share * (1 - share) / f["count"]) ** 0.5 if f["count"] else float("nan")
     return (f"{f['count']} triples drawn at random: a state v (row) and two of its "
-            f"neighbours u, w (columns). {red} closed: u and w recur too; {orange} open. "
+            f"neighbours u, w (columns), joined through their three recurrences. {red} closed: "
+            f"u and w recur too; {grey} open. "
             f"{f['closed']} of {f['count']} closed ({share:.0%} ± {2 * se:.0%}, 2 s.e.), an "
             "estimate of the mean local clustering; "
             + (f"Clust = {v}." if measure == "Clust" else
@@ -97,12 +101,12 @@ def explain_html(measure: str, facts: dict | None, value: float | None,
             f"<div class='explain-counts'>{_what(measure, facts, value)}</div>")
 
 
-def drawn_note(shown: int, available: int, window) -> str:
-    """Which of the structures are drawn ("" when all of them are)."""
+def drawn_note(shown: int, available: int, window, how: str = "") -> str:
+    """Which of the structures are drawn ("" when all of them are; ``how`` they were chosen)."""
     where = " in this window" if window is not None else ""
     if shown == available:
         return ""
-    return (f"showing {_n(shown)} of {_n(available)}{where} (an evenly spaced subset); "
+    return (f"showing {_n(shown)} of {_n(available)}{where} ({how or 'a subset'}); "
             "zoom in to see every one of a window")
 
 

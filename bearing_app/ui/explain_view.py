@@ -19,20 +19,20 @@ from __future__ import annotations
 import panel as pn
 import param
 from bokeh.events import Reset, SelectionGeometry
-from bokeh.models import BoxAnnotation, BoxSelectTool, ColumnDataSource, Div
+from bokeh.models import (BoxAnnotation, BoxSelectTool, ColumnDataSource, DataRange1d, Div,
+                          GlyphRenderer)
 
 from ..recurrence.settings import RQASettings
 from . import explain_text as txt
 from ._page import NOTE, Page
-from .explain_state import (CHOICES, ExplainState, MeasureStructures, box_selection,
-                            interval_selection, selection_spans)
+from .explain_state import (CHOICES, COLUMN_KINDS, ExplainState, MeasureStructures,
+                            box_selection, interval_selection, selection_spans)
 from .state import AppState
 
 __all__ = ["ExplainView"]
 
 _COLS, _ROWS = "#2ca02c", "#9467bd"      # the selection's columns i and rows j
 _EMPTY = {"x0": [], "y0": [], "x1": [], "y1": []}
-_OPEN_COLOR = "#7f7f7f"
 
 
 class ExplainView(pn.viewable.Viewer):
@@ -52,6 +52,7 @@ class ExplainView(pn.viewable.Viewer):
         self.buttons = pn.widgets.RadioButtonGroup.from_param(
             self.explain.param.measure, name="", options=list(CHOICES), color="primary",
             variant="outline", sizing_mode="stretch_width", margin=(5, 10),
+            css_classes=["explain-measures"],
             stylesheets=[".bk-btn-group { flex-wrap: wrap; } "
                          ".bk-btn-group > .bk-btn { flex-grow: 0; }"])
         self.text = Div(text=txt.explain_html("none", None, None), styles={"font-size": "13px"},
@@ -124,14 +125,27 @@ class ExplainView(pn.viewable.Viewer):
             st = self.structures = MeasureStructures(rp, measure, s.lmin, s.vmin)
         window = self.rp_figure.window
         drawn = st.draw(window)
-        self.lines.glyph.line_color = _OPEN_COLOR if st.kind == "triangles" else txt.LINE_COLOR
+        self._style(st.kind)
         self.lines_source.data, self.marked_source.data = drawn.lines, drawn.marked
         point = self.state.point
         value = point.get(measure) if point is not None else None
         self.text.text = txt.explain_html(measure, st.facts, value,
                                           "pyunicorn" if self._settings().convention == "pyunicorn"
                                           else "crp")
-        self.note.text = txt.drawn_note(drawn.shown, drawn.available, window)
+        self.note.text = txt.drawn_note(drawn.shown, drawn.available, window, drawn.how)
+
+    def _style(self, kind: str) -> None:
+        """The two renderers' looks for a kind of structure (see :mod:`.explain_text`)."""
+        lines, marked = self.lines.glyph, self.marked.glyph
+        if kind == "triangles":
+            lines.update(line_color=txt.OPEN_COLOR, line_width=1.2)
+            marked.update(line_color=txt.MARK_COLOR, line_width=1.6)
+        elif kind in COLUMN_KINDS:
+            lines.update(line_color=txt.LINE_COLOR, line_width=1.6)
+            marked.update(line_color=txt.ALT_COLOR, line_width=1.6)
+        else:
+            lines.update(line_color=txt.LINE_COLOR, line_width=1.6)
+            marked.update(line_color=txt.MARK_COLOR, line_width=3.0)
 
     # --- the linked selection ----------------------------------------------------------------
     def _build_selection(self):
@@ -147,6 +161,11 @@ class ExplainView(pn.viewable.Viewer):
                                     name="trace_rows", **style))
         for b in self.bands:
             rp_fig.add_layout(b)
+        # a BoxAnnotation has bounds: the trace's auto-ranging follows its lines only
+        lines = [r for r in trace_fig.renderers if isinstance(r, GlyphRenderer)]
+        for rng in (trace_fig.x_range, trace_fig.y_range):
+            if isinstance(rng, DataRange1d) and not rng.renderers:
+                rng.renderers = lines
         for s in self.spans:
             trace_fig.add_layout(s)
         rp_fig.add_tools(BoxSelectTool(renderers=[], dimensions="both",
