@@ -14,12 +14,14 @@ from ..recurrence.measures import DESCRIPTIONS
 from ..recurrence.names import FORMULAS, FORMULAS_PYUNICORN
 from .captions import MEASURE_INFO, fmt
 
-__all__ = ["LINE_COLOR", "MARK_COLOR", "ALT_COLOR", "OPEN_COLOR", "explain_html", "drawn_note", "selection_text",
+__all__ = ["LINE_COLOR", "MARK_COLOR", "ALT_COLOR", "OPEN_COLOR", "COLS_COLOR", "ROWS_COLOR", "explain_html", "drawn_note", "selection_text",
            "HOW_TO_SELECT"]
 
 #: The colours of the structures, of the emphasised ones (the longest line; closed triangles),
 #: of every other interval of a column, and of the open triples
 LINE_COLOR, MARK_COLOR, ALT_COLOR, OPEN_COLOR = "#ff7f0e", "#d62728", "#8c3b00", "#7f7f7f"
+#: The colours of the selection's columns i and rows j (bands in the plot, spans in the trace)
+COLS_COLOR, ROWS_COLOR = "#2ca02c", "#9467bd"
 
 HOW_TO_SELECT = ("<b>Linked selection.</b> With the box-select tool of the recurrence plot "
                  "(its toolbar), drag a box: its columns i and rows j are marked as two time "
@@ -117,6 +119,8 @@ def selection_text(selection, spans, unit: str, tail: float) -> str:
         return "No selection."
     i0, i1, j0, j1 = selection
     (a0, a1), (b0, b1) = spans
-    return (f"Columns i {i0}–{i1 - 1}: t {a0:.4g}–{a1:.4g} {unit}; rows j {j0}–{j1 - 1}: "
+    return (f"<span style='color:{COLS_COLOR}'>■</span> Columns i {i0}–{i1 - 1}: "
+            f"t {a0:.4g}–{a1:.4g} {unit}; <span style='color:{ROWS_COLOR}'>■</span> "
+            f"rows j {j0}–{j1 - 1}: "
             f"t {b0:.4g}–{b1:.4g} {unit} (a vector is placed at its first sample and spans "
             f"{tail:.3g} {unit} more).")

@@ -31,7 +31,7 @@ from .state import AppState
 
 __all__ = ["ExplainView"]
 
-_COLS, _ROWS = "#2ca02c", "#9467bd"      # the selection's columns i and rows j
+_COLS, _ROWS = txt.COLS_COLOR, txt.ROWS_COLOR
 _EMPTY = {"x0": [], "y0": [], "x1": [], "y1": []}
 
 
