@@ -159,3 +159,15 @@ def test_the_intervals_of_t2_alternate_and_count_t2(app):
     heights = np.r_[lines["y1"] - lines["y0"], marked["y1"] - marked["y0"]]
     assert heights.sum() / len(seg) == pytest.approx(app.state.point["T2"], rel=1e-12)
     assert 0 < len(marked["x0"]) < len(seg)
+
+
+def test_pyunicorn_t2_is_drawn_as_its_white_lines(app):
+    from bearing_app.recurrence.names import FORMULAS_PYUNICORN
+
+    app.state.convention = "pyunicorn"
+    ex = app.explain
+    ex.explain.measure = "T2"
+    assert ex.structures.kind == "white" and FORMULAS_PYUNICORN["T2"] in ex.text.text
+    white = line_segments(app.state.rp, "white", 1)
+    assert white.total / len(white) == pytest.approx(app.state.point["T2"], rel=1e-12)
+    assert f"the {len(white):,} white vertical lines".replace(",", " ") in ex.text.text

@@ -49,8 +49,9 @@ class ExplainView(pn.viewable.Viewer):
         self.structures: MeasureStructures | None = None
         self._build_overlay()
         self._build_selection()
-        self.buttons = pn.widgets.RadioButtonGroup.from_param(
-            self.explain.param.measure, name="", options=list(CHOICES), color="primary",
+        # not from_param: the page's widgets from_param are the AppState's controls
+        self.buttons = pn.widgets.RadioButtonGroup(
+            value=self.explain.measure, options=list(CHOICES), color="primary",
             variant="outline", sizing_mode="stretch_width", margin=(5, 10),
             css_classes=["explain-measures"],
             stylesheets=[".bk-btn-group { flex-wrap: wrap; } "
@@ -71,6 +72,7 @@ class ExplainView(pn.viewable.Viewer):
                           height=70), margin=(10, 10, 0, 10)),
             page.pane(self.selection_note, margin=(0, 10)), clear, sizing_mode="stretch_width")
         recurrence_view.tabs.__panel__().append((self.TITLE, self._layout))
+        self.buttons.param.watch(lambda e: setattr(self.explain, "measure", e.new), "value")
         self.explain.param.watch(self._on_measure, "measure")
         self.explain.param.watch(self._on_selection, "selection")
         state.param.watch(self._on_rp, "rp")
@@ -94,6 +96,7 @@ class ExplainView(pn.viewable.Viewer):
 
     def _on_measure(self, event):
         with self._page.update():
+            self.buttons.value = event.new
             self._redraw()
 
     def _on_rp(self, event):
