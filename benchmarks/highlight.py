@@ -28,7 +28,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
 
-from helpers import AppServer, MARK_MOUSEUP_JS, launch_chromium, next_paint, wait_for_page  # noqa: E402
+from helpers import (AppServer, MARK_MOUSEUP_JS, launch_chromium, next_paint,  # noqa: E402
+                     wait_for_page)
 
 MEASURES = ("DET", "LAM", "T1", "T2", "RTE", "Vmax", "Clust")
 

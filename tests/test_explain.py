@@ -11,8 +11,8 @@ from bearing_app.recurrence.names import FORMULAS
 from bearing_app.recurrence.structures import line_segments
 from bearing_app.ui import explain_text as txt
 from bearing_app.ui.app import BearingApp
-from bearing_app.ui.explain_state import (TRIPLES, MeasureStructures, box_selection, interval_selection,
-                                          selection_spans)
+from bearing_app.ui.explain_state import (TRIPLES, MeasureStructures, box_selection,
+                                          interval_selection, selection_spans)
 
 from app_state_helpers import _private_cache, two_point_state  # noqa: F401 (a fixture)
 

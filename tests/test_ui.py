@@ -604,7 +604,7 @@ def test_error_box_shows_and_hides():
 def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
     a = BearingApp(small_state(auto_sweep=False), sync_url=False)
     tabs = _main_item(a, a.recurrence.parts[1]).select(pn.Tabs)[0]
-    holders = tabs.objects[1:]                                   # orbit, spectrum, damping
+    holders = tabs.objects[1:4]                                  # orbit, spectrum, damping
     assert a.recurrence.tabs.built == {} and all(not h.objects for h in holders)
     tabs.active = 2                                              # "Spectrum"
     assert list(a.recurrence.tabs.built) == ["spectrum"] and len(holders[1].objects) == 1
@@ -616,6 +616,8 @@ def test_tab_figures_are_built_when_first_shown_and_then_follow_updates():
     assert not np.array_equal(amp_40, src.data["amp"])
     assert not holders[0].objects and not holders[2].objects
     assert list(a.recurrence.tabs.built) == ["spectrum"]
+    tabs.active = 4                                              # "What a measure counts"
+    assert list(a.recurrence.tabs.built) == ["spectrum"]         # no figure of its own
 
 
 def test_sweep_grid_draws_a_law_missing_from_the_result_as_a_gap():

@@ -27,7 +27,8 @@ import param
 from ..recurrence.names import MEASURES
 from ..recurrence.structures import line_segments, structure_of, triangle_sample
 
-__all__ = ["CHOICES", "COLUMN_KINDS", "MAX_DRAWN", "TRIPLES", "ExplainState", "MeasureStructures", "box_selection",
+__all__ = ["CHOICES", "COLUMN_KINDS", "MAX_DRAWN", "TRIPLES", "ExplainState",
+           "MeasureStructures", "box_selection",
            "interval_selection", "selection_spans"]
 
 #: The choices of the measure buttons.

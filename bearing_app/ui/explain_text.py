@@ -14,7 +14,8 @@ from ..recurrence.measures import DESCRIPTIONS
 from ..recurrence.names import FORMULAS, FORMULAS_PYUNICORN
 from .captions import MEASURE_INFO, fmt
 
-__all__ = ["LINE_COLOR", "MARK_COLOR", "ALT_COLOR", "OPEN_COLOR", "COLS_COLOR", "ROWS_COLOR", "explain_html", "drawn_note", "selection_text",
+__all__ = ["LINE_COLOR", "MARK_COLOR", "ALT_COLOR", "OPEN_COLOR", "COLS_COLOR", "ROWS_COLOR",
+           "explain_html", "drawn_note", "selection_text",
            "HOW_TO_SELECT"]
 
 #: The colours of the structures, of the emphasised ones (the longest line; closed triangles),
@@ -72,12 +73,13 @@ def _what(measure: str, f: dict, value: float | None) -> str:
                 "recurrences in a column to the start of the next (a white gap plus the run "
                 f"before it): T2 = {_n(f['total'])} / {_n(f['count'])} = {v}.")
     if kind == "rpde":
-        return (f"{orange}{brown} the {_n(f['count'])} white gaps between two recurrences of a column "
-                "(the main diagonal counted as recurrent), each a return time t = gap + 1; "
-                f"RTE is the entropy of their lengths over ln T_max = ln {f['t_max']}: RTE = {v}.")
+        return (f"{orange}{brown} the {_n(f['count'])} white gaps between two recurrences of a "
+                "column (the main diagonal counted as recurrent), each a return time t = gap + 1; "
+                f"RTE is the entropy of their lengths over ln T_max = ln {f['t_max']}: "
+                f"RTE = {v}.")
     if kind == "white":
-        return (f"{orange}{brown} the {_n(f['count'])} white vertical lines (runs of non-recurrence "
-                f"in a column, {_n(f['total'])} cells). {measure} = {v}.")
+        return (f"{orange}{brown} the {_n(f['count'])} white vertical lines (runs of "
+                f"non-recurrence in a column, {_n(f['total'])} cells). {measure} = {v}.")
     share = f["closed"] / f["count"] if f["count"] else float("nan")
     se = (share * (1 - share) / f["count"]) ** 0.5 if f["count"] else float("nan")
     return (f"{f['count']} triples drawn at random: a state v (row) and two of its "

@@ -67,7 +67,8 @@ class ExplainView(pn.viewable.Viewer):
             page.pane(Div(text="Show in the recurrence plot what a measure counts:",
                           styles={"font-weight": "500"}, sizing_mode="stretch_width"),
                       margin=(5, 10)),
-            self.buttons, page.pane(self.text, margin=(0, 10)), page.pane(self.note, margin=(0, 10)),
+            self.buttons, page.pane(self.text, margin=(0, 10)),
+            page.pane(self.note, margin=(0, 10)),
             page.pane(Div(text=txt.HOW_TO_SELECT, styles=NOTE, sizing_mode="stretch_width",
                           height=70), margin=(10, 10, 0, 10)),
             page.pane(self.selection_note, margin=(0, 10)), clear, sizing_mode="stretch_width")

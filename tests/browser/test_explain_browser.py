@@ -38,6 +38,11 @@ TO_SCREEN_JS = """([key, x, y]) => {
 }"""
 
 
+SET_RANGES_JS = """([a, b]) => { const f = [...Bokeh.documents[0].all_models].find(
+    m => m.type === 'Figure' && String(m.title.text).startsWith('Recurrence plot'));
+    f.x_range.setv({start: a, end: b}); f.y_range.setv({start: a, end: b}); }"""
+
+
 def _open(pg, url):
     pg.goto(url)
     wait_for_page(pg)
@@ -102,6 +107,14 @@ def test_choosing_a_measure_draws_what_the_kernels_count(browser, server):
     _see(pg, "DET — determinism.")
     _see(pg, "DET = Σ_{l≥lmin} l·P(l) / K")
     _see(pg, f"the {len(seg):,} diagonal lines".replace(",", " "))
+    # zoomed in (the plot is redrawn pair by pair): the lines crossing the window, all of them
+    pg.evaluate(SET_RANGES_JS, [0, 120])
+    inside = [k for k in range(len(seg)) if seg.row[k] <= 120 and seg.col[k] <= 120]
+    zoomed = _wait_drawn(pg, "explain_lines", f"n => n === {len(inside)}")
+    assert zoomed["n"] == len(inside) < len(seg)
+    _shot(pg, "det-zoomed-n400-1600x1000.png")
+    pg.evaluate(SET_RANGES_JS, [0, 400])
+    _wait_drawn(pg, "explain_lines", f"n => n === {len(seg)}")
     # the longest vertical lines, emphasised
     _choose(pg, "Vmax")
     vert = line_segments(rp, "vertical", 2)
