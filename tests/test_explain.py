@@ -23,7 +23,7 @@ def app():
 
 
 def _n_drawn(app):
-    return len(app.explain.lines_source.data["x0"])
+    return len(app.explain.lines_source.data["xa"])
 
 
 def test_the_drawn_lines_are_the_lines_det_and_lam_count(app):
@@ -35,13 +35,13 @@ def test_the_drawn_lines_are_the_lines_det_and_lam_count(app):
         assert _n_drawn(app) == len(seg) and ex.note.text == ""      # N = 300: all drawn
         drawn = ex.lines_source.data
         # each drawn segment's length in vectors (its height) is a line's length
-        assert np.array_equal(np.sort(drawn["y1"] - drawn["y0"]), np.sort(seg.length))
-        assert (drawn["y1"] - drawn["y0"]).sum() / K == pytest.approx(s.point[value], rel=1e-12)
+        assert np.array_equal(np.sort(drawn["yb"] - drawn["ya"]), np.sort(seg.length))
+        assert (drawn["yb"] - drawn["ya"]).sum() / K == pytest.approx(s.point[value], rel=1e-12)
         assert FORMULAS[measure] in ex.text.text and f"{s.point[value]:.4g}" in ex.text.text
     ex.explain.measure = "Lmax"
-    assert np.all(ex.marked_source.data["y1"] - ex.marked_source.data["y0"] == s.point["Lmax"])
+    assert np.all(ex.marked_source.data["yb"] - ex.marked_source.data["ya"] == s.point["Lmax"])
     ex.explain.measure = "none"
-    assert _n_drawn(app) == 0 and len(ex.marked_source.data["x0"]) == 0
+    assert _n_drawn(app) == 0 and len(ex.marked_source.data["xa"]) == 0
     assert "Choose a measure" in ex.text.text
 
 
@@ -53,7 +53,7 @@ def test_every_measure_has_a_picture_or_says_why_not(app, measure):
     if measure == "RR":
         assert _n_drawn(app) == 0 and "nothing is drawn" in ex.text.text
     else:
-        assert _n_drawn(app) + len(ex.marked_source.data["x0"]) > 0
+        assert _n_drawn(app) + len(ex.marked_source.data["xa"]) > 0
 
 
 def test_a_large_plot_draws_a_subset_and_says_so(app):
@@ -65,7 +65,7 @@ def test_a_large_plot_draws_a_subset_and_says_so(app):
         f"showing {drawn.shown} of {drawn.available:,}".replace(",", " "))
     window = (10, 60, 100, 150)
     inside = st.draw(window, max_drawn=10**6)
-    x, y0, y1 = inside.lines["x0"], inside.lines["y0"], inside.lines["y1"]
+    x, y0, y1 = inside.lines["xa"], inside.lines["ya"], inside.lines["yb"]
     assert len(x) < drawn.available and np.all((x >= 10) & (x <= 60))
     assert np.all((y1 >= 100) & (y0 <= 150))
 
@@ -84,11 +84,11 @@ def test_the_sampled_triangles_are_the_networks(app):
     ex.explain.measure = "Clust"
     f = ex.structures.facts
     assert f["count"] == TRIPLES and 0 < f["closed"] < TRIPLES
-    assert len(ex.marked_source.data["x0"]) == 3 * f["closed"]
+    assert len(ex.marked_source.data["xa"]) == 3 * f["closed"]
     assert _n_drawn(app) == 3 * (TRIPLES - f["closed"])
     m = app.state.rp.matrix
     # every corner of a closed triangle is a recurrence
-    for key in ("0", "1"):
+    for key in ("a", "b"):
         cols = (ex.marked_source.data["x" + key] - 0.5).astype(int)
         rows = (ex.marked_source.data["y" + key] - 0.5).astype(int)
         assert m[rows, cols].all()
@@ -151,14 +151,14 @@ def test_the_intervals_of_t2_alternate_and_count_t2(app):
     ex.explain.measure = "T2"
     seg = line_segments(app.state.rp, "restarts", 1)
     # 300 columns on 450 pixels: every 2nd column, so that neighbouring ones do not merge
-    drawn = len(ex.lines_source.data["x0"]) + len(ex.marked_source.data["x0"])
+    drawn = len(ex.lines_source.data["xa"]) + len(ex.marked_source.data["xa"])
     assert "every 2nd column" in ex.note.text and f"showing {drawn} of" in ex.note.text
     everything = ex.structures.draw(px=10_000)               # wide enough for every column
     lines, marked = everything.lines, everything.marked
-    assert len(lines["x0"]) + len(marked["x0"]) == len(seg) and everything.how == ""
-    heights = np.r_[lines["y1"] - lines["y0"], marked["y1"] - marked["y0"]]
+    assert len(lines["xa"]) + len(marked["xa"]) == len(seg) and everything.how == ""
+    heights = np.r_[lines["yb"] - lines["ya"], marked["yb"] - marked["ya"]]
     assert heights.sum() / len(seg) == pytest.approx(app.state.point["T2"], rel=1e-12)
-    assert 0 < len(marked["x0"]) < len(seg)
+    assert 0 < len(marked["xa"]) < len(seg)
 
 
 def test_pyunicorn_t2_is_drawn_as_its_white_lines(app):

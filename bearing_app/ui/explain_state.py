@@ -53,7 +53,7 @@ class ExplainState(param.Parameterized):
 class Drawn:
     """Segments in plot coordinates: ``lines`` (the structures) and ``marked`` (emphasised:
     the longest line; the closed triangles; every other interval of a column), each
-    {x0, y0, x1, y1} float32; ``shown`` of ``available`` structures in the window are drawn,
+    {xa, ya, xb, yb} float32 (a segment from (xa, ya) to (xb, yb)); ``shown`` of ``available`` structures in the window are drawn,
     chosen as ``how`` says ("": all)."""
 
     lines: dict
@@ -65,7 +65,7 @@ class Drawn:
 
 def _empty() -> dict:
     z = np.zeros(0, dtype=np.float32)
-    return {"x0": z, "y0": z, "x1": z, "y1": z}
+    return {"xa": z, "ya": z, "xb": z, "yb": z}
 
 
 @dataclass
@@ -222,7 +222,7 @@ def _odd_in_column(seg: np.ndarray) -> np.ndarray:
 def _columns(seg: np.ndarray) -> dict:
     if len(seg) == 0:
         return _empty()
-    return {k: np.ascontiguousarray(seg[:, a]) for a, k in enumerate(("x0", "y0", "x1", "y1"))}
+    return {k: np.ascontiguousarray(seg[:, a]) for a, k in enumerate(("xa", "ya", "xb", "yb"))}
 
 
 # --- vector index ↔ time ------------------------------------------------------------------------

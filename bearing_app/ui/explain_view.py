@@ -32,7 +32,7 @@ from .state import AppState
 __all__ = ["ExplainView"]
 
 _COLS, _ROWS = txt.COLS_COLOR, txt.ROWS_COLOR
-_EMPTY = {"x0": [], "y0": [], "x1": [], "y1": []}
+_EMPTY = {"xa": [], "ya": [], "xb": [], "yb": []}
 
 
 class ExplainView(pn.viewable.Viewer):
@@ -88,9 +88,9 @@ class ExplainView(pn.viewable.Viewer):
         fig = self.rp_figure.fig
         self.lines_source = ColumnDataSource(dict(_EMPTY), name="explain_lines")
         self.marked_source = ColumnDataSource(dict(_EMPTY), name="explain_marked")
-        self.lines = fig.segment("x0", "y0", "x1", "y1", source=self.lines_source,
+        self.lines = fig.segment("xa", "ya", "xb", "yb", source=self.lines_source,
                                  line_color=txt.LINE_COLOR, line_width=1.6, line_alpha=0.9)
-        self.marked = fig.segment("x0", "y0", "x1", "y1", source=self.marked_source,
+        self.marked = fig.segment("xa", "ya", "xb", "yb", source=self.marked_source,
                                   line_color=txt.MARK_COLOR, line_width=3.0)
         for r in (self.lines, self.marked):
             r.nonselection_glyph = r.muted_glyph = None
@@ -118,7 +118,7 @@ class ExplainView(pn.viewable.Viewer):
         measure, rp = self.explain.measure, self.state.rp
         if measure == "none" or rp is None:
             self.structures = None
-            if len(self.lines_source.data["x0"]) or len(self.marked_source.data["x0"]):
+            if len(self.lines_source.data["xa"]) or len(self.marked_source.data["xa"]):
                 self.lines_source.data, self.marked_source.data = dict(_EMPTY), dict(_EMPTY)
             self.text.text = txt.explain_html("none", None, None)
             self.note.text = ""

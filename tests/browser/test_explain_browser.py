@@ -22,8 +22,8 @@ SHOTS = Path(os.environ.get("BEARING_APP_SHOTS", "/work/shots/teach-explain"))
 MODEL_JS = """(name) => {
   const m = [...Bokeh.documents[0].all_models].find(m => m.name === name);
   if (m == null) return null;
-  if (m.type === 'ColumnDataSource') return {n: m.data.x0.length,
-      heights: [...m.data.y1].map((y, k) => y - m.data.y0[k])};
+  if (m.type === 'ColumnDataSource') return {n: m.data.xa.length,
+      heights: [...m.data.yb].map((y, k) => y - m.data.ya[k])};
   return {left: m.left, right: m.right, bottom: m.bottom, top: m.top, visible: m.visible};
 }"""
 # the trace's time axis as the page has it
@@ -56,7 +56,7 @@ def _choose(pg, measure):
 
 def _wait_drawn(pg, name, pred="n => n > 0", timeout_ms=10_000):
     pg.wait_for_function(f"([name]) => {{ const m = [...Bokeh.documents[0].all_models].find("
-                         f"m => m.name === name); return m && ({pred})(m.data.x0.length); }}",
+                         f"m => m.name === name); return m && ({pred})(m.data.xa.length); }}",
                          arg=[name], timeout=timeout_ms)
     return pg.evaluate(MODEL_JS, name)
 
