@@ -33,6 +33,9 @@ class FieldSpec:
     #: inf): the core computes beyond it, a slider or an input box has to stop somewhere, and
     #: the reason for the number is written next to the field. None: ``hi`` is the limit.
     ui_hi: float | None = None
+    #: The label in plain words, for a reader who does not know the model's symbols (the app's
+    #: projector mode): "" where :attr:`label` is plain already.
+    plain: str = ""
 
     @property
     def ui_range(self) -> tuple[float, float]:
@@ -49,10 +52,10 @@ class FieldSpec:
 
 
 def spec_field(default, lo, hi, unit="", label="", *, integer=False, lo_open=False,
-               hi_open=False, doc="", ui_hi=None):
+               hi_open=False, doc="", ui_hi=None, plain=""):
     """A dataclass field whose metadata holds its FieldSpec (``default`` may be
     ``dataclasses.MISSING`` for a required field)."""
-    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc, ui_hi)
+    spec = FieldSpec(lo, hi, unit, label, integer, lo_open, hi_open, doc, ui_hi, plain)
     return field(default=default, metadata={"spec": spec})
 
 

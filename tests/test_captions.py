@@ -167,6 +167,10 @@ def test_notes_under_the_controls():
     assert cap.ric_note(55.0, 20.0, ()) == "ric = RIC/x0 = 2.750 · class —"
     assert cap.constant_note(0.5, 123.4) == "constant law: c = c̃·m·ω0 = 61.7 N·s/m"
     assert cap.delay_note(3, 0.2, 2000.0) == "delay = τ·Δτ = 0.6 time units = 0.3 ms"
+    # in plain words (projector mode): no symbol, no model time
+    assert cap.delay_note(3, 0.2, 2000.0, plain=True) == "delay = 3 samples = 0.3 ms"
+    assert cap.ric_note(15.0, 20.0, ("CN",), plain=True) == (
+        "clearance in model units (RIC ÷ length scale) = 0.750 · class CN")
     assert cap.speed_note(6000.0, 0.38) == "ω̃ = Ω/ω0 = 0.3800 · shaft 100.0 Hz"
     assert cap.load_note(118.0, 200.0, 117.3276) == \
         "fx = W_x/F0 = 0.5900 (rotor weight ≈ 117 N)"

@@ -10,6 +10,7 @@ import pytest
 from panel.io.location import Location
 
 from bearing_app.ui.input_widgets import UrlSync
+from bearing_app.ui.state import AppState
 
 
 from app_state_helpers import _private_cache, app  # noqa: F401 (fixtures)
@@ -22,7 +23,7 @@ def _widgets(app) -> dict[str, list]:
     out: dict[str, list] = {}
     for w in (w for item in [*t.sidebar, *t.main] for w in item.select(pn.widgets.Widget)):
         name = getattr(w, "_param_name", None)
-        if name is not None:
+        if name in AppState.control_names():      # the teaching controls: tests/test_teach.py
             out.setdefault(name, []).append(w)
     return out
 

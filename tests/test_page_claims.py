@@ -17,6 +17,7 @@ NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "05_app.ipynb"
 
 
 from app_state_helpers import _private_cache, app  # noqa: F401 (fixtures)
+from bearing_app.ui.teach_state import TeachState
 from app_state_helpers import two_point_state as small_state
 
 
@@ -29,7 +30,8 @@ def _controls_with_widgets(app) -> set[str]:
 
 def test_every_control_has_a_widget(app):
     """A control without one would still travel in the URL and the exports, set by nobody."""
-    assert _controls_with_widgets(app) == set(AppState.control_names())
+    teaching = set(TeachState.control_names()) | {"playing"}    # tests/test_teach.py
+    assert _controls_with_widgets(app) - teaching == set(AppState.control_names())
     assert "portrait" not in AppState.control_names()
 
 

@@ -100,12 +100,14 @@ class ModelParams(_Params):
     fy: float = _f(0.0, -20.0, 20.0, "", "horizontal load fy = W_y/F0")
     # ecc = 0.1 = 2 µm: the paper's Table I.
     ecc: float = _f(0.1, 0.0, 5.0, "", "eccentricity ecc = e/x0")
-    ric: float = _f(0.75, 0.0, 5.0, "", "radial internal clearance ric = RIC/x0")
+    ric: float = _f(0.75, 0.0, 5.0, "", "radial internal clearance ric = RIC/x0",
+                    plain="clearance in model units (RIC ÷ length scale)")
     # A clearance drifting during a run (thermal growth or wear): ric(τ) = ric + ric_rate·τ,
     # from the start at rest (docs/model.md §3). ±0.01 per time unit ↔ ±444 µm/s for the 6309,
     # far beyond any thermal drift; a ramp that closes the clearance is a preload, allowed.
     ric_rate: float = _f(0.0, -0.01, 0.01, "", "clearance ramp ric_rate = d ric/dτ")
-    c: float = _f(0.01, 0.0, 5.0, "", "damping c̃ = c/(m·ω0)")
+    c: float = _f(0.01, 0.0, 5.0, "", "damping c̃ = c/(m·ω0)",
+                  plain="damping coefficient (model units)")
     # Waviness off (a = 0): the paper gives no amplitudes; 0.2–1 µm of order 9 (= Z + 1, the
     # order that moves the shaft radially, kept as the default order) on either race weakened
     # the 15/42 µm contrast in the exploration (notebook 04) instead of adding anything.
@@ -135,9 +137,12 @@ class SimConfig(_Params):
     after τ ≈ 1000 (two runs with the same settings are bitwise identical).
     """
 
-    dt: float = _f(0.01, 0.0, 10.0, "", "sampling step Δτ", lo_open=True)
-    n_samples: int = _f(1500, 100, 1_000_000, "", "number of kept samples N", integer=True)
-    t_transient: float = _f(1000.0, 0.0, 1.0e6, "", "discarded transient τ_transient")
+    dt: float = _f(0.01, 0.0, 10.0, "", "sampling step Δτ", lo_open=True,
+                   plain="sampling step (time units)")
+    n_samples: int = _f(1500, 100, 1_000_000, "", "number of kept samples N", integer=True,
+                        plain="number of samples kept")
+    t_transient: float = _f(1000.0, 0.0, 1.0e6, "", "discarded transient τ_transient",
+                            plain="start of the run left out (time units)")
     rtol: float = _f(1e-10, 1e-13, 1e-2, "", "relative tolerance")
     atol: float = _f(1e-13, 1e-16, 1.0, "", "absolute tolerance")
     max_steps: int = _f(2_000_000, 1, 100_000_000, "", "step budget (accepted + rejected)",

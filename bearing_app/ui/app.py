@@ -36,6 +36,7 @@ from .maps_view import MapsView
 from .point_views import RecurrenceView, RQATable, TraceView
 from .state import AppState
 from .sweep_view import SweepView
+from .teach_view import TeachView
 
 __all__ = ["BearingApp", "MEASURE_INFO"]
 
@@ -74,7 +75,9 @@ class BearingApp(pn.viewable.Viewer):
         self.sweep = SweepView(state, page)
         self.maps = MapsView(MapState(state), page)
         self.error_box = page.watch_text(alert("danger"), lambda e: e, state.param.error)
-        self.controls = Controls(state, page)
+        self.teach = TeachView(self)
+        self.controls = Controls(state, page, after_ric=[self.teach.player_row],
+                                 plain=self.teach.teach.param.projector)
         self.downloads = Downloads(state)
         self._template = self._build(sync_url)
         self._show_results(details_now=True)
@@ -108,6 +111,7 @@ class BearingApp(pn.viewable.Viewer):
     def close(self):
         """The page is gone: stop its sweep and send it nothing more."""
         self.page.close()
+        self.teach.close()
         self.state.close()
         self.maps.maps.close()
 
@@ -155,15 +159,15 @@ class BearingApp(pn.viewable.Viewer):
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
         self.diagnose = DiagnoseView(self.page)
-        main = [self.error_box, trace_caption, top, *self.recurrence.parts, self.rqa,
-                self.sweep, self.downloads, self.maps, self.diagnose]
+        main = [self.error_box, self.teach.main, trace_caption, top, *self.recurrence.parts,
+                self.rqa, self.sweep, self.downloads, self.maps, self.diagnose]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
         template = without_mathjax(pn.template.BootstrapTemplate(
-            title="Bearing clearance → vibration → recurrence", sidebar=self.controls.items,
+            title="Bearing clearance → vibration → recurrence", sidebar=[self.teach.sidebar, *self.controls.items],
             main=main, header_background=_ACCENT, sidebar_width=370,
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:
             # not Location.sync: it drops a link's refused values without a word
-            self.url = UrlSync(self.state, pn.state.location, self.maps.maps)
+            self.url = UrlSync(self.state, pn.state.location, self.maps.maps, self.teach.teach)
         return template

@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..dynamics.params import ModelParams, field_specs
 from ..dynamics.units import sampling_rate_hz, scales
 from ..recurrence.measures import MEASURES, NAMES
 from ..study.classes import classes_containing
@@ -26,6 +27,7 @@ __all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", 
 #: The name of each RQA measure (the table's and the sweep figures' hover): the core's.
 MEASURE_INFO = NAMES
 
+_RIC_PLAIN = field_specs(ModelParams)["ric"].plain
 NO_TRACE = "no trajectory"
 NO_RP = "no recurrence plot"
 
@@ -157,10 +159,12 @@ def law_note(description: str, c: float, c_si: float) -> str:
 
 
 def ric_note(ric_um: float, x0_um: float, classes: Sequence[str],
-             sweep_um: tuple[float, float] | None = None) -> str:
+             sweep_um: tuple[float, float] | None = None, plain: bool = False) -> str:
     """ric and the classes of a RIC; ``sweep_um`` (lo, hi): the sweep's clearances, and a
-    RIC outside them is said to have no marker on its curves."""
-    text = f"ric = RIC/x0 = {ric_um / x0_um:.3f} · class {', '.join(classes) or '—'}"
+    RIC outside them is said to have no marker on its curves. ``plain``: ric named in words
+    (its FieldSpec's plain label), for a class that does not know the symbol."""
+    name = _RIC_PLAIN if plain else "ric = RIC/x0"
+    text = f"{name} = {ric_um / x0_um:.3f} · class {', '.join(classes) or '—'}"
     if sweep_um is not None and not sweep_um[0] <= ric_um <= sweep_um[1]:
         text += (f" · outside the sweep's {sweep_um[0]:g}–{sweep_um[1]:g} µm: no marker on "
                  "its curves")
@@ -171,7 +175,10 @@ def constant_note(c: float, c0: float) -> str:
     return f"constant law: c = c̃·m·ω0 = {c * c0:.1f} N·s/m"
 
 
-def delay_note(tau: int, dt: float, omega0: float) -> str:
+def delay_note(tau: int, dt: float, omega0: float, plain: bool = False) -> str:
+    """The delay in model time and in ms (``plain``: in samples and ms only)."""
+    if plain:
+        return f"delay = {tau} samples = {tau * dt / omega0 * 1e3:.3g} ms"
     return (f"delay = τ·Δτ = {tau * dt:.3g} time units = {tau * dt / omega0 * 1e3:.3g} ms")
 
 

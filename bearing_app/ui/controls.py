@@ -33,9 +33,10 @@ class Controls(pn.viewable.Viewer):
 
     state = param.ClassSelector(class_=AppState, doc="The state the widgets drive")
 
-    def __init__(self, state: AppState, page: Page, **params):
+    def __init__(self, state: AppState, page: Page, after_ric=(), plain=None, **params):
         super().__init__(state=state, **params)
-        self._page = page
+        self._page, self._after_ric = page, list(after_ric)   # e.g. the clearance player
+        self._plain = () if plain is None else (plain,)   # a Boolean: notes in plain words
         self.advanced_sections: list[pn.Column] = []   # the cards' contents, empty until opened
         self.advanced_cards: list[pn.Card] = []
         #: The sidebar's items, each laid out on its own (the template's sidebar list).
@@ -49,8 +50,8 @@ class Controls(pn.viewable.Viewer):
         s, page = self.state, self._page
         x0, sc = s.bearing.x0_um, scales(s.bearing)
         grid = (min(s.grid_um), max(s.grid_um))
-        ric_note = page.note(lambda r: cap.ric_note(r, x0, classes_containing(r), grid),
-                             s.param.ric_um)
+        ric_note = page.note(lambda r, p=False: cap.ric_note(r, x0, classes_containing(r), grid,
+                                                             plain=p), s.param.ric_um, *self._plain)
         damping = W.RadioButtonGroup.from_param(s.param.damping, color="primary",
                                                 variant="outline")
         table = text_input(s, "table",
@@ -58,8 +59,8 @@ class Controls(pn.viewable.Viewer):
         c_note = page.note(lambda c: cap.constant_note(c, sc.c0), s.param.c_constant)
         law_note = page.note(self._law_note, s.param.damping, s.param.variable_law,
                              s.param.ric_um, s.param.c_constant, s.param.table)
-        tau_note = page.note(lambda t, dt: cap.delay_note(t, dt, sc.omega0), s.param.tau,
-                             s.param.dt)
+        tau_note = page.note(lambda t, dt, p=False: cap.delay_note(t, dt, sc.omega0, plain=p),
+                             s.param.tau, s.param.dt, *self._plain)
         presets = pn.Row(
             W.Button(label="Default point", on_click=lambda e: s.apply_preset("default")),
             W.Button(label="Paper settings", on_click=lambda e: s.apply_preset("paper"),
@@ -81,7 +82,7 @@ class Controls(pn.viewable.Viewer):
         self.items = [
             sticky,
             pn.Column(heading("Clearance and damping"), self._pair("ric_um"), **col),
-            ric_note,
+            ric_note, *self._after_ric,
             pn.Column(damping, W.Select.from_param(s.param.variable_law), table,
                       number(s, "c_constant"), c_note, **col),
             law_note,

@@ -189,3 +189,10 @@ def next_paint(page) -> float:
     """performance.now() after the next two animation frames (the repaint has happened)."""
     return page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
                          "requestAnimationFrame(() => r(performance.now()))))")
+
+
+def checkbox(page, label: str):
+    """The input of the Bokeh checkbox labelled ``label`` (its label is a div, not a <label>:
+    clicking the text does not toggle it)."""
+    return page.locator(".bk-Checkbox").filter(
+        has=page.get_by_text(label, exact=True)).locator("input")

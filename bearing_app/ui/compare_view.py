@@ -1,0 +1,232 @@
+"""Compare mode: two operating points side by side (A and B, by default the paper's 15 and
+42 µm), each with its own RIC and damping law and every other setting the app's.
+
+Both sides draw on the same axes and colour scale: their trace figures share one pair of
+ranges, so do their phase portraits and their recurrence plots (a zoom in one zooms the other);
+the recurrence plots' shades are the same map of recurrent fraction to colour, shown once in a
+colour bar whose mapper both sides reference. The RQA table has A, B and B − A.
+
+Built when compare mode is first switched on (:class:`CompareView` is an empty column until
+then, with its data, in one message), and computed only while it is on: off, it costs the
+slider nothing. A side whose inputs did not change keeps its results (nothing is sent for it);
+when both changed they are computed at once in two threads (the kernels release the GIL),
+and published in one message.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import panel as pn
+from bokeh.models import ColorBar, Div, LinearColorMapper
+
+from . import captions as cap
+from ._page import NOTE, Page, heading
+from .figures import PhaseFigure, TraceFigure
+from .input_widgets import slider_with_input
+from .rp_figure import _RP_PALETTE, RecurrenceFigure
+from .teach_state import TeachState, compute_side, side_inputs
+
+__all__ = ["CompareView", "compare_table_html"]
+
+W = pn.widgets
+
+
+def compare_table_html(a, b) -> str:
+    """The 13 measures of A and B and their difference B − A, one row each."""
+    rows_a, rows_b = cap.rqa_rows(a), cap.rqa_rows(b)
+
+    def diff(k):
+        if a is None or b is None:
+            return "—"
+        d = float(b[k]) - float(a[k])
+        return "—" if not math.isfinite(d) else ("0" if d == 0 else f"{d:+.3g}")
+
+    head = "".join(f"<th style='padding:0 6px' title='{d}'>{k}</th>" for k, _, d in rows_a)
+    cell = "<td style='padding:0 6px;text-align:center'>{}</td>"
+    row = "<tr><th style='padding:0 6px;text-align:left'>{}</th>{}</tr>"
+    return ("<table class='compare-rqa' style='font-size:13px;border-collapse:collapse'>"
+            f"<tr><th></th>{head}</tr>"
+            + row.format("A", "".join(cell.format(v) for _, v, _ in rows_a))
+            + row.format("B", "".join(cell.format(v) for _, v, _ in rows_b))
+            + row.format("B − A", "".join(cell.format(diff(k)) for k, _, _ in rows_a))
+            + "</table>")
+
+
+class _Side:
+    """One side's figures and caption."""
+
+    def __init__(self, name: str, rp_size: int):
+        self.name = name
+        self.trace = TraceFigure(height=220)
+        self.rp = RecurrenceFigure(size=rp_size)
+        self.phase = PhaseFigure(height=320)
+        self.caption = Div(text="", styles=NOTE, sizing_mode="stretch_width", height=36)
+        for fig, what in ((self.trace.fig, "trace"), (self.rp.fig, "rp"),
+                          (self.phase.fig, "phase")):
+            fig.name = f"compare-{name.lower()}-{what}"
+        self.trace.fig.title.text = f"{name}: vertical acceleration"
+        self.phase.fig.title.text = f"{name}: phase portrait (vertical)"
+
+    def prerender(self, results: dict) -> None:
+        self.trace.prerender(results["trajectory"])
+        self.rp.prerender(results["rp"])
+
+    def show(self, results: dict, bearing) -> None:
+        tr = results["trajectory"]
+        self.trace.update(tr)
+        self.rp.update(results["rp"])
+        self.rp.fig.title.text = f"{self.name}: recurrence plot"
+        self.phase.update(tr)
+        self.caption.text = (f"<b>{self.name}</b> · " + cap.trace_text(cap.trace_facts(tr, bearing))
+                             if not results["error"] else cap.error_text(results["error"]))
+
+
+class CompareView(pn.viewable.Viewer):
+    """The A/B section of the main area, shown while ``teach.compare`` is on."""
+
+    RP_SIZE = 380
+
+    def __init__(self, app, teach: TeachState, page: Page, **params):
+        super().__init__(**params)
+        self.app, self.teach, self._page = app, teach, page
+        self.sides: dict[str, _Side] = {}
+        self.table: Div | None = None
+        self.published = 0                 # comparisons shown (tests, benchmarks)
+        self._shown: dict = {}             # side → (inputs, results) shown
+        self._gen = 0
+        self._lock = threading.Lock()
+        self._pool = ThreadPoolExecutor(3, thread_name_prefix="compare")
+        self._layout = pn.Column(sizing_mode="stretch_width", visible=False)
+        shared = [n for n in app.SWEEP_INPUTS if n not in app.BAND_INPUTS]
+        app.param.watch(self._on_inputs, shared)
+        teach.param.watch(self._on_inputs, ["ric_a", "damping_a", "ric_b", "damping_b"])
+        teach.param.watch(self._on_toggle, ["compare"])
+        if teach.compare:
+            self._on_toggle()
+
+    def __panel__(self):
+        return self._layout
+
+    # --- building -------------------------------------------------------------------------------
+    def _build(self) -> None:
+        t = self.teach
+        a, b = (_Side(n, self.RP_SIZE) for n in ("A", "B"))
+        # one set of ranges per kind of figure: equal axes, and a zoom in one is a zoom in both
+        for attr in ("trace", "phase", "rp"):
+            fa, fb = getattr(a, attr).fig, getattr(b, attr).fig
+            fb.x_range, fb.y_range = fa.x_range, fa.y_range
+        zoom_a, zoom_b = a.rp.show_window, b.rp.show_window
+        a.rp.on_zoom = b.rp.on_zoom = lambda: (zoom_a(), zoom_b())
+        mapper = LinearColorMapper(palette=_RP_PALETTE, low=0.0, high=1.0, name="compare-rp-map")
+        for side in (a, b):
+            side.rp.fig.add_layout(ColorBar(color_mapper=mapper, width=10, title="recurrent fraction",
+                                            title_text_font_size="11px",
+                                            major_label_text_font_size="11px"), "right")
+        self.sides = {"A": a, "B": b}
+        self.table = Div(text=compare_table_html(None, None), sizing_mode="stretch_width",
+                         height=80, styles={"overflow-x": "auto"})
+        page = self._page
+
+        def column(side: _Side, which: str):
+            controls = pn.Row(slider_with_input(t, f"ric_{which}"),
+                              W.RadioButtonGroup.from_param(t.param[f"damping_{which}"],
+                                                            variant="outline", width=170,
+                                                            margin=(22, 10, 5, 10)),
+                              sizing_mode="stretch_width")
+            return pn.Column(controls, page.pane(side.caption, margin=(0, 10)),
+                             page.pane(side.trace.fig),
+                             page.pane(side.rp.fig, sizing_mode="fixed"),
+                             page.pane(side.phase.fig), sizing_mode="stretch_width",
+                             styles={"min-width": "420px", "flex": "1 1 420px"})
+
+        self._layout.objects = [
+            heading("Compare A and B (same axes, same colour scale; everything else shared)"),
+            pn.Row(column(a, "a"), column(b, "b"), sizing_mode="stretch_width",
+                   styles={"flex-wrap": "wrap"}),
+            heading("RQA of A and B", 4), page.pane(self.table, margin=(0, 10))]
+
+    # --- computing ------------------------------------------------------------------------------
+    def _on_toggle(self, *events) -> None:
+        on = self.teach.compare
+        if on and not self.sides:
+            # the first time: the figures go to the page with their data, in one message (an
+            # empty layout first would cost the browser a layout and a paint more)
+            with self._lock:
+                self._gen += 1
+                gen = self._gen
+            results = self._pool.submit(self._compute, gen)    # computed while it is built
+            with self._page.update():
+                self._build()
+                self._show(results.result())
+                self._layout.visible = True
+            return
+        with self._page.update():
+            self._layout.visible = on
+        if on:
+            self.refresh()
+
+    def _on_inputs(self, *events) -> None:
+        if self.teach.compare:
+            self.refresh()
+
+    def refresh(self) -> None:
+        """Compute the sides whose inputs changed (both at once, B in a second thread) and
+        publish them together, unless a newer request came in meanwhile."""
+        with self._lock:
+            self._gen += 1
+            gen = self._gen
+        self._pool.submit(self._both, gen)
+
+    def _compute(self, gen: int) -> dict:
+        """{side: (key, results)}: a side whose inputs are those of the results shown keeps
+        them (one clearance moved: one point computed, one image sent)."""
+        keys = {}
+        for k in ("A", "B"):
+            try:
+                keys[k] = side_inputs(self.app, *self.teach.side(k.lower()))
+            except ValueError:
+                keys[k] = None
+        todo = [k for k in ("A", "B")
+                if keys[k] is None or self._shown.get(k, (None,))[0] != keys[k]]
+        other = (self._pool.submit(compute_side, self.app, *self.teach.side(todo[1].lower()))
+                 if len(todo) == 2 else None)
+        out = {k: self._shown[k] for k in ("A", "B") if k not in todo}
+        if todo:
+            out[todo[0]] = (keys[todo[0]], compute_side(self.app, *self.teach.side(
+                todo[0].lower())))
+        if other is not None:
+            out[todo[1]] = (keys[todo[1]], other.result())
+        return out
+
+    def _both(self, gen: int) -> None:
+        if gen != self._gen:
+            return
+        results = self._compute(gen)
+        if gen != self._gen:
+            return
+        for k, side in self.sides.items():      # the images, off the page's event loop
+            if results[k] is not self._shown.get(k):
+                side.prerender(results[k][1])
+        self.app.dispatch(lambda: self._publish(gen, results))
+
+    def _publish(self, gen: int, results: dict) -> None:
+        if gen != self._gen or not self.sides:
+            return
+        with self._page.update():
+            self._show(results)
+
+    def _show(self, results: dict) -> None:
+        for k, side in self.sides.items():
+            if results[k] is not self._shown.get(k):
+                side.show(results[k][1], self.app.bearing)
+        self._shown = dict(results)
+        self.table.text = compare_table_html(results["A"][1]["point"], results["B"][1]["point"])
+        self.published += 1
+
+    def close(self) -> None:
+        with self._lock:
+            self._gen += 1
+        self._pool.shutdown(wait=False, cancel_futures=True)

@@ -1,0 +1,112 @@
+"""The teaching controls: the clearance player, the A/B comparison, the lessons and the projector
+mode, as ``param`` parameters beside :class:`~bearing_app.ui.state.AppState` (no panel).
+
+Every control here is URL-visible like the app's own (:class:`~.input_widgets.UrlSync` takes
+both states) and goes through :func:`.inputs.apply`, which refuses a value outside a control's
+range and says so in :attr:`TeachState.input_error`. Ranges come from the core's FieldSpecs
+(the RIC of either side is the operating point's RIC).
+
+* **Play** — :attr:`~TeachState.play_step_um`, :attr:`~TeachState.play_fps`,
+  :attr:`~TeachState.play_loop`; the player itself is :class:`.player.Player`. Whether it is
+  playing is not part of a link (a shared link does not start an animation).
+* **Compare** — :attr:`~TeachState.compare` and each side's RIC and damping law; every other
+  setting is the app's, shared by both sides (:func:`side_inputs`).
+* **Lessons** — :attr:`~TeachState.lesson` names one of :data:`.lessons.LESSONS`; choosing one
+  sets the app to its state (:func:`.lessons.apply_lesson`).
+* **Projector** — larger fonts, thicker lines, plain-language labels (:mod:`.projector`).
+"""
+
+from __future__ import annotations
+
+import param
+
+from ..dynamics.params import field_specs
+from ..dynamics.units import OperatingPoint
+from .lessons import LESSONS
+
+__all__ = ["TeachState", "side_inputs", "compute_side", "PLAY_RANGE_UM"]
+
+_RIC = field_specs(OperatingPoint)["ric_um"]
+#: The clearances the player runs over (the paper's Figs. 5–8 and the sweep grid).
+PLAY_RANGE_UM = (1.0, 50.0)
+
+
+def _ric(default: float, label: str) -> param.Number:
+    return param.Number(default=default, bounds=_RIC.ui_range, softbounds=PLAY_RANGE_UM,
+                        step=0.5, inclusive_bounds=(not _RIC.lo_open, not _RIC.hi_open),
+                        label=label)
+
+
+class TeachState(param.Parameterized):
+    """Player, comparison, lesson and projector settings (URL-visible, checked by .inputs)."""
+
+    # --- play ---------------------------------------------------------------------------------
+    play_step_um = param.Number(default=1.0, bounds=(0.1, 10.0), step=0.5,
+                                label="Play step [µm]")
+    # at most 12: above that a frame's paint alone (≈ 0.1 s in software-rendered Chromium)
+    # is longer than a frame
+    play_fps = param.Number(default=4.0, bounds=(0.5, 12.0), step=1.0,
+                            label="Play speed [frames/s]")
+    play_loop = param.Boolean(default=True, label="Loop (1 → 50 µm and back, again)")
+
+    # --- compare ------------------------------------------------------------------------------
+    compare = param.Boolean(default=False, label="Compare two clearances (A/B)")
+    ric_a = _ric(15.0, "A: RIC [µm]")
+    damping_a = param.Selector(default="variable", objects=["variable", "constant"],
+                               label="A: damping")
+    ric_b = _ric(42.0, "B: RIC [µm]")
+    damping_b = param.Selector(default="variable", objects=["variable", "constant"],
+                               label="B: damping")
+
+    # --- lessons and projector ------------------------------------------------------------------
+    lesson = param.Selector(default="", objects=["", *LESSONS], label="Lesson")
+    projector = param.Boolean(default=False, label="Projector mode")
+
+    # --- not in a link ----------------------------------------------------------------------------
+    playing = param.Boolean(default=False, precedence=-1)
+    #: What the last input of these controls refused, one line per value; "" when none.
+    input_error = param.String(default="", precedence=-1)
+
+    @classmethod
+    def control_names(cls) -> list[str]:
+        """The user-facing parameters (the others have negative precedence)."""
+        return [n for n, p in cls.param.objects("existing").items()
+                if n != "name" and (p.precedence is None or p.precedence >= 0)]
+
+    def side(self, which: str) -> tuple[float, str]:
+        """(RIC in µm, "variable" or "constant") of side "a" or "b"."""
+        return getattr(self, f"ric_{which}"), getattr(self, f"damping_{which}")
+
+
+def side_inputs(app, ric_um: float, damping: str):
+    """(ModelParams, SimConfig, RQASettings) of the app's settings at another RIC and damping
+    law: built as :meth:`AppState.model_params` builds the current point's, so the same
+    clearance gives the same cache key (ValueError as the app's own point would raise)."""
+    from ..dynamics.units import to_model
+
+    const, var = app.laws()
+    op = app.operating_point().replace(ric_um=float(ric_um))
+    params = to_model(op, app.bearing, damping=const if damping == "constant" else var)
+    return params, app.sim_config(), app.rqa_settings()
+
+
+def compute_side(app, ric_um: float, damping: str) -> dict:
+    """Trajectory, recurrence matrix and RQA of one side of the comparison (the app's settings
+    at ``ric_um`` and ``damping``), as :meth:`AppState._compute_point` computes the current
+    point's; a failure is a message in ``error``, never an exception."""
+    from ..recurrence.measures import rqa
+    from ..study.point import cached_simulate
+
+    try:
+        params, sim, settings = side_inputs(app, ric_um, damping)
+        tr = cached_simulate(params, sim)
+        if not tr.success:
+            return dict(trajectory=tr, rp=None, point=None,
+                        error=f"Simulation failed: {tr.message}")
+        res = rqa(tr.ax, settings=settings)
+        return dict(trajectory=tr, rp=res.recurrence, point=res, error="")
+    except ValueError as exc:
+        return dict(trajectory=None, rp=None, point=None, error=str(exc))
+    except Exception as exc:  # noqa: BLE001 - said in the page, never raised into a callback
+        return dict(trajectory=None, rp=None, point=None,
+                    error=f"Unexpected error ({type(exc).__name__}): {exc}")

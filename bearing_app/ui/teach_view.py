@@ -1,0 +1,194 @@
+"""The teaching section: the clearance player, the lessons, compare mode and projector mode
+(:mod:`.teach_state` holds their settings, :mod:`.player` plays, :mod:`.compare_view` compares,
+:mod:`.projector` restyles).
+
+:class:`TeachView` gives the app two pieces: :attr:`~TeachView.sidebar` (lessons and the mode switches, above
+the app's controls), :attr:`~TeachView.player_row` (under the RIC slider) and :attr:`~TeachView.main` (the lesson's text and the A/B section, above the
+current point). Nothing here runs on a slider move unless a teaching feature is on.
+
+Frames are paced by the page: once playing, the recurrence plot's data source tells the server,
+two animation frames after each new image (painted), which frame it was, through a hidden Div
+(:meth:`_pace_by_page`); the player waits for that before its next frame.
+"""
+
+from __future__ import annotations
+
+import panel as pn
+from bokeh.models import CustomJS, Div, Plot
+
+from ..dynamics.params import ModelParams, SimConfig, field_specs
+from ._page import Page, alert, heading
+from .compare_view import CompareView
+from .input_widgets import number
+from .lessons import LESSONS, apply_lesson
+from .player import Player
+from .projector import Projector
+from .teach_state import TeachState
+
+__all__ = ["TeachView"]
+
+W = pn.widgets
+
+_LESSON_BOX = {"color": "#0c4a6e", "background-color": "#e0f2fe", "border": "1px solid #7dd3fc",
+               "border-radius": "6px", "padding": "8px 12px", "font-size": "15px"}
+
+#: Controls relabelled in projector mode: the FieldSpec's plain words replace the symbols.
+_PLAIN_CONTROLS = {"c_constant": "Constant " + field_specs(ModelParams)["c"].plain,
+                   "dt": field_specs(SimConfig)["dt"].plain.capitalize(),
+                   "t_transient": field_specs(SimConfig)["t_transient"].plain.capitalize()}
+
+
+class TeachView:
+    """Player, lessons, compare and projector for one page of the app."""
+
+    def __init__(self, app_view, teach: TeachState | None = None):
+        self.app_view = app_view
+        self.app = app = app_view.state
+        self.page: Page = app_view.page
+        self.teach = teach = teach or TeachState()
+        self.player = Player(app, teach)
+        self.projector = Projector()
+        self.compare = CompareView(app, teach, self.page)
+        self._paced = False
+        self._following = False
+        self.ack = Div(text="", visible=False, name="play-ack")
+        self.ack.on_change("text", self._on_ack)
+        self.sidebar = self._controls()
+        self.lesson_box = self.page.watch_text(_lesson_alert(), _lesson_html, teach.param.lesson)
+        self.main = pn.Column(self.lesson_box, self.compare, sizing_mode="stretch_width")
+        teach.param.watch(self._on_playing, "playing")
+        teach.param.watch(self._on_projector, "projector")
+        if teach.projector:
+            self._on_projector()
+
+    def _controls(self):
+        """The lessons and the two mode switches (top of the sidebar) and the player's row
+        (under the RIC slider, :attr:`player_row`)."""
+        t, page = self.teach, self.page
+        play = W.Toggle.from_param(t.param.playing, label="▶ Play RIC", color="primary",
+                                   width=105, margin=(22, 5, 5, 10))
+        t.param.watch(lambda e: setattr(play, "label", "❚❚ Pause" if e.new else "▶ Play RIC"),
+                      "playing")
+        self.player_row = pn.Row(
+            play, number(t, "play_step_um", label="step [µm]", width=80, margin=(5, 3)),
+            number(t, "play_fps", label="frames/s", width=80, margin=(5, 3)),
+            W.Checkbox.from_param(t.param.play_loop, label="loop", margin=(30, 3, 5, 3),
+                                  width=50),
+            page.pane(self.ack, margin=0), sizing_mode="stretch_width")
+        titles = {"": "—"} | {n: lesson.title for n, lesson in LESSONS.items()}
+        self.lesson_select = select = W.Select(options={v: k for k, v in titles.items()},
+                                               value=t.lesson, width=240, margin=(5, 5, 5, 10))
+        select._param_name = "lesson"       # the control it drives, as from_param marks its own
+        nxt = W.Button(label="Next ▸", width=75, margin=(5, 5),
+                       on_click=lambda e: self.choose(_next_lesson(t.lesson)))
+        choosing = []
+
+        def chosen(event):           # the user picked one: the app takes the lesson's state
+            if not choosing:
+                self.choose(event.new)
+
+        def shown(event):            # the state names another (a link, Next): just show it
+            choosing.append(1)
+            try:
+                select.value = event.new
+            finally:
+                choosing.pop()
+
+        select.param.watch(chosen, "value")
+        t.param.watch(shown, "lesson")
+        self.input_box = page.watch_text(alert("danger"), lambda e: e, t.param.input_error)
+        return pn.Column(
+            self.input_box, heading("Lessons"), pn.Row(select, nxt),
+            pn.Row(W.Checkbox.from_param(t.param.compare, label="Compare A/B", width=150),
+                   W.Checkbox.from_param(t.param.projector, label="Projector mode")),
+            sizing_mode="stretch_width")
+
+    def choose(self, name: str) -> None:
+        """Show lesson ``name`` ("" none): the app and the teaching controls take its state."""
+        apply_lesson(self.app, self.teach, name)
+
+    # --- play -----------------------------------------------------------------------------------
+    def _on_playing(self, event) -> None:
+        if event.new and self.page.served and not self._paced:
+            self._pace_by_page()
+
+    def _pace_by_page(self) -> None:
+        """Once: each published point carries the player's frame number (:attr:`ack`'s tags,
+        in the same message as the image); two animation frames after the recurrence plot's
+        new image, the page sends that number back (:attr:`ack`'s text)."""
+        self._paced = True
+        code = ("requestAnimationFrame(() => requestAnimationFrame(() => "
+                "{ ack.text = `${ack.tags[0]}:${performance.now()}`; }));")
+        with self.page.update():
+            self.app_view.recurrence.figure.source.js_on_change(
+                "data", CustomJS(args={"ack": self.ack}, code=code))
+        self.app.param.watch(self._tag_frame, "rp")
+        self.player.wait_for_paint = True
+
+    def _tag_frame(self, event) -> None:
+        if self.teach.playing:
+            self.ack.tags = [self.player.frames]
+
+    def _on_ack(self, attr, old, new) -> None:
+        try:
+            self.player.painted(int(new.split(":")[0]))
+        except (ValueError, IndexError):
+            pass
+
+    # --- projector --------------------------------------------------------------------------------
+    def plots(self) -> list:
+        """Every Bokeh plot of the page, found through its panes (served, the document may
+        not hold the page yet when a link's values are read)."""
+        template = getattr(self.app_view, "_template", None)
+        if template is None:          # the page is being built (a link's values): none yet
+            return []
+        out = []
+        for item in [*template.main, *template.sidebar]:
+            for pane in pn.panel(item).select(pn.pane.Bokeh):
+                if pane.object is not None:
+                    out.extend(pane.object.select({"type": Plot}))
+        return out
+
+    def _on_projector(self, *events) -> None:
+        on = self.teach.projector
+        with self.page.update():
+            self.projector.apply(self.plots(), on)
+            for w in self.app_view.controls.__panel__().select(W.Widget):
+                name = getattr(w, "_param_name", None)
+                if name in _PLAIN_CONTROLS:
+                    w.label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
+        if on and not self._following:
+            # figures built later (the sweep's, a tab's, compare mode's) get the style too
+            self._following = True
+            later = lambda *e: self.page.later(self._restyle)     # noqa: E731
+            self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay"])
+            self.teach.param.watch(later, ["compare"])
+            self.app_view.recurrence.tabs.__panel__().param.watch(later, "active")
+            if self.page.served:
+                pn.state.onload(self._restyle)
+
+    def _restyle(self) -> None:
+        if self.teach.projector:
+            with self.page.update():
+                self.projector.apply(self.plots(), True)
+
+    def close(self) -> None:
+        self.player.close()
+        self.compare.close()
+
+
+def _next_lesson(name: str) -> str:
+    names = list(LESSONS)
+    return names[(names.index(name) + 1) % len(names)] if name in names else names[0]
+
+
+def _lesson_alert():
+    return pn.pane.Bokeh(Div(text="", styles=_LESSON_BOX, sizing_mode="stretch_width",
+                             visible=False, name="lesson-text"), margin=(5, 10))
+
+
+def _lesson_html(name: str) -> str:
+    if not name:
+        return ""
+    lesson = LESSONS[name]
+    return f"<b>Lesson: {lesson.title}.</b> {lesson.text}"
