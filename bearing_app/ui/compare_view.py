@@ -158,13 +158,14 @@ class CompareView(pn.viewable.Viewer):
                 self._gen += 1
                 gen = self._gen
             results = self._pool.submit(self._compute, gen)    # computed while it is built
-            with self._page.update():
+
+            def first():
                 self._build()
                 self._show(results.result())
                 self._layout.visible = True
+            self._page.run(first)    # a control's watcher may run off the session's loop
             return
-        with self._page.update():
-            self._layout.visible = on
+        self._page.run(lambda: setattr(self._layout, "visible", on))
         if on:
             self.refresh()
 

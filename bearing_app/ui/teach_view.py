@@ -119,9 +119,8 @@ class TeachView:
         self._paced = True
         code = ("requestAnimationFrame(() => requestAnimationFrame(() => "
                 "{ ack.text = `${ack.tags[0]}:${performance.now()}`; }));")
-        with self.page.update():
-            self.app_view.recurrence.figure.source.js_on_change(
-                "data", CustomJS(args={"ack": self.ack}, code=code))
+        self.page.run(lambda: self.app_view.recurrence.figure.source.js_on_change(
+            "data", CustomJS(args={"ack": self.ack}, code=code)))
         self.app.param.watch(self._tag_frame, "rp")
         self.player.wait_for_paint = True
 
@@ -151,12 +150,14 @@ class TeachView:
 
     def _on_projector(self, *events) -> None:
         on = self.teach.projector
-        with self.page.update():
+
+        def restyle():       # on the session's loop: a control's watcher may run elsewhere
             self.projector.apply(self.plots(), on)
             for w in self.app_view.controls.__panel__().select(W.Widget):
                 name = getattr(w, "_param_name", None)
                 if name in _PLAIN_CONTROLS:
                     w.label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
+        self.page.run(restyle)
         if on and not self._following:
             # figures built later (the sweep's, a tab's, compare mode's) get the style too
             self._following = True
