@@ -23,7 +23,7 @@ import panel as pn
 from bokeh.models import ColorBar, Div, LinearColorMapper
 
 from . import captions as cap
-from ._page import NOTE, Page, heading
+from ._page import NOTE, Page, heading, text
 from .figures import PhaseFigure, TraceFigure
 from .input_widgets import slider_with_input
 from .rp_figure import _RP_PALETTE, RecurrenceFigure
@@ -63,7 +63,7 @@ class _Side:
         self.trace = TraceFigure(height=220)
         self.rp = RecurrenceFigure(size=rp_size)
         self.phase = PhaseFigure(height=320)
-        self.caption = Div(text="", styles=NOTE, sizing_mode="stretch_width", height=36)
+        self.caption = Div(text="", styles=NOTE, sizing_mode="stretch_width", height=52)
         for fig, what in ((self.trace.fig, "trace"), (self.rp.fig, "rp"),
                           (self.phase.fig, "phase")):
             fig.name = f"compare-{name.lower()}-{what}"
@@ -131,19 +131,22 @@ class CompareView(pn.viewable.Viewer):
         page = self._page
 
         def column(side: _Side, which: str):
-            controls = pn.Row(slider_with_input(t, f"ric_{which}"),
-                              W.RadioButtonGroup.from_param(t.param[f"damping_{which}"],
-                                                            variant="outline", width=170,
-                                                            margin=(22, 10, 5, 10)),
-                              sizing_mode="stretch_width")
+            # the law under the slider: side by side they overflowed a 1024 px window
+            controls = pn.Column(slider_with_input(t, f"ric_{which}"),
+                                 W.RadioButtonGroup.from_param(t.param[f"damping_{which}"],
+                                                               variant="outline", width=200,
+                                                               margin=(0, 10, 5, 10)),
+                                 sizing_mode="stretch_width")
             return pn.Column(controls, page.pane(side.caption, margin=(0, 10)),
                              page.pane(side.trace.fig),
                              page.pane(side.rp.fig, sizing_mode="fixed"),
                              page.pane(side.phase.fig), sizing_mode="stretch_width",
-                             styles={"min-width": "420px", "flex": "1 1 420px"})
+                             styles={"min-width": "480px", "flex": "1 1 480px"})
 
         self._layout.objects = [
-            heading("Compare A and B (same axes, same colour scale; everything else shared)"),
+            heading("Compare A and B"),
+            text("Same axes and colour scale; every setting but each side's RIC and damping "
+                 "is shared.", styles=NOTE),
             pn.Row(column(a, "a"), column(b, "b"), sizing_mode="stretch_width",
                    styles={"flex-wrap": "wrap"}),
             heading("RQA of A and B", 4), page.pane(self.table, margin=(0, 10))]
