@@ -6,6 +6,7 @@ import io
 import zipfile
 
 import numpy as np
+import panel as pn
 import pytest
 from scipy.io import wavfile
 
@@ -136,3 +137,24 @@ def test_the_view_is_built_when_opened_and_shows_the_result(state):
     assert view.download.filename == state.report_name() and not view.download.disabled
     state.measure = "RTE"
     assert list(view.win_src.data["y"]) == list(d.windows["RTE"])
+
+
+def test_a_number_typed_out_of_range_is_said_and_not_clamped(state):
+    """The section's number boxes go through the app's checks (ui.inputs): a speed beyond the
+    bearing's range is refused with the field, the value and the range, and the state keeps its
+    own; a good value clears the message."""
+    from bearing_app.ui._page import Page
+    from bearing_app.ui.diagnose_view import DiagnoseView
+    view = DiagnoseView(Page(), state)
+    view.card.collapsed = False
+    [box] = [w for w in view.card.select(pn.widgets.FloatInput)
+             if getattr(w, "_param_name", None) == "speed_rpm"]
+    lo, hi = state.param.speed_rpm.bounds
+    box.value = hi * 10
+    assert state.speed_rpm == SPEED and box.value == SPEED
+    msg = view.input_box.object.text
+    assert f"Speed [rpm] = {hi * 10:g} is not allowed: it must be from {lo:g} to " in msg
+    assert msg.endswith(f"rpm. Kept {SPEED:g}.")
+    assert view.input_box.object.visible
+    box.value = 6000.0
+    assert state.speed_rpm == 6000.0 and state.input_error == ""

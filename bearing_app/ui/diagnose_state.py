@@ -98,6 +98,8 @@ class DiagnoseState(param.Parameterized):
     status = param.String("Upload a record (.csv, .npy or .wav) or load a mystery bearing.")
     progress = param.Integer(default=0, bounds=(-1, 100), doc="-1: working, unknown share")
     busy = param.Boolean(False)
+    input_error = param.String(default="", precedence=-1,
+                               doc="What a typed value was refused for (ui.inputs.apply)")
     mystery = param.Boolean(False, doc="The record is a mystery bearing's")
     answer = param.String("", doc="The revealed answer (empty while sealed)")
 
@@ -111,6 +113,15 @@ class DiagnoseState(param.Parameterized):
         self._generation = 0
         self._sealed = None
         self.param.watch(self._on_bearing, ["bearing"])
+
+    #: The fields a user types or chooses (checked by :func:`.inputs.apply`, refusals said).
+    CONTROLS = ("fs_khz", "speed_rpm", "load_n", "units", "law", "bearing", "z",
+                "ball_diameter_mm", "pitch_diameter_mm", "k_b", "mass_kg", "rate_khz",
+                "window_ms", "seed", "measure")
+
+    @classmethod
+    def control_names(cls) -> list[str]:
+        return list(cls.CONTROLS)
 
     # --- the bearing and the sampling ----------------------------------------------------------
     def _on_bearing(self, event):

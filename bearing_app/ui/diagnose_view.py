@@ -11,6 +11,7 @@ grid; a "Mystery bearing" button whose answer stays hidden until "Reveal"; and t
 
 from __future__ import annotations
 
+import html
 import io
 
 import numpy as np
@@ -22,6 +23,7 @@ from ..study.palette import CLASS_COLORS
 from ._bokeh import lean, new_figure
 from ._page import NOTE, Page, alert, text
 from .diagnose_state import MAX_UPLOAD_BYTES, DiagnoseState
+from .input_widgets import number
 from .rp_figure import RecurrenceFigure
 
 __all__ = ["DiagnoseView"]
@@ -75,14 +77,14 @@ class DiagnoseView(pn.viewable.Viewer):
         self.upload = pn.widgets.FileInput(accept=".csv,.npy,.wav", label="record",
                                            sizing_mode="stretch_width")
         self.upload.param.watch(self._on_upload, ["value"])
-        fields = [pn.widgets.FloatInput.from_param(s.param.fs_khz, step=0.1),
-                  pn.widgets.FloatInput.from_param(s.param.speed_rpm, step=10),
-                  pn.widgets.FloatInput.from_param(s.param.load_n, step=1),
+        # typed numbers through the app's checks: one out of range is said, not clamped
+        fields = [number(s, "fs_khz", step=0.1), number(s, "speed_rpm", step=10),
+                  number(s, "load_n", step=1),
                   pn.widgets.Select.from_param(s.param.units),
                   pn.widgets.Select.from_param(s.param.law)]
         setup = [pn.widgets.Select.from_param(s.param.bearing),
-                 pn.widgets.IntInput.from_param(s.param.z),
-                 *(pn.widgets.FloatInput.from_param(getattr(s.param, n))
+                 number(s, "z"),
+                 *(number(s, n)
                    for n in ("ball_diameter_mm", "pitch_diameter_mm", "k_b", "mass_kg",
                              "rate_khz", "window_ms"))]
         self.sampling_note = self._page.note(lambda *v: s.sampling_text(), *(
@@ -98,6 +100,9 @@ class DiagnoseView(pn.viewable.Viewer):
         self.progress = pn.indicators.Progress(value=0, max=100, active=False, width=300,
                                                visible=False)
         self.message_box = self._page.watch_text(alert("danger"), lambda m: m, s.param.message)
+        self.input_box = self._page.watch_text(
+            alert("danger"), lambda m: "<br>".join(html.escape(x) for x in m.splitlines()),
+            s.param.input_error)
         self.status = self._page.watch_text(text("", styles=NOTE), lambda t: t, s.param.status)
         self.answer = self._page.watch_text(alert("warning"), lambda a: a, s.param.answer)
         self.summary = text("", styles={"font-size": "13px"})
@@ -110,11 +115,11 @@ class DiagnoseView(pn.viewable.Viewer):
         side = pn.Column(
             text(f"A vertical acceleration record: .csv (one column, or named columns; a time "
                  f"column gives fs), .npy or .wav, at most {MAX_UPLOAD_BYTES / 1e6:.0f} MB.",
-                 styles=NOTE), self.upload, *fields,
+                 styles=NOTE), self.upload, *fields, self.input_box,
             pn.Card(*setup, self.sampling_note, title="Bearing and model grid", collapsed=True,
                     sizing_mode="stretch_width"),
             pn.Row(self.diagnose_btn, self.mystery_btn,
-                   pn.widgets.IntInput.from_param(s.param.seed, width=90)),
+                   number(s, "seed", width=90)),
             self.reveal_btn, self.answer, self.download, width=360)
         flex = {"min-width": "400px", "flex": "1 1 480px"}
         for p in (sig, post, curve, trend):

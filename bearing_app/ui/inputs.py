@@ -205,6 +205,8 @@ def check(state: AppState, name: str, value, values: Mapping | None = None, *,
 def _check_number(state, name, value, get):
     p = state.param[name]
     integer = isinstance(p, param.Integer)
+    if value is None and p.allow_None:     # an emptied box where "none" means something
+        return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value) or (integer and not float(value).is_integer()):
         raise InputError(f"is not allowed: it must be {allowed(p)}")
