@@ -58,7 +58,8 @@ class DiagnoseView(pn.viewable.Viewer):
         state.dispatch = page.dispatch
         self.built = self._requested = False
         self.card = pn.Card(title="Diagnose a signal — which clearance made this vibration?",
-                            collapsed=True, sizing_mode="stretch_width", margin=(10, 10))
+                            collapsed=True, sizing_mode="stretch_width", margin=(10, 10),
+                            styles={"min-width": "0"})
         self.card.param.watch(self._on_open, ["collapsed"])
 
     def __panel__(self):
@@ -97,7 +98,10 @@ class DiagnoseView(pn.viewable.Viewer):
         self.reveal_btn.on_click(lambda e: s.reveal())
         self.download = pn.widgets.FileDownload(callback=self._report, filename="diagnosis.zip",
                                                 label="Report (zip)", disabled=True)
-        self.progress = pn.indicators.Progress(value=0, max=100, active=False, width=300,
+        # stretching up to 300 px: a fixed width would add 300 px to the section's minimum
+        # width, which Panel sums over the wrapping row (wider than the card at 1024 px)
+        self.progress = pn.indicators.Progress(value=0, max=100, active=False, max_width=300,
+                                               sizing_mode="stretch_width",
                                                visible=False)
         self.message_box = self._page.watch_text(alert("danger"), lambda m: m, s.param.message)
         self.input_box = self._page.watch_text(
@@ -132,7 +136,10 @@ class DiagnoseView(pn.viewable.Viewer):
                          pn.Row(curve, trend, styles=wrap, sizing_mode="stretch_width"),
                          sizing_mode="stretch_width",
                          styles={"flex": "1 1 480px", "min-width": "0"})
-        self.card.objects = [pn.Row(side, main, styles=wrap, sizing_mode="stretch_width")]
+        # min-width 0 on the wrapping row and its card: Panel gives a row the sum of its
+        # children's minimum widths (650 px here), wider than the card at 1024 px
+        self.card.objects = [pn.Row(side, main, styles={**wrap, "min-width": "0"},
+                                    sizing_mode="stretch_width")]
         # a widget's watchers may run in Panel's thread pool: Bokeh models change on the
         # session's loop only (Page.run)
         run = self._page.run

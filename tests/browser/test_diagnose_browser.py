@@ -75,4 +75,10 @@ def test_upload_bad_file_and_mystery(page, server, tmp_path):
     page.get_by_role("button", name="Reveal").click()
     page.wait_for_selector("text=/The answer: RIC \\d/", timeout=30_000)
     _shots(page, "diagnose-mystery")
+    # on a projector's 1024 px the opened section, its summary included, fits the main area
+    page.set_viewport_size({"width": 1024, "height": 768})
+    page.wait_for_timeout(500)
+    overflow = page.evaluate("""() => [document.documentElement, ...document.querySelectorAll(
+        '#main, .main')].map(e => e.scrollWidth - e.clientWidth)""")
+    assert max(overflow) <= 0, overflow
     assert page.console_errors == []
