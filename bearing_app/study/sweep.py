@@ -40,7 +40,7 @@ from ..dynamics.units import scales
 from .presets import DEFAULT_GRID_UM, DEFAULT_LAWS
 
 __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS", "point_params",
-           "check_grid", "WINDOW_COLUMNS", "SURROGATE_COLUMNS"]
+           "be_nicer", "check_grid", "WINDOW_COLUMNS", "SURROGATE_COLUMNS"]
 
 # the per-window and surrogate tables share the sweep's cache entry under these prefixes
 _WIN, _SUR = "windows__", "surrogates__"
@@ -103,7 +103,7 @@ def point_params(base: ModelParams, ric_um: float, law: DampingLaw, bearing: Bea
     return base.replace(ric=ric_um / bearing.x0_um, c=law.c(ric_um))
 
 
-def _be_nicer(nice: int) -> None:
+def be_nicer(nice: int) -> None:
     """Make the calling (worker) thread ``nice`` steps nicer, capped at 19. On Linux a thread
     is a task with its own niceness; elsewhere ``setpriority`` would change the whole process,
     so nothing is done there."""
@@ -211,7 +211,7 @@ def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list
                 progress(done, total)
         return results
     with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
-                               initializer=_be_nicer, initargs=(nice,)) as pool:
+                               initializer=be_nicer, initargs=(nice,)) as pool:
         futures = {pool.submit(run, i): i for i in range(total)}
         try:
             for fut in cf.as_completed(futures):

@@ -26,7 +26,7 @@ import time
 import traceback
 
 from ..study.point import cached_simulate
-from ..study.sweep import _be_nicer
+from ..study.sweep import be_nicer
 from .teach_state import PLAY_RANGE_UM, side_inputs
 
 __all__ = ["Player", "Prefetcher", "next_frame"]
@@ -87,7 +87,7 @@ class Prefetcher:
             return not self._queue
 
     def _run(self) -> None:
-        _be_nicer(self.nice)
+        be_nicer(self.nice)
         while True:
             with self._cond:
                 while not self._queue and not self._closed:
