@@ -47,7 +47,7 @@ from ..study.presets import DEFAULT_GRID_UM, WINDOWS_SPEC
 from .background import SweepRunner
 from ..dynamics.units import OperatingPoint, to_model
 
-__all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table"]
+__all__ = ["AppState", "PAPER_NINE", "PRESETS", "parse_table", "point_results"]
 
 
 _OP = field_specs(OperatingPoint)
@@ -259,34 +259,14 @@ class AppState(param.Parameterized):
             if gen != self._point_generation:
                 return  # a newer request is queued behind us; skip this stale one
             ric = self.ric_um
-            results = self._compute_point()
+            results = point_results(lambda: (self.model_params(), self.sim_config(),
+                                             self.rqa_settings()))
             if self.prepare is not None and gen == self._point_generation:
                 try:
                     self.prepare(results)
                 except Exception:  # noqa: BLE001 - the views render it themselves then
                     traceback.print_exc()
         self.dispatch(lambda: self._publish(gen, marker_ric=ric, **results))
-
-    def _compute_point(self) -> dict:
-        """The result parameters of the current point (never raises)."""
-        try:
-            params = self.model_params()
-            sim = self.sim_config()
-            settings = self.rqa_settings()
-            tr = cached_simulate(params, sim)
-            if not tr.success:
-                return dict(trajectory=tr, rp=None, point=None,
-                            error=f"Simulation failed: {tr.message}")
-            # one pass: the measures straight from the bit-set, which is also the plot's
-            # matrix (rqa_from_matrix would unpack it to N×N and pack it again, ~12 ms)
-            res = rqa(tr.ax, settings=settings)
-            return dict(trajectory=tr, rp=res.recurrence, point=res, error="")
-        except ValueError as exc:
-            return dict(trajectory=None, rp=None, point=None, error=str(exc))
-        except Exception as exc:  # noqa: BLE001 - never let a callback raise into the server
-            traceback.print_exc()
-            return dict(trajectory=None, rp=None, point=None,
-                        error=f"Unexpected error ({type(exc).__name__}): {exc}")
 
     def _publish(self, gen: int, **results) -> None:
         """Set result parameters together, inside :attr:`batch`, unless a newer point was
@@ -396,3 +376,24 @@ PRESETS = {
     "default": {n: AppState.param[n].default for n in AppState.SWEEP_INPUTS + AppState.POINT_ONLY},
     "paper": _paper_preset(),
 }
+
+
+def point_results(inputs: Callable[[], tuple]) -> dict:
+    """Trajectory, recurrence matrix and RQA (the state's result parameters) of the point whose
+    (ModelParams, SimConfig, RQASettings) ``inputs()`` gives; a failure, the inputs' own
+    included, is a message in ``error``, never an exception."""
+    try:
+        params, sim, settings = inputs()
+        tr = cached_simulate(params, sim)
+        if not tr.success:
+            return dict(trajectory=tr, rp=None, point=None,
+                        error=f"Simulation failed: {tr.message}")
+        # one pass: the measures straight from the bit-set, which is also the plot's matrix
+        res = rqa(tr.ax, settings=settings)
+        return dict(trajectory=tr, rp=res.recurrence, point=res, error="")
+    except ValueError as exc:
+        return dict(trajectory=None, rp=None, point=None, error=str(exc))
+    except Exception as exc:  # noqa: BLE001 - never let a callback raise into the server
+        traceback.print_exc()
+        return dict(trajectory=None, rp=None, point=None,
+                    error=f"Unexpected error ({type(exc).__name__}): {exc}")

@@ -92,21 +92,8 @@ def side_inputs(app, ric_um: float, damping: str):
 
 def compute_side(app, ric_um: float, damping: str) -> dict:
     """Trajectory, recurrence matrix and RQA of one side of the comparison (the app's settings
-    at ``ric_um`` and ``damping``), as :meth:`AppState._compute_point` computes the current
-    point's; a failure is a message in ``error``, never an exception."""
-    from ..recurrence.measures import rqa
-    from ..study.point import cached_simulate
+    at ``ric_um`` and ``damping``), as the current point's are computed
+    (:func:`.state.point_results`); a failure is a message in ``error``, never an exception."""
+    from .state import point_results
 
-    try:
-        params, sim, settings = side_inputs(app, ric_um, damping)
-        tr = cached_simulate(params, sim)
-        if not tr.success:
-            return dict(trajectory=tr, rp=None, point=None,
-                        error=f"Simulation failed: {tr.message}")
-        res = rqa(tr.ax, settings=settings)
-        return dict(trajectory=tr, rp=res.recurrence, point=res, error="")
-    except ValueError as exc:
-        return dict(trajectory=None, rp=None, point=None, error=str(exc))
-    except Exception as exc:  # noqa: BLE001 - said in the page, never raised into a callback
-        return dict(trajectory=None, rp=None, point=None,
-                    error=f"Unexpected error ({type(exc).__name__}): {exc}")
+    return point_results(lambda: side_inputs(app, ric_um, damping))
