@@ -29,6 +29,23 @@ def test_round_trip_memory_and_disk(tmp_path):
     assert fresh.stats["disk_hits"] == 1
 
 
+def test_scalars_of_every_dtype_come_back_exactly_from_one_zip_member(tmp_path):
+    arrays = {"DET": np.array(np.nan), "L": np.array(0.1 + 0.2), "n": np.array(2**62),
+              "success": np.array(True), "label": np.array("15 µm"), "z": np.array(1 - 2j),
+              "ax": np.linspace(0, 1, 7), "empty": np.zeros((0, 3))}
+    ResultCache(tmp_path).put("point", _inputs(), arrays)
+    hit = ResultCache(tmp_path).get("point", _inputs())   # read from disk
+    assert set(hit.arrays) == set(arrays)
+    for name, want in arrays.items():
+        got = hit[name]
+        assert got.dtype == want.dtype and got.shape == want.shape, name
+        np.testing.assert_array_equal(got, want)
+    (path,) = (tmp_path / "v1" / "point").rglob("*.npz")
+    with np.load(path, allow_pickle=False) as z:             # plain NumPy reads it as it is
+        assert sorted(z.files) == ["__meta__", "__scalars__", "ax", "empty"]
+        assert z["__scalars__"].dtype.names == ("DET", "L", "n", "success", "label", "z")
+
+
 def test_cached_arrays_are_read_only(tmp_path):
     c = ResultCache(tmp_path)
     src = np.arange(5.0)

@@ -19,6 +19,8 @@ On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from pla
   file) or that fails to load (truncated, corrupt) is ignored, deleted, and recomputed.
 * Why ``.npz`` and not pickle-based stores such as diskcache: the entries are plain arrays, the
   format is NumPy's own, inspectable with ``np.load``, and safe to load from an untrusted dir.
+  The 0-d arrays of an entry (a point's measures) are one member ``__scalars__``, a structured
+  scalar with a field per name, so a point costs one zip member rather than twenty.
 
 * Bounded: past ``disk_bytes`` (default 1 GiB, or ``$BEARING_APP_CACHE_MAX_MB``) the least
   recently used files are deleted until 80 % of the budget is left. A read marks its file as
@@ -55,6 +57,7 @@ MAX_ENV_VAR = "BEARING_APP_CACHE_MAX_MB"
 DEFAULT_DISK_BYTES = 2**30
 _FORMAT = "v1"
 _META = "__meta__"
+_SCALARS = "__scalars__"
 
 
 def cache_dir() -> Path | None:
@@ -244,7 +247,9 @@ class ResultCache:
                 if (record.get("key") != key or record.get("inputs") != inputs_json
                         or record.get("version") != __version__):
                     raise ValueError("foreign cache entry")
-                arrays = {name: z[name] for name in z.files if name != _META}
+                arrays = {name: z[name] for name in z.files if name not in (_META, _SCALARS)}
+                if _SCALARS in z.files:
+                    arrays.update(_unpack_scalars(z[_SCALARS]))
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError):
             with self._lock:
                 self.stats["corrupt"] += 1
@@ -266,7 +271,8 @@ class ResultCache:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             with atomic_writer(path, "wb") as f:
-                np.savez(f, **{_META: np.array(canonical_json(record))}, **entry.arrays)
+                np.savez(f, **{_META: np.array(canonical_json(record))},
+                         **_pack_scalars(entry.arrays))
             size = path.stat().st_size
         except OSError:
             return  # a read-only or full disk degrades the cache to memory only
@@ -300,6 +306,25 @@ class ResultCache:
         with self._lock:
             self._disk_used = total
             self.stats["evicted"] += evicted
+
+
+def _pack_scalars(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The 0-d arrays as the fields of one structured scalar: a point's 20 numbers are then one
+    zip member instead of 20, which makes a write ~3× cheaper (zip and .npy headers dominate)."""
+    scalars = {k: v for k, v in arrays.items() if v.ndim == 0 and v.dtype.kind in "biufcUS"}
+    out = {k: v for k, v in arrays.items() if k not in scalars}
+    if scalars:
+        packed = np.zeros((), np.dtype([(k, v.dtype) for k, v in scalars.items()]))
+        for k, v in scalars.items():
+            packed[k] = v
+        out[_SCALARS] = packed
+    return out
+
+
+def _unpack_scalars(packed: np.ndarray) -> dict[str, np.ndarray]:
+    if packed.ndim != 0 or packed.dtype.names is None:
+        raise ValueError("malformed scalar record")
+    return {name: np.array(packed[name]) for name in packed.dtype.names}
 
 
 _default: ResultCache | None = None
