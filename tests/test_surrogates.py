@@ -49,6 +49,20 @@ def test_equals_the_plain_one_at_a_time_algorithm():
                                       naive.iaaft(x, 4, seed=5, max_iter=max_iter))
 
 
+def test_equals_the_plain_algorithm_on_a_bearing_window_for_any_number_of_threads():
+    """1520 samples: the rows go through full sorts, failed and successful insertion sorts."""
+    from bearing_app.recurrence import _parallel
+    x = _bearing_window()
+    want = naive.iaaft(x, 5, seed=2, max_iter=150)
+    old = _parallel.set_threads(1)
+    try:
+        for threads in (1, 2, 3):
+            _parallel.set_threads(threads)
+            np.testing.assert_array_equal(ba.iaaft(x, 5, seed=2, max_iter=150), want)
+    finally:
+        _parallel.set_threads(old)
+
+
 def test_seeded_reproducible_and_distinct():
     x = _ar2_squared(300)
     a, b, c = (ba.iaaft(x, 3, seed=s) for s in (1, 1, 2))

@@ -12,11 +12,13 @@ the result. Stop when the ranks no longer change (a fixed point) or after ``max_
 the surrogate returned is the rank-ordered series of the last round, so its values are always
 exactly those of x and only its spectrum carries the remaining error.
 
-All surrogates are iterated together as one (S, n) array (one batched real FFT per round; rows
-that have converged drop out). The rank-ordering re-sorts each row starting from the previous
-round's order: after the first rounds only a few ranks change per round, so an insertion sort
-over that nearly sorted row costs O(n + moves) instead of a full O(n log n) argsort (a row whose
-order moved too much falls back to the full sort). Seeded through :class:`numpy.random.Generator`, so the
+The surrogates are iterated in blocks of rows, one block per thread (scipy's FFT and the numba
+kernels release the GIL; rows are independent, so the split does not change a bit), each block
+as one array: one batched real FFT per round, and rows that have converged drop out. The
+rank-ordering re-sorts each row starting from the previous round's order: after the first
+rounds only a few ranks change per round, so an insertion sort over that nearly sorted row costs
+O(n + moves) instead of a full O(n log n) argsort. A row whose order moved a lot is sorted afresh
+until it settles, so the early rounds do not pay for a failed insertion sort first. Seeded through :class:`numpy.random.Generator`, so the
 same ``seed`` gives the same surrogates bit for bit.
 """
 
@@ -29,6 +31,7 @@ import numpy as np
 from numba import boolean, float64, int64
 
 from .._validation import check_finite_array
+from ._parallel import get_threads, run
 from .settings import SURROGATE_SPECS
 
 __all__ = ["iaaft", "check_seed", "check_surrogate_count", "spectrum_error"]
@@ -73,57 +76,113 @@ def _iaaft(x: np.ndarray, n_sur: int, rng: np.random.Generator, max_iter: int) -
     if n_sur == 0:
         return out
     order = np.argsort(rng.random((n_sur, n)), axis=1)   # a uniform random permutation per row
-    rows = np.arange(n_sur)[:, None]
-    out[rows, order] = xs
-    active = np.arange(n_sur)
-    for _ in range(max_iter):
-        s = out[active]
-        spec = fft.rfft(s, axis=1)
-        mag = np.abs(spec)
-        spec *= np.divide(amp, mag, out=np.ones_like(mag), where=mag > 0)
-        y = fft.irfft(spec, n, axis=1)
-        sub = order[active]
-        changed = np.empty(active.size, dtype=np.bool_)
-        _rank_order(y, sub, xs, s, changed)
-        order[active] = sub
-        out[active] = s
-        active = active[changed]
-        if active.size == 0:
-            break
+    out[np.arange(n_sur)[:, None], order] = xs
+    # rows are independent, so blocks of rows iterate in threads with the same result
+    bounds = np.linspace(0, n_sur, min(get_threads(), n_sur) + 1).astype(np.int64)
+    run(_iterate, [(out[a:b], order[a:b], xs, amp, max_iter)
+                   for a, b in zip(bounds[:-1], bounds[1:]) if b > a])
     return out
 
 
-@numba.njit(numba.void(float64[:, ::1], int64[:, ::1], float64[::1], float64[:, ::1],
-                       boolean[::1]), cache=True, nogil=True)
-def _rank_order(y, order, xs, out, changed):
-    """Per row i: ``order[i]`` ← argsort(y[i]) (updated from its previous value), ``out[i]`` ←
-    the values xs (sorted) placed by that order, ``changed[i]`` ← whether the order moved."""
-    n_rows, n = y.shape
-    budget = 8 * n
-    for i in range(n_rows):
-        o = order[i]
-        z = np.empty(n)
-        for j in range(n):
-            z[j] = y[i, o[j]]
-        moves = 0
-        for j in range(1, n):
-            v = z[j]
-            oj = o[j]
-            k = j - 1
-            while k >= 0 and z[k] > v:
-                z[k + 1] = z[k]
-                o[k + 1] = o[k]
-                k -= 1
-                moves += 1
-            z[k + 1] = v
-            o[k + 1] = oj
-            if moves > budget:
-                break
+def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray,
+             max_iter: int) -> None:
+    """Iterate the rows of ``out`` (and their ``order``) in place until each is a fixed point
+    or ``max_iter`` rounds have run."""
+    from scipy import fft
+
+    n = xs.shape[0]
+    active = np.arange(out.shape[0])
+    resort = np.ones(out.shape[0], dtype=np.bool_)   # the row's order moved a lot last round
+    changed = np.empty(out.shape[0], dtype=np.bool_)
+    for _ in range(max_iter):
+        spec = fft.rfft(out[active], axis=1)
+        _adjust_amplitudes(spec, amp)
+        y = fft.irfft(spec, n, axis=1)
+        # NumPy's argsort is SIMD-vectorised, ~3× numba's: rows to sort afresh are sorted here
+        full = np.argsort(y[resort[active]], axis=1)
+        _rank_order(y, active, order, xs, out, resort, full, changed)
+        active = active[changed[:active.size]]
+        if active.size == 0:
+            break
+
+
+@numba.njit(numba.void(numba.complex128[:, ::1], float64[::1]), cache=True, nogil=True)
+def _adjust_amplitudes(spec, amp):
+    """Each Fourier coefficient gets the original's amplitude and keeps its phase."""
+    for i in range(spec.shape[0]):
+        for j in range(spec.shape[1]):
+            v = spec[i, j]
+            # sqrt of the sum of squares, not abs(): numba's complex abs is a careful hypot,
+            # ~5× slower, and these amplitudes are far from overflow
+            a = math.sqrt(v.real * v.real + v.imag * v.imag)
+            if a > 0.0:
+                f = amp[j] / a
+                spec[i, j] = complex(v.real * f, v.imag * f)
+
+
+@numba.njit(int64(float64[::1], int64[::1], int64), cache=True, nogil=True)
+def _insertion_sort(z, o, budget):
+    """Sort ``z`` in place carrying ``o`` along; give up after ``budget`` moves (then ``z`` and
+    ``o`` are partly sorted and the caller sorts afresh). Returns the moves made."""
+    moves = 0
+    for j in range(1, z.shape[0]):
+        v = z[j]
+        oj = o[j]
+        k = j - 1
+        while k >= 0 and z[k] > v:
+            z[k + 1] = z[k]
+            o[k + 1] = o[k]
+            k -= 1
+            moves += 1
+        z[k + 1] = v
+        o[k + 1] = oj
         if moves > budget:
-            full = np.argsort(y[i])
+            break
+    return moves
+
+
+@numba.njit(int64(int64[::1], int64[::1], int64[::1]), cache=True, nogil=True)
+def _take_order(o, new, pos):
+    """``o`` ← ``new``; returns Spearman's footrule between them, Σ|j − old position of new[j]|,
+    which bounds the inversions (an insertion sort's moves) within a factor 2 (Diaconis &
+    Graham 1977)."""
+    n = o.shape[0]
+    for j in range(n):
+        pos[o[j]] = j
+    footrule = 0
+    for j in range(n):
+        footrule += abs(j - pos[new[j]])
+        o[j] = new[j]
+    return footrule
+
+
+@numba.njit(numba.void(float64[:, ::1], int64[::1], int64[:, ::1], float64[::1], float64[:, ::1],
+                       boolean[::1], int64[:, ::1], boolean[::1]), cache=True, nogil=True)
+def _rank_order(y, active, order, xs, out, resort, full, changed):
+    """For the r-th active row i: ``order[i]`` ← argsort(y[r]), ``out[i]`` ← the sorted values
+    xs placed by that order, ``changed[r]`` ← whether the order moved. A row flagged
+    ``resort[i]`` takes the next row of ``full`` (its argsort); the others are sorted by an
+    insertion sort from their previous order, O(n + moves). ``resort[i]`` is then set for the
+    next round when the order moved by more than the insertion sort's budget."""
+    n = y.shape[1]
+    budget = 8 * n
+    z = np.empty(n)
+    pos = np.empty(n, dtype=np.int64)
+    f = 0
+    for r in range(active.shape[0]):
+        i = active[r]
+        o = order[i]
+        if resort[i]:
+            moved = _take_order(o, full[f], pos)
+            f += 1
+        else:
             for j in range(n):
-                o[j] = full[j]
-        changed[i] = moves > 0
+                z[j] = y[r, o[j]]
+            moved = _insertion_sort(z, o, budget)
+            if moved > budget:                     # rare: it moved more than the last round
+                moved = _take_order(o, np.argsort(y[r]), pos)
+        resort[i] = moved > budget
+        changed[r] = moved > 0
         for j in range(n):
             out[i, o[j]] = xs[j]
 
