@@ -937,7 +937,7 @@ def test_sweep_windows_and_surrogates_equal_the_api_and_write_every_table(out, c
     assert main(["sweep", "--ric", "5,30", "--laws", "stepped", *SMALL, "--m", "3", "--tau", "4",
                  "--windows", "3", "--surrogates", "2", "--seed", "4", "-o", str(path)]) == 0
     err = capsys.readouterr().err
-    assert "2/2" in err and "3 windows each" in err and "η² (share that is clearance), stepped" in err
+    assert "2/2" in err and "3 windows each" in err and "η² (share that is clearance, 90 % interval), stepped" in err
     ref = sweep([5.0, 30.0], "stepped", sim=SIM, rqa=RQASettings(m=3, tau=4), windows=3,
                 surrogates=2, seed=4, cache=None)
     assert sorted(p.name for p in out.iterdir()) == ["w.csv", "w.summary.csv",

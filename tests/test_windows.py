@@ -11,6 +11,7 @@ import bearing_app as ba
 from bearing_app.recurrence.measures import MEASURES, RQASettings
 from bearing_app.study import windows as windows_mod
 from bearing_app.study.cache import ResultCache
+from bearing_app.study.spread import eta2_interval
 from bearing_app.study.sweep import WINDOW_COLUMNS, point_params, sweep
 from tests import naive
 
@@ -89,6 +90,9 @@ def test_eta2_is_the_two_pass_anova_and_scipy_f(store):
             ref = stats.f_oneway(*groups)
             assert e.f == pytest.approx(ref.statistic, rel=1e-12) and e.p == ref.pvalue
             assert (e.n_groups, e.n_obs) == (3, 12)
+            assert e.eta2_null == 2 / 11
+            assert (e.eta2_lo, e.eta2_hi) == eta2_interval(ref.statistic, 2, 9)
+            assert 0 <= e.eta2_lo <= e.eta2_hi < 1
             checked += 1
     assert checked == 8
     table = res.explained_table()
@@ -143,6 +147,7 @@ def test_exports_carry_both_tables_and_k(store):
     assert len(j["rows"]) == 4 and len(j["windows"]) == 8 and len(j["surrogates"]) == 16
     assert len(j["summary"]) == 4 and "DET_q90" in j["summary"][0]
     assert len(j["explained"]) == 2 * len(MEASURES)
+    assert {"eta2", "eta2_lo", "eta2_hi", "eta2_null", "F", "p"} <= set(j["explained"][0])
     text = res.to_csv(table="windows")
     assert json.loads(text.splitlines()[1][2:])["windows"] == 2
     assert text.splitlines()[2].startswith("law,ric_um,window,")

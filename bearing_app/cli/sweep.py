@@ -288,6 +288,8 @@ def _print_explained(res) -> None:
     for e in res.explained_table():
         by_law.setdefault(e.law, []).append(e)
     for law, rows in by_law.items():
-        top = [f"{e.measure} {e.eta2:.2f}" for e in rows[:3] if math.isfinite(e.eta2)]
-        print(f"η² (share that is clearance), {law}: {', '.join(top) or 'undefined'}",
-              file=sys.stderr)
+        top = [f"{e.measure} {e.eta2:.2f} [{e.eta2_lo:.2f}, {e.eta2_hi:.2f}]" for e in rows[:3]
+               if math.isfinite(e.eta2)]
+        floor = f" (window noise alone: {rows[0].eta2_null:.2f})" if top else ""
+        print(f"η² (share that is clearance, 90 % interval), {law}: "
+              f"{', '.join(top) or 'undefined'}{floor}", file=sys.stderr)

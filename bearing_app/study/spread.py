@@ -10,6 +10,12 @@
   factor, with its F statistic and p-value (``scipy.stats.f_oneway``). η² near 1: the curve's
   shape is clearance; near 0: it is window noise. For K = 1 there is no within-clearance
   variance to compare with, and the result is NaN with a note saying so.
+* Its uncertainty: ``eta2_null`` = (G − 1)/(N − 1) is the mean η² of pure window noise with G
+  clearances and N windows (η² is then Beta((G − 1)/2, (N − G)/2)), so an η² near it says
+  nothing; ``eta2_lo``, ``eta2_hi`` are the 90 % confidence interval of the clearance's share
+  in the population, λ/(λ + N), from the noncentral F distribution (Steiger, Psychol. Methods
+  9, 164, 2004). That share excludes the noise floor, so the interval lies below the sample η²
+  by about (1 − η²)(G − 1)/(N − 1). Like the p-value it assumes independent normal windows.
 """
 
 from __future__ import annotations
@@ -23,10 +29,12 @@ import numpy as np
 
 from ..recurrence.measures import MEASURES
 
-__all__ = ["summary", "explained", "explained_table", "Explained", "SUMMARY_STATS",
-           "SURROGATE_STATS"]
+__all__ = ["summary", "explained", "explained_table", "eta2_interval", "Explained",
+           "SUMMARY_STATS", "SURROGATE_STATS"]
 
 SUMMARY_STATS = ("mean", "std", "q10", "q50", "q90")
+#: The level of η²'s confidence interval.
+LEVEL = 0.90
 SURROGATE_STATS = ("surr_q05", "surr_q95")
 
 
@@ -73,10 +81,15 @@ class Explained:
     n_groups: int        # clearances with at least one finite window
     n_obs: int           # finite windows used
     note: str = ""       # why a value is NaN, when it is
+    eta2_lo: float = math.nan     # 90 % confidence interval of η² (noncentral F)
+    eta2_hi: float = math.nan
+    eta2_null: float = math.nan   # (G − 1)/(N − 1): the mean η² of pure window noise
 
     def to_dict(self) -> dict:
-        return {"measure": self.measure, "law": self.law, "eta2": self.eta2, "F": self.f,
-                "p": self.p, "n_groups": self.n_groups, "n_obs": self.n_obs, "note": self.note}
+        return {"measure": self.measure, "law": self.law, "eta2": self.eta2,
+                "eta2_lo": self.eta2_lo, "eta2_hi": self.eta2_hi, "eta2_null": self.eta2_null,
+                "F": self.f, "p": self.p, "n_groups": self.n_groups, "n_obs": self.n_obs,
+                "note": self.note}
 
 
 def _groups(windows: Mapping[str, np.ndarray], measure: str, law: str) -> list[np.ndarray]:
@@ -120,8 +133,35 @@ def explained(windows: Mapping[str, np.ndarray], measure: str, law: str,
         warnings.simplefilter("ignore")    # zero within-group variance: F = inf, said below
         res = stats.f_oneway(*groups)
     note = "" if math.isfinite(res.statistic) else "no spread within clearances: F infinite"
+    lo, hi = (eta2_interval(float(res.statistic), len(groups) - 1, n_obs - len(groups))
+              if math.isfinite(res.statistic) else (math.nan, math.nan))
     return Explained(measure, law, ss_between / ss_total, float(res.statistic),
-                     float(res.pvalue), len(groups), n_obs, note)
+                     float(res.pvalue), len(groups), n_obs, note, lo, hi,
+                     (len(groups) - 1) / (n_obs - 1))
+
+
+def eta2_interval(f: float, df1: int, df2: int, level: float = LEVEL) -> tuple[float, float]:
+    """The confidence interval of η² from the noncentral F distribution (Steiger 2004): the
+    noncentralities λ at which the observed F is at the upper and lower (1 − level)/2 tails,
+    as η² = λ / (λ + N) with N = df1 + df2 + 1 observations. A bound whose λ would be below 0
+    is 0 (the observed F is then in that tail even without any clearance effect)."""
+    from scipy import optimize, stats
+
+    n = df1 + df2 + 1
+    tail = (1 - level) / 2
+
+    def lam(p):                                   # λ with P(F′ ≤ f | λ) = p (decreasing in λ)
+        def gap(x):
+            return (stats.f.cdf(f, df1, df2) if x == 0 else stats.ncf.cdf(f, df1, df2, x)) - p
+        if gap(0.0) <= 0:
+            return 0.0
+        top = max(10.0, 2.0 * f * df1)
+        while gap(top) > 0:
+            top *= 4.0
+        return optimize.brentq(gap, 0.0, top, rtol=1e-10)
+
+    lo, hi = lam(1 - tail), lam(tail)
+    return lo / (lo + n), hi / (hi + n)
 
 
 def explained_table(windows: Mapping[str, np.ndarray], laws, n_windows: int) -> list[Explained]:

@@ -11,6 +11,8 @@ for K windows the median over the windows of each measure, of ε and of each sta
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -93,7 +95,12 @@ class SweepResult:
 
     def explained_table(self) -> list[Explained]:
         """All 13 measures × laws, each law's measures by η² (largest first)."""
-        return explained_table(self.windows, self.laws, self.n_windows)
+        return list(self._explained_rows)
+
+    @functools.cached_property
+    def _explained_rows(self) -> tuple[Explained, ...]:
+        # once per result: the intervals take ~0.1 s for a table, and the app shows it often
+        return tuple(explained_table(self.windows, self.laws, self.n_windows))
 
     def _check(self, measure: str, law: str) -> None:
         if measure not in self.columns:

@@ -126,6 +126,7 @@ class SweepRunner:
                     state.dispatch(lambda: state.sweep_curves_ready(gen, curves, settings))
                 run["progress"] = second
             res = sweep(**inputs, **run)
+            res.explained_table()   # its intervals (~0.1 s) here, not on the page's event loop
         except cf.CancelledError:
             return
         except Exception as exc:  # noqa: BLE001 - reported in the page

@@ -257,13 +257,20 @@ def eta2_table(result, bands_pending: bool = False, running: bool = False) -> st
     def cell(e):
         if not math.isfinite(e.eta2):
             return "<td title='" + e.note.replace("'", "’") + "'>—</td>"
-        return f"<td title='F = {e.f:.3g}, p = {e.p:.2g}'>{e.eta2:.2f}</td>"
+        band = ("" if not math.isfinite(e.eta2_lo) else
+                f" <span class='eta2-ci' style='color:#666'>[{e.eta2_lo:.2f}, {e.eta2_hi:.2f}]"
+                "</span>")
+        return (f"<td title='F = {e.f:.3g}, p = {e.p:.2g}; clearance share beyond window noise, "
+                f"90 % interval {e.eta2_lo:.2f}–{e.eta2_hi:.2f}'>{e.eta2:.2f}{band}</td>")
 
     body = "".join(f"<tr><td>{m}</td>{''.join(cell(by[(law, m)]) for law in laws)}</tr>"
                    for m in order)
     header = "".join(f"<th>{law}</th>" for law in laws)
     sur = (f", {result.n_surrogates} surrogates per window (grey band)"
            if result.n_surrogates else "")
-    return (f"{head}<div class='eta2-status'>{result.n_windows} windows per point{sur}; "
+    floor = next((e.eta2_null for e in rows if math.isfinite(e.eta2_null)), math.nan)
+    noise = (f"; pure window noise gives η² ≈ {floor:.2f} here, and [lo, hi] is the 90 % "
+             "interval of the share beyond that noise" if math.isfinite(floor) else "")
+    return (f"{head}<div class='eta2-status'>{result.n_windows} windows per point{sur}{noise}; "
             "hover a value for F and p</div><table class='eta2-values' style='border-collapse:"
             f"collapse'><tr><th>measure</th>{header}</tr>{body}</table></div>")

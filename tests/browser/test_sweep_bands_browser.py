@@ -42,6 +42,7 @@ def test_windows_fill_in_the_bands_and_the_eta2_table(page, server):
                            timeout=30_000)
     html = page.evaluate(ETA2_JS)
     assert html.count("<tr>") == 14 and "DET" in html
+    assert html.count("eta2-ci") >= 13 and "pure window noise gives η²" in html   # uncertainty
     # the same figures, updated in place
     assert page.evaluate("() => [...Bokeh.documents[0].all_models].filter("
                          "m => m.type === 'Figure').map(m => m.id)") == figures
