@@ -21,10 +21,11 @@ throughput of 100 calls on 1 and 2 threads (the kernels release the GIL), and pe
 without Clust and Trans and all 13 at N = 20 000; the time exponent fitted over
 N = 5000–20 000 without the network; N = 100 000 without the network in a fresh process, with
 its peak resident memory (ru_maxrss) against N²/8 bytes; and, with ``--peer-python PATH`` (an
-interpreter with rqa-analysis and pyrqa, see benchmarks/RESULTS.md), the peers on the same
-z-scored series at the same ε (benchmarks/rqa_peers.py), interleaved with ours, as ratios.
+interpreter with rqa-analysis and pyrqa), the peers on the same z-scored series at the same ε
+(benchmarks/rqa_peers.py), interleaved with ours, as ratios. ``make bench-long`` sets the peers
+up in ``.venv-peers`` (``scripts/bootstrap.sh peers``: a Python ≥ 3.12, Debian's PoCL) and runs
 
-    .venv/bin/python benchmarks/rqa.py --long [--peer-python /path/to/python3.12]
+    .venv/bin/python benchmarks/rqa.py --long --peer-python .venv-peers/bin/python
 """
 
 from __future__ import annotations
