@@ -20,7 +20,11 @@ with one slider and one line, i.e. what ``panel serve``, Bokeh and Chromium cost
 before any bearing_app code runs. The machine is shared and its speed varies from run to run by
 tens of percent; the ratios to the peer vary less.
 
-    .venv/bin/python benchmarks/app_latency.py [--moves 10] [--no-peer]
+    .venv/bin/python benchmarks/app_latency.py [--moves 10] [--no-peer] [--during-bands]
+
+``--during-bands`` opens the page with K = 8 windows and 19 surrogates per point and moves the
+slider as soon as the one-window curves are drawn, while the bands still compute in the
+background: the slider path must stay as fast as without them.
 
 Targets: ≤ 300 ms per move, ≤ 5 s to the first full page.
 """
@@ -69,6 +73,10 @@ _APP_DONE = ("const ms = [...doc.all_models]; return ms.some(m => m.type === 'Co
              "m.text.includes('<th title=') && !m.text.includes('>—<'));")
 _PEER_DONE = ("return [...doc.all_models].some(m => m.type === 'ColumnDataSource' && "
               "'ax' in m.data && m.data.ax.length > 0);")
+
+
+_ETA2_JS = """() => [...Bokeh.documents[0].all_models].filter(
+  m => typeof m.text === 'string' && m.text.includes('eta2-table')).map(m => m.text).join('')"""
 
 
 def _first_page(page, srv, query: str, app: bool) -> float:
@@ -146,7 +154,12 @@ def main(argv=None):
     ap.add_argument("--moves", type=int, default=10)
     ap.add_argument("--query", default="", help="URL query to open, e.g. '?measures=[]'")
     ap.add_argument("--no-peer", action="store_true", help="skip the peer app")
+    ap.add_argument("--during-bands", action="store_true",
+                    help="move while K = 8 windows with 19 surrogates per point compute "
+                         "(starts as soon as the one-window curves are drawn)")
     args = ap.parse_args(argv)
+    if args.during_bands:
+        args.query = (args.query + "&" if args.query else "?") + "windows=8&surrogates=19"
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as cache, sync_playwright() as p:
@@ -161,6 +174,7 @@ def main(argv=None):
                 with_sweep = time.perf_counter() - srv.started_at
                 work = _Work(page, srv.proc.pid)
                 lat, full = _moves(page, args.moves, ["trace", "rp"], details=True, work=work)
+                bands_pending = "computing the windows" in page.evaluate(_ETA2_JS)
                 page.close()
             finally:
                 srv.stop()
@@ -184,6 +198,9 @@ def main(argv=None):
           "   (target ≤ 300 ms)")
     print(f"  ... and the second message (captions, RQA table, phase, markers): {_stats(full)}")
     print(f"CPU per move, median: {work.summary()}")
+    if args.during_bands:
+        print("  (moved while the windows' bands computed; still computing after the last "
+              f"move: {'yes' if bands_pending else 'NO: the moves outlasted them'})")
     if not args.no_peer:
         print(f"peer (benchmarks/peer_app.py): ready {peer.ready_after:.2f} s, first page "
               f"{peer_page:.2f} s, slider {statistics.median(peer_lat):.0f} ms median "
