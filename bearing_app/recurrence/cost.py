@@ -58,16 +58,21 @@ def _store() -> Path:
 
 
 def coefficients() -> tuple[dict, bool]:
-    """(coefficients, calibrated): the stored calibration if there is a valid one."""
+    """(coefficients, calibrated): the stored calibration if there is a valid one, read once
+    per process (a missing or invalid file too: looking for it on every call cost ~45 µs, 2 %
+    of an RQA at N = 1500); :func:`calibrate` replaces it."""
     if _state["coeffs"] is None:
+        found = (dict(DEFAULT_COEFFS), False)
         try:
             got = json.loads(_store().read_text())
             if set(got) == set(DEFAULT_COEFFS) and all(
                     isinstance(v, float) and 0 < v < 1 for v in got.values()):
-                _state["coeffs"] = (got, True)
+                found = (got, True)
         except (OSError, ValueError):
             pass
-    return _state["coeffs"] or (dict(DEFAULT_COEFFS), False)
+        _state["coeffs"] = found
+    coeffs, calibrated = _state["coeffs"]
+    return dict(coeffs), calibrated
 
 
 def rqa_cost(n: int, m: int = 5, tau: int = 5, measures=None, *, rr: float = 0.05,
@@ -96,9 +101,13 @@ def rqa_cost(n: int, m: int = 5, tau: int = 5, measures=None, *, rr: float = 0.0
                    else c[part] * words)
             parts[part] = per / (1 if part == "diagonal" else threads)
     seconds = c["fixed"] + sum(parts.values())
-    collect = 16 * threads * min(int(pairs * 0.01) + 4096, 2 ** 21) if fixed_rate else 0
-    nbytes = nv * ((nv + 63) // 64) * 8 + collect + threads * 64 * nv + 32 * n
-    return RQACost(seconds, int(nbytes), parts, calibrated)
+    return RQACost(seconds, _bytes(n, nv, threads, fixed_rate), parts, calibrated)
+
+
+def _bytes(n: int, nv: int, threads: int, fixed_rate: bool) -> int:
+    """R, the fixed rate's collection buffers, the per-thread line counts and the series."""
+    collect = 16 * threads * min(int(nv * nv / 2.0 * 0.01) + 4096, 2 ** 21) if fixed_rate else 0
+    return int(nv * ((nv + 63) // 64) * 8 + collect + threads * 64 * nv + 32 * n)
 
 
 def available_memory() -> int | None:
@@ -116,15 +125,15 @@ def available_memory() -> int | None:
         return None
 
 
-def check_memory(n: int, m: int, tau: int, measures, fixed_rate: bool) -> None:
+def check_memory(n: int, m: int, tau: int, fixed_rate: bool) -> None:
     """ValueError if the predicted memory of an RQA exceeds what the machine has available
     (not asked below 256 MB: reading /proc/meminfo would cost more than the small RQA)."""
-    need = rqa_cost(n, m, tau, measures, fixed_rate=fixed_rate).bytes
+    nv = n - (m - 1) * tau
+    need = _bytes(n, nv, _parallel.threads_for(nv), fixed_rate)   # the bytes need no timing
     if need < _CHECK_ABOVE:
         return
     have = available_memory()
     if have is not None and need > have:
-        nv = n - (m - 1) * tau
         raise ValueError(f"len(x) = {n} gives N = {nv} vectors (m = {m}, τ = {tau}): the RQA "
                          f"would need {need / 1e9:.3g} GB (its recurrence matrix alone is N²/8 "
                          f"bytes), more than the {have / 1e9:.3g} GB this machine has available; "

@@ -304,7 +304,7 @@ def rqa(x, m: int = 5, tau: int = 5, threshold=FixedRecurrenceRate(0.05),
     conv = settings.rules
     x = check_finite_array("x", x)                 # validated once, here; the builder trusts it
     n_vec = settings.check_length(x.shape[0])
-    check_memory(x.shape[0], settings.m, settings.tau, measures,
+    check_memory(x.shape[0], settings.m, settings.tau,
                  isinstance(settings.threshold, FixedRecurrenceRate))
     x, normalize = normalize_series(x, settings.normalize, conv)
     check_span(x, settings.m, settings.metric)
