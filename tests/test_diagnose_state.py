@@ -2,6 +2,7 @@
 library's reader with refusals as messages, the mystery's sealed answer, the background run,
 the bearing's setup and the model grid, the report."""
 
+import base64
 import io
 import zipfile
 
@@ -60,6 +61,33 @@ def test_a_huge_file_is_refused_with_the_limit(state, monkeypatch):
     monkeypatch.setattr(ds, "MAX_UPLOAD_BYTES", 1000)
     assert not state.load_file("big.npy", _npy(np.arange(500.0)))
     assert "at most 0.001 MB" in state.message
+
+
+def test_a_pick_refused_by_its_size_names_the_size_and_the_limit(state):
+    # the page sends only the name and the size of a file over the limit
+    assert not state.load_pick({"name": "long.npy", "bytes": 180_000_000, "n": 1, "b64": None})
+    assert state.message.startswith("long.npy is 180 MB; the app takes files of at most 100 MB")
+    assert not state.load_pick({"name": "x.npy", "bytes": 2_500_000_000, "b64": None})
+    assert state.message.startswith("x.npy is 2.5 GB;")
+    assert not state.load_pick({"name": "y.npy", "bytes": ds.MAX_UPLOAD_BYTES + 1, "b64": None})
+    assert state.message.startswith(f"y.npy is {ds.MAX_UPLOAD_BYTES + 1:,} bytes;")
+    assert not state.load_pick({"name": "z.npy", "bytes": 10, "b64": None, "error": "NotReadable"})
+    assert "could not be read" in state.message and "NotReadable" in state.message
+    assert state.signal is None
+
+
+def test_a_pick_read_by_the_page_is_the_file(state):
+    data = _npy(np.sin(np.arange(3000) / 7.0))
+    assert state.load_pick({"name": "r.npy", "bytes": len(data), "n": 2,
+                            "b64": base64.b64encode(data).decode()})
+    assert state.message == "" and state.source == "r.npy"
+    np.testing.assert_array_equal(state.signal, np.sin(np.arange(3000) / 7.0))
+
+
+def test_the_served_websocket_holds_the_largest_upload():
+    from bearing_app.cli.serve import WEBSOCKET_MAX_BYTES
+    base64_bytes = 4 * -(-ds.MAX_UPLOAD_BYTES // 3)
+    assert base64_bytes + 1_000_000 < WEBSOCKET_MAX_BYTES     # + the message's JSON around it
 
 
 def test_a_wav_gives_its_rate_and_the_run_gives_a_diagnosis(state, record, tmp_path):

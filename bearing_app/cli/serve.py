@@ -7,6 +7,10 @@ import sys
 
 #: ``panel serve``'s own default port, and threads for two sessions' point and sweep at once.
 PORT, THREADS = 5006, 4
+#: Websocket message limit. The app's upload (at most 100 MB, ui/diagnose_state.py) travels
+#: base64-coded in one message (4/3 of its size); Bokeh's default, 20 MiB, would end the page's
+#: connection on a file over ~15 MB. The page refuses a larger file before reading it.
+WEBSOCKET_MAX_BYTES = 150 * 1024 * 1024
 
 
 def add_parser(sub) -> None:
@@ -41,9 +45,7 @@ def run(args) -> int:
            "--port", str(args.port), "--address", args.address,
            "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
            "--index", "serve_app", "--liveness",
-           # an uploaded record arrives base64-coded in one message: room for the diagnose
-           # section's 100 MB limit (Bokeh's default, 20 MB, would drop the page's connection)
-           "--websocket-max-message-size", str(150 * 1024 * 1024)]
+           "--websocket-max-message-size", str(WEBSOCKET_MAX_BYTES)]
     for origin in args.allow_websocket_origin or []:
         cmd += ["--allow-websocket-origin", origin]
     if args.show:

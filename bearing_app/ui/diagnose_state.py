@@ -1,9 +1,10 @@
 """The "Diagnose a signal" section's state: its fields, the record, the diagnosis and the
 messages, as ``param`` parameters. No panel import: testable without a browser.
 
-* A record comes from an uploaded file (:meth:`DiagnoseState.load_file`: the bytes go through
-  the library's one reader, :func:`bearing_app.study.signals.load_signal`, as a temporary file
-  of the same extension) or from :meth:`load_mystery` (``ba.mystery_signal(seed)``, its answer
+* A record comes from an uploaded file (:meth:`DiagnoseState.load_pick`: the page's picker
+  refuses a file over :data:`MAX_UPLOAD_BYTES` by its size before reading it; the bytes of
+  one taken go through the library's one reader, :func:`bearing_app.study.signals.load_signal`,
+  as a temporary file of the same extension, :meth:`DiagnoseState.load_file`) or from :meth:`load_mystery` (``ba.mystery_signal(seed)``, its answer
   sealed until :meth:`reveal`).
 * :meth:`run` diagnoses it in a background thread (the first reference at a new operating
   point takes ~15–20 s), publishing progress and the result through :attr:`dispatch` (the
@@ -40,7 +41,9 @@ from ..study.signals import MAX_CSV_BYTES
 __all__ = ["DiagnoseState", "MAX_UPLOAD_BYTES", "EXTENSIONS"]
 
 _LOG = logging.getLogger(__name__)
-#: Largest upload taken (the library's CSV limit); the server's websocket takes a little more.
+#: Largest upload taken (the library's CSV limit). The page checks a file's size before reading
+#: it (:mod:`.diagnose_upload`); one taken travels base64-coded (4/3 of its size) in one
+#: websocket message, within the limit ``bearing-app serve`` sets (cli/serve.py).
 MAX_UPLOAD_BYTES = MAX_CSV_BYTES
 EXTENSIONS = (".csv", ".npy", ".wav")
 _OP = field_specs(OperatingPoint)
@@ -160,9 +163,7 @@ class DiagnoseState(param.Parameterized):
         if not data:
             return self._refuse(f"{name or 'the file'} is empty (no bytes)")
         if len(data) > MAX_UPLOAD_BYTES:
-            return self._refuse(f"{name} is {len(data) / 1e6:.3g} MB; the app takes files of "
-                                f"at most {MAX_UPLOAD_BYTES / 1e6:.3g} MB (a longer record: "
-                                "bearing-app diagnose on a .npy file)")
+            return self.refuse_size(name, len(data))
         if ext not in EXTENSIONS:
             return self._refuse(f"{name}: a record must be a .csv, .npy or .wav file")
         fd, path = tempfile.mkstemp(suffix=ext)
@@ -202,6 +203,28 @@ class DiagnoseState(param.Parameterized):
         self.answer = (f"The answer: RIC {t['ric_um']:.2f} µm, {t['law']} damping, sensor noise "
                        f"{100 * t['noise_rms_fraction']:.1f} % of the RMS.")
         return self.answer
+
+    def load_pick(self, pick: dict) -> bool:
+        """A pick of the page's file picker (``{"name", "bytes", "b64"}``, ``b64`` None when the
+        page refused the file by its size or could not read it): refused, or :meth:`load_file`."""
+        import base64
+        name = os.path.basename(pick.get("name") or "")
+        size, b64 = pick.get("bytes"), pick.get("b64")
+        if b64 is None and isinstance(size, int) and size > MAX_UPLOAD_BYTES:
+            return self.refuse_size(name, size)
+        if b64 is None:
+            return self._refuse(f"{name or 'the file'} could not be read by the browser "
+                                f"({pick.get('error') or 'no data'})")
+        return self.load_file(name, base64.b64decode(b64))
+
+    def refuse_size(self, name: str, size: int) -> bool:
+        """Refuse a file of ``size`` bytes, over :data:`MAX_UPLOAD_BYTES`, saying both."""
+        limit = f"{MAX_UPLOAD_BYTES / 1e6:.3g} MB"
+        said = f"{size / 1e9:.3g} GB" if size >= 1e9 else f"{size / 1e6:.3g} MB"
+        if said == limit:                       # just over: the bytes tell them apart
+            said = f"{size:,} bytes"
+        return self._refuse(f"{name or 'the file'} is {said}; the app takes files of at most "
+                            f"{limit} (a longer record: bearing-app diagnose on a .npy file)")
 
     def _refuse(self, text: str) -> bool:
         self.message = text

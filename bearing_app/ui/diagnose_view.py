@@ -23,6 +23,7 @@ from ..study.palette import CLASS_COLORS
 from ._bokeh import lean, new_figure
 from ._page import NOTE, Page, alert, text
 from .diagnose_state import MAX_UPLOAD_BYTES, DiagnoseState
+from .diagnose_upload import SizedFileInput
 from .input_widgets import number
 from .rp_figure import RecurrenceFigure
 
@@ -75,9 +76,9 @@ class DiagnoseView(pn.viewable.Viewer):
         """The widgets and figures (once, when the Card first opens)."""
         self.built = True
         s = self.state
-        self.upload = pn.widgets.FileInput(accept=".csv,.npy,.wav", label="record",
-                                           sizing_mode="stretch_width")
-        self.upload.param.watch(self._on_upload, ["value"])
+        # its size checked in the page: FileInput would send any (diagnose_upload.py)
+        self.upload = SizedFileInput(max_bytes=MAX_UPLOAD_BYTES, sizing_mode="stretch_width")
+        self.upload.param.watch(self._on_upload, ["pick"])
         # typed numbers through the app's checks: one out of range is said, not clamped
         fields = [number(s, "fs_khz", step=0.1), number(s, "speed_rpm", step=10),
                   number(s, "load_n", step=1),
@@ -192,7 +193,12 @@ class DiagnoseView(pn.viewable.Viewer):
 
     # --- events ------------------------------------------------------------------------------
     def _on_upload(self, event):
-        if self.state.load_file(self.upload.filename, self.upload.value):
+        if not event.new:
+            return
+        taken = self.state.load_pick(event.new)
+        # the page's copy of a file read can be 130 MB of base64, per session: let it go
+        self._page.dispatch(lambda: setattr(self.upload, "pick", {}))
+        if taken:
             self.state.run()
 
     def _on_mystery(self, event):
