@@ -588,6 +588,11 @@ def test_no_parser_takes_abbreviated_options(capsys):
     (["--port", "http"], "argument --port: 'http' is not an integer; allowed range [1, 65535]"),
     (["--num-threads", "0"], "argument --num-threads: num_threads = 0 is outside the allowed "
                              "range [1, inf)"),
+    (["--num-procs", "0"], "argument --num-procs: num_procs = 0 is outside the allowed range "
+                           "[1, 64]"),
+    (["--num-procs", "65"], "argument --num-procs: num_procs = 65 is outside the allowed range"),
+    (["--num-procs", "2.5"], "argument --num-procs: '2.5' is not an integer; allowed range "
+                             "[1, 64]"),
 ])
 def test_serve_checks_the_port_and_the_threads(argv, fragment, capsys):
     assert main(["serve", *argv]) == 2
@@ -595,7 +600,24 @@ def test_serve_checks_the_port_and_the_threads(argv, fragment, capsys):
     args = build_parser().parse_args(["serve", "--port", "65535", "--num-threads", "1"])
     assert (args.port, args.num_threads) == (65535, 1)
     args = build_parser().parse_args(["serve"])
-    assert (args.port, args.num_threads) == (5006, 4)
+    assert (args.port, args.num_threads, args.num_procs) == (5006, 4, 1)
+
+
+@pytest.mark.parametrize("procs, expected", [([], None), (["--num-procs", "1"], None),
+                                             (["--num-procs", "3"], "3")])
+def test_serve_hands_the_processes_and_the_message_limit_to_panel(procs, expected, monkeypatch):
+    import panel.command
+
+    from bearing_app.cli import serve
+    seen = []
+    monkeypatch.setattr(panel.command, "main", lambda: seen.append(list(sys.argv)))
+    monkeypatch.setattr(sys, "argv", list(sys.argv))
+    assert main(["serve", "--port", "5999", *procs]) == 0
+    (argv,) = seen
+    assert argv[:2] == ["panel", "serve"] and argv[argv.index("--port") + 1] == "5999"
+    assert argv[argv.index("--websocket-max-message-size") + 1] == str(serve.WEBSOCKET_MAX_BYTES)
+    # one process: panel's own default, no flag
+    assert (argv[argv.index("--num-procs") + 1] if "--num-procs" in argv else None) == expected
 
 
 # ----------------------------------------------------------------------------------------------

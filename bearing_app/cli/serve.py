@@ -11,6 +11,8 @@ PORT, THREADS = 5006, 4
 #: base64-coded in one message (4/3 of its size); Bokeh's default, 20 MiB, would end the page's
 #: connection on a file over ~15 MB. The page refuses a larger file before reading it.
 WEBSOCKET_MAX_BYTES = 150 * 1024 * 1024
+#: Most server processes (``--num-procs``): each holds its own copy of the app (~230 MB).
+MAX_PROCS = 64
 
 
 def add_parser(sub) -> None:
@@ -20,6 +22,7 @@ def add_parser(sub) -> None:
     from ._options import number_type, spec_range
 
     port, threads = FieldSpec(1, 65535, integer=True), FieldSpec(1, math.inf, integer=True)
+    procs = FieldSpec(1, MAX_PROCS, integer=True)
     p = sub.add_parser("serve", help="serve the app with panel serve (kernels warmed at start)")
     p.add_argument("--port", type=number_type("port", port), default=PORT, metavar="N",
                    help=f"port, range {spec_range(port)}, default {PORT}")
@@ -27,6 +30,10 @@ def add_parser(sub) -> None:
     p.add_argument("--num-threads", type=number_type("num_threads", threads), default=THREADS,
                    metavar="N", help=f"threads for session callbacks (kernels release the GIL), "
                                      f"range {spec_range(threads)}, default {THREADS}")
+    p.add_argument("--num-procs", type=number_type("num_procs", procs), default=1, metavar="N",
+                   help=f"server processes on one port (panel serve --num-procs; no session "
+                        f"affinity: a page may run in two, see README), range "
+                        f"{spec_range(procs)}, default 1")
     p.add_argument("--allow-websocket-origin", action="append",
                    help="extra host[:port] allowed to connect (repeatable)")
     p.add_argument("--show", action="store_true", help="open a browser")
@@ -46,6 +53,8 @@ def run(args) -> int:
            "--num-threads", str(args.num_threads), "--setup", str(ui / "_setup.py"),
            "--index", "serve_app", "--liveness",
            "--websocket-max-message-size", str(WEBSOCKET_MAX_BYTES)]
+    if args.num_procs > 1:
+        cmd += ["--num-procs", str(args.num_procs)]
     for origin in args.allow_websocket_origin or []:
         cmd += ["--allow-websocket-origin", origin]
     if args.show:
