@@ -8,12 +8,14 @@ RIC slider a few times, in turn. Printed per N:
   median and worst over the pages;
 * slider: mouse release → new trace data in the page, median and p95 over all moves;
 * sweep finished: until the page's status line says "100 points", median and worst;
-* the server's peak RSS and its CPU seconds; requests that left loopback (refused).
+* the server's peak RSS and its CPU seconds (with ``--num-procs N``: summed over its
+  processes, pages shared between them counted in each); requests that left loopback (refused).
 
 Everything is loopback only and bounded in time (``--timeout`` per N); a page that did not get
 there in time is counted as such, not waited for.
 
     .venv/bin/python benchmarks/classroom.py [--pages 1 5 10 20 30] [--moves 3] [--timeout 300]
+                                             [--num-procs 1]
 
 Targets (2 cores): with 20 pages against an empty cache, first page ≤ 2.5× the single-page
 time, slider median ≤ 0.6 s and p95 ≤ 2 s, sweep ≤ 2× the single-page sweep, nothing outside
@@ -87,10 +89,10 @@ def _poll(pages, js, started_epoch, deadline, times):
     return times
 
 
-def run(n: int, moves: int, timeout: float, browser) -> dict:
+def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
     outside: list[str] = []
     with tempfile.TemporaryDirectory() as cache:
-        srv = AppServer(cache, timeout=120).start()
+        srv = AppServer(cache, timeout=120, serve_args=("--num-procs", str(procs))).start()
         try:
             contexts, pages = [], []
             for _ in range(n):
@@ -100,7 +102,7 @@ def run(n: int, moves: int, timeout: float, browser) -> dict:
                 contexts.append(ctx)
                 pages.append(ctx.new_page())
             for page in pages:                              # all at once: do not wait
-                page.goto(srv.url, wait_until="commit")
+                page.goto(srv.url, wait_until="commit", timeout=timeout * 1000)
             deadline = time.time() + timeout
             peak_rss = 0.0
             first = _poll(pages, _HAS_POINT, srv.started_epoch, deadline, {})
@@ -159,6 +161,8 @@ def main(argv=None):
     ap.add_argument("--pages", type=int, nargs="+", default=[1, 5, 10, 20, 30])
     ap.add_argument("--moves", type=int, default=3)
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per N")
+    ap.add_argument("--num-procs", type=int, default=1,
+                    help="server processes (bearing-app serve --num-procs)")
     args = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
@@ -167,7 +171,7 @@ def main(argv=None):
         browser = launch_chromium(p)
         try:
             for n in args.pages:
-                results.append(run(n, args.moves, args.timeout, browser))
+                results.append(run(n, args.moves, args.timeout, browser, args.num_procs))
                 print(report(results[-1]), flush=True)
         finally:
             browser.close()

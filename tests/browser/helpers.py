@@ -46,10 +46,12 @@ class AppServer:
     """``bearing-app serve`` on a free port; ``with AppServer(cache_dir) as srv: srv.url``."""
 
     def __init__(self, cache_dir: str | os.PathLike, port: int | None = None,
-                 timeout: float = 90.0, script: str | os.PathLike | None = None):
+                 timeout: float = 90.0, script: str | os.PathLike | None = None,
+                 serve_args: tuple[str, ...] = ()):
         """``script``: serve that Panel script with ``panel serve`` instead of the app (the
-        latency benchmark's peer)."""
+        latency benchmark's peer); ``serve_args``: more options of ``bearing-app serve``."""
         self.script = script
+        self.serve_args = tuple(serve_args)
         self.cache_dir = Path(cache_dir)
         self.port = port or free_port()
         self.timeout = timeout
@@ -72,7 +74,7 @@ class AppServer:
                    str(self.port), "--liveness", "--index", Path(self.script).stem]
         else:
             cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "bearing_app"]) + \
-                ["serve", "--port", str(self.port)]
+                ["serve", "--port", str(self.port), *self.serve_args]
         self.started_at, self.started_epoch = time.perf_counter(), time.time()
         self._log = open(self.log_path, "w")
         self.proc = subprocess.Popen(cmd, env=env,
