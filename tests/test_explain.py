@@ -3,6 +3,7 @@ are those the measure counts, the texts say the measure's numbers, the selection
 to the trace's times and back."""
 
 import numpy as np
+import param
 import pytest
 from bokeh.events import Reset, SelectionGeometry
 
@@ -171,3 +172,46 @@ def test_pyunicorn_t2_is_drawn_as_its_white_lines(app):
     white = line_segments(app.state.rp, "white", 1)
     assert white.total / len(white) == pytest.approx(app.state.point["T2"], rel=1e-12)
     assert f"the {len(white):,} white vertical lines".replace(",", " ") in ex.text.text
+
+
+# --- the chosen measure in the URL -------------------------------------------------------------
+
+class _Location(param.Parameterized):
+    search = param.String(default="")
+
+
+def test_a_link_with_a_measure_draws_its_structures_and_shows_its_explanation(app):
+    from bearing_app.ui.input_widgets import UrlSync
+
+    ex, loc = app.explain, _Location(search="?measure=DET&ric_um=5")
+    UrlSync(app.state, loc, ex.explain)
+    assert ex.explain.measure == "DET" and app.state.ric_um == 5.0
+    seg = line_segments(app.state.rp, "diagonal", 2)
+    assert _n_drawn(app) == len(seg) > 0
+    assert FORMULAS["DET"] in ex.text.text
+    assert ex.tabs.active == len(ex.tabs) - 1      # the explanation's tab is the one shown
+    assert "measure=DET" in loc.search and "ric_um=5" in loc.search
+    # choosing another measure rewrites the URL; "none" is the default and leaves it
+    ex.buttons.value = "LAM"
+    assert "measure=LAM" in loc.search
+    ex.buttons.value = "none"
+    assert "measure=none" in loc.search     # the link named it: it stays, showing the state
+
+
+def test_a_link_with_an_unknown_measure_is_said_and_keeps_the_other_values(app):
+    from bearing_app.ui.input_widgets import UrlSync
+
+    ex, teach = app.explain, app.teach.teach
+    loc = _Location(search="?measure=DETX&ric_um=5&compare=true")
+    UrlSync(app.state, loc, teach, ex.explain)
+    assert ex.explain.measure == "none" and _n_drawn(app) == 0
+    label = ex.explain.param.measure.label
+    assert ex.explain.input_error.startswith(f"In the link, {label} = 'DETX' is not allowed")
+    assert "one of none, " + ", ".join(MEASURES) in ex.explain.input_error
+    assert ex.input_box.object.visible and "DETX" in ex.input_box.object.text
+    assert app.state.ric_um == 5.0 and teach.compare and app.state.input_error == ""
+    assert "ric_um=5" in loc.search and "compare=true" in loc.search
+    # a quoted value is escaped in the page
+    loc.search = "?measure=%3Cb%3Ex"
+    assert "&lt;b&gt;" in ex.input_box.object.text and "<b>x" not in ex.input_box.object.text
+    app.close()

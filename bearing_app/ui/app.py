@@ -159,7 +159,7 @@ class BearingApp(pn.viewable.Viewer):
                                styles={"min-width": "520px", "flex": "1 1 520px"}),
                      self.focus, styles={"flex-wrap": "wrap"}, sizing_mode="stretch_width")
         self.diagnose = DiagnoseView(self.page)
-        main = [self.error_box, self.teach.main, trace_caption, top, *self.recurrence.parts,
+        main = [self.error_box, self.explain.input_box, self.teach.main, trace_caption, top, *self.recurrence.parts,
                 self.rqa, self.sweep, self.downloads, self.maps, self.diagnose]
         # Bootstrap: the one built-in template that loads nothing from the internet (Fast and
         # Vanilla fetch Google fonts), so the app works in a classroom without a connection.
@@ -169,5 +169,6 @@ class BearingApp(pn.viewable.Viewer):
             busy_indicator=None))  # its toggling re-laid out the page on every update
         if sync_url and pn.state.location is not None:
             # not Location.sync: it drops a link's refused values without a word
-            self.url = UrlSync(self.state, pn.state.location, self.maps.maps, self.teach.teach)
+            self.url = UrlSync(self.state, pn.state.location, self.maps.maps, self.teach.teach,
+                               self.explain.explain)
         return template

@@ -41,12 +41,23 @@ TRIPLES = 40
 
 
 class ExplainState(param.Parameterized):
-    """The measure shown in the recurrence plot and the linked selection."""
+    """The measure shown in the recurrence plot and the linked selection.
+
+    :attr:`measure` is URL-visible like the app's controls (:class:`~.input_widgets.UrlSync`
+    takes this state too, through :func:`.inputs.apply`: an unknown name is refused and said in
+    :attr:`input_error`); the selection is not (it is a range of one point's vectors)."""
 
     measure = param.Selector(default="none", objects=list(CHOICES),
-                             label="Show in the recurrence plot what a measure counts")
+                             label="Measure shown in the recurrence plot")
     #: (i0, i1, j0, j1): columns i0..i1 − 1 and rows j0..j1 − 1 of the plot; None: nothing
-    selection = param.Parameter(default=None)
+    selection = param.Parameter(default=None, precedence=-1)
+    #: What the last input of :attr:`measure` refused; "" when none.
+    input_error = param.String(default="", precedence=-1)
+
+    @classmethod
+    def control_names(cls) -> list[str]:
+        """The URL-visible parameters: the measure."""
+        return ["measure"]
 
 
 @dataclass

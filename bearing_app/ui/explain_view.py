@@ -16,6 +16,8 @@ redraws the structures of the window shown (all of them, once few enough).
 
 from __future__ import annotations
 
+import html
+
 import panel as pn
 import param
 from bokeh.events import Reset, SelectionGeometry
@@ -24,7 +26,7 @@ from bokeh.models import (BoxAnnotation, BoxSelectTool, ColumnDataSource, DataRa
 
 from ..recurrence.settings import RQASettings
 from . import explain_text as txt
-from ._page import NOTE, Page
+from ._page import NOTE, Page, alert
 from .explain_state import (CHOICES, COLUMN_KINDS, ExplainState, MeasureStructures,
                             box_selection, interval_selection, selection_spans)
 from .state import AppState
@@ -72,7 +74,10 @@ class ExplainView(pn.viewable.Viewer):
             page.pane(Div(text=txt.HOW_TO_SELECT, styles=NOTE, sizing_mode="stretch_width",
                           height=70), margin=(10, 10, 0, 10)),
             page.pane(self.selection_note, margin=(0, 10)), clear, sizing_mode="stretch_width")
-        recurrence_view.tabs.__panel__().append((self.TITLE, self._layout))
+        self.tabs = recurrence_view.tabs.__panel__()
+        self.tabs.append((self.TITLE, self._layout))
+        #: a link's refused measure, said above the main area (the tab may be closed)
+        self.input_box = page.watch_text(alert("danger"), _lines, self.explain.param.input_error)
         self.buttons.param.watch(lambda e: setattr(self.explain, "measure", e.new), "value")
         self.explain.param.watch(self._on_measure, "measure")
         self.explain.param.watch(self._on_selection, "selection")
@@ -98,6 +103,8 @@ class ExplainView(pn.viewable.Viewer):
     def _on_measure(self, event):
         with self._page.update():
             self.buttons.value = event.new
+            if event.new != "none":      # a link's measure: its explanation is in view
+                self.tabs.active = len(self.tabs) - 1
             self._redraw()
 
     def _on_rp(self, event):
@@ -224,3 +231,8 @@ class ExplainView(pn.viewable.Viewer):
         tail = ((rp.m or 1) - 1) * (rp.tau or 0) * dt if rp is not None else 0.0
         unit = "ms" if self.trace_figure.units == "SI" else "τ"
         self.selection_note.text = txt.selection_text(sel, spans, unit, tail)
+
+
+def _lines(message: str) -> str:
+    """The refusal as HTML: escaped (it quotes what a link carried)."""
+    return "<br>".join(html.escape(line) for line in message.splitlines())

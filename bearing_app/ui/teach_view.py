@@ -13,6 +13,8 @@ two animation frames after each new image (painted), which frame it was, through
 
 from __future__ import annotations
 
+import html
+
 import panel as pn
 from bokeh.models import CustomJS, Div, Plot
 
@@ -96,7 +98,9 @@ class TeachView:
 
         select.param.watch(chosen, "value")
         t.param.watch(shown, "lesson")
-        self.input_box = page.watch_text(alert("danger"), lambda e: e, t.param.input_error)
+        self.input_box = page.watch_text(
+            alert("danger"), lambda e: "<br>".join(map(html.escape, e.splitlines())),
+            t.param.input_error)          # escaped: it quotes what a link carried
         return pn.Column(
             self.input_box, heading("Lessons"), pn.Row(select, nxt),
             pn.Row(W.Checkbox.from_param(t.param.compare, label="Compare A/B", width=150),
