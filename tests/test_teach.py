@@ -17,7 +17,8 @@ from bearing_app.ui.compare_view import compare_table_html
 from bearing_app.ui.lessons import LESSONS, apply_lesson
 from bearing_app.ui.player import Player, Prefetcher, next_frame
 from bearing_app.ui.state import AppState
-from bearing_app.ui.teach_state import TeachState, compute_side, side_inputs
+from bearing_app.dynamics.units import rpm_to_omega
+from bearing_app.ui.teach_state import TeachState, compute_side, play_grid, side_inputs
 
 
 # --- the player's sequence -----------------------------------------------------------------------
@@ -81,7 +82,7 @@ def test_prefetch_puts_the_next_points_in_the_cache():
     state = two_point_state(ric_um=20.0)
     teach = TeachState(play_step_um=1.0)
     player = Player(state, teach)
-    player._prefetch(21.0, 1)
+    player._prefetch("ric_um", 21.0, 1)
     deadline = time.monotonic() + 30
     while not player.prefetcher.idle() and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -93,6 +94,69 @@ def test_prefetch_puts_the_next_points_in_the_cache():
     # and the app's own point at one of them is that entry: the same inputs
     hits = store.stats["memory_hits"]
     state.ric_um = 23.0
+    assert store.stats["memory_hits"] == hits + 1
+    player.close()
+
+
+# --- the player over speed ---------------------------------------------------------------------
+
+def test_over_speed_the_grid_runs_from_500_rpm_to_the_bearings_limiting_speed_and_back():
+    state = two_point_state()
+    teach = TeachState(play_axis="speed", play_step_rpm=1000.0)
+    assert play_grid(teach, state) == ("speed_rpm", 500.0, 8500.0, 1000.0)   # 6309: 8500 rpm
+    player = Player(state, teach)
+    seq = player.upcoming(state.speed_rpm, 1, 20)            # from 8061.8 rpm, going up
+    down = [8500.0 - 1000.0 * k for k in range(9)]           # 8500, 7500, …, 500
+    assert seq[:9] == down and seq[9:12] == [1500.0, 2500.0, 3500.0]
+    assert all(500.0 <= v <= 8500.0 for v in seq)
+    # another bearing rated lower: its own limiting speed is the top
+    state.bearing = state.bearing.replace(limiting_speed_rpm=3000.0)
+    assert play_grid(teach, state)[2] == 3000.0
+    assert max(player.upcoming(500.0, 1, 10)) == 2500.0      # the last grid value below it
+    # and the RIC axis is the clearance's grid whatever the speed step
+    teach.play_axis = "ric"
+    assert play_grid(teach, state) == ("ric_um", 1.0, 50.0, teach.play_step_um)
+    player.close()
+
+
+def test_playing_over_speed_once_moves_the_speed_alone_and_stops():
+    state = two_point_state(ric_um=42.0)
+    teach = TeachState(play_axis="speed", play_step_rpm=2000.0, play_fps=12.0,
+                       play_loop=False)
+    player = Player(state, teach)
+    seen, rics = [], []
+    state.param.watch(lambda e: seen.append(e.new), "speed_rpm")
+    state.param.watch(lambda e: rics.append(e.new), "ric_um")
+    teach.playing = True
+    deadline = time.monotonic() + 60
+    while teach.playing and time.monotonic() < deadline:
+        time.sleep(0.05)
+    # grid 500, 2500, …, 8500: from 8061.8 up to 8500, turns, down to 500, one way
+    assert seen == [8500.0, 6500.0, 4500.0, 2500.0, 500.0] and not teach.playing
+    assert rics == [] and player.frames == 5
+    assert state.trajectory.params.omega == pytest.approx(rpm_to_omega(500.0), rel=1e-12)
+    assert state.operating_point().speed_rpm == 500.0
+    player.close()
+
+
+def test_prefetch_over_speed_puts_the_next_speeds_in_the_cache():
+    state = two_point_state(ric_um=20.0, speed_rpm=2500.0)
+    teach = TeachState(play_axis="speed", play_step_rpm=500.0)
+    player = Player(state, teach)
+    player._prefetch("speed_rpm", 3000.0, 1)
+    deadline = time.monotonic() + 60
+    while not player.prefetcher.idle() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)                      # the last job popped may still run
+    store = cache_mod.default_cache()
+    ahead = player.upcoming(3000.0, 1, Player.AHEAD)
+    assert ahead == [3500.0, 4000.0, 4500.0, 5000.0, 5500.0, 6000.0]
+    for v in ahead:
+        params, sim, _ = side_inputs(state, 20.0, state.damping, speed_rpm=v)
+        assert params.omega == pytest.approx(rpm_to_omega(v), rel=1e-12)
+        assert store.get("trajectory", {"params": params.to_dict(), "sim": sim.to_dict()})
+    hits = store.stats["memory_hits"]
+    state.speed_rpm = 4500.0             # the app's own point there is that entry
     assert store.stats["memory_hits"] == hits + 1
     player.close()
 
@@ -278,7 +342,7 @@ def test_every_teaching_control_has_a_widget_and_a_typed_value_beyond_its_range_
         if getattr(w, "_param_name", None) in TeachState.control_names():
             widgets.setdefault(w._param_name, []).append(w)
     assert set(widgets) == set(TeachState.control_names())
-    for name in ("play_step_um", "play_fps", "ric_a", "ric_b"):
+    for name in ("play_step_um", "play_step_rpm", "play_fps", "ric_a", "ric_b"):
         box = next(w for w in widgets[name]
                    if isinstance(w, (pn.widgets.FloatInput, pn.widgets.IntInput)))
         before = getattr(teach, name)

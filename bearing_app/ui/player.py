@@ -1,8 +1,9 @@
-"""The clearance player: the app's RIC from 1 to 50 µm and back, one frame at a time, with the
-points it will need next computed ahead in the background. Param only (no panel).
+"""The player: the app's RIC from 1 to 50 µm and back, or its shaft speed over the bearing's
+range (:func:`.teach_state.play_grid`), one frame at a time, with the points it will need next
+computed ahead in the background. Param only (no panel).
 
-* :class:`Player` runs the frames in a thread of its own. A frame sets ``app.ric_um``, which
-  computes the point in that thread (as a slider move does on one of the server's threads)
+* :class:`Player` runs the frames in a thread of its own. A frame sets ``app.ric_um`` (or
+  ``app.speed_rpm``), which computes the point in that thread (as a slider move does on one of the server's threads)
   and publishes it on the page's event loop. The next frame starts when the page has painted
   the one before (:meth:`Player.painted`, called by the view when the browser reports it) and
   :attr:`TeachState.play_fps` allows: one frame is computed and sent while the page paints the
@@ -10,12 +11,16 @@ points it will need next computed ahead in the background. Param only (no panel)
   cannot show. Frames are numbered (:attr:`Player.frames`), so a report that
   comes late is not taken for the next frame's. Without a page (a notebook, a test) frames follow the
   interval alone.
-* :class:`Prefetcher` simulates the next :attr:`Player.AHEAD` clearances of the sequence into
+* :class:`Prefetcher` simulates the next :attr:`Player.AHEAD` points of the sequence into
   the trajectory cache (:func:`~bearing_app.study.point.cached_simulate`), in one thread
   niced like the background sweep, so it takes what the frame's own point leaves of the CPU.
   A new request replaces the queue (what was not started is dropped); pausing empties it. The
   clearance sweep stores the points' measures, not their trajectories, so without this a
   frame at a new clearance would simulate it first.
+
+Played over speed, each frame is a change of a sweep input, as a move of the speed slider is:
+the clearance sweep's curves are marked stale and computed again for the speed where the
+player stops (:class:`~.state.AppState` waits until the speed has been still).
 """
 
 from __future__ import annotations
@@ -27,15 +32,15 @@ import traceback
 
 from ..study.point import cached_simulate
 from ..study.sweep import be_nicer
-from .teach_state import PLAY_RANGE_UM, side_inputs
+from .teach_state import PLAY_RANGE_UM, play_grid, side_inputs
 
 __all__ = ["Player", "Prefetcher", "next_frame"]
 
 
 def next_frame(ric: float, direction: int, step: float,
                lo: float = PLAY_RANGE_UM[0], hi: float = PLAY_RANGE_UM[1]) -> tuple[float, int]:
-    """The clearance after ``ric`` on the grid lo, lo + step, … ≤ hi, and the direction (+1 up,
-    −1 down) it is reached in: a value off the grid goes to the next grid value that way, and
+    """The value after ``ric`` (a clearance, or a speed with its own lo, hi) on the grid lo,
+    lo + step, … ≤ hi, and the direction (+1 up, −1 down) it is reached in: a value off the grid goes to the next grid value that way, and
     the sequence turns back at either end."""
     n_max = math.floor((hi - lo) / step + 1e-9)
     k = (ric - lo) / step
@@ -103,9 +108,10 @@ class Prefetcher:
 
 
 class Player:
-    """Plays ``app.ric_um`` while ``teach.playing`` is true (see the module docstring)."""
+    """Plays ``app.ric_um`` or ``app.speed_rpm`` (``teach.play_axis``) while ``teach.playing``
+    is true (see the module docstring)."""
 
-    #: Clearances simulated ahead of the frame shown.
+    #: Points simulated ahead of the frame shown.
     AHEAD = 6
     #: Longest wait for the page's report that a frame was painted (a hidden tab reports none).
     PAINT_TIMEOUT_S = 1.0
@@ -168,11 +174,13 @@ class Player:
                     return
                 self._painted.wait(left)
 
-    def upcoming(self, ric: float, direction: int, n: int) -> list[float]:
+    def upcoming(self, value: float, direction: int, n: int) -> list[float]:
+        """The next ``n`` values of the player's axis after ``value`` going ``direction``."""
+        _, lo, hi, step = play_grid(self.teach, self.app)
         out = []
         for _ in range(n):
-            ric, direction = next_frame(ric, direction, self.teach.play_step_um)
-            out.append(ric)
+            value, direction = next_frame(value, direction, step, lo, hi)
+            out.append(value)
         return out
 
     def _run(self, stop: threading.Event) -> None:
@@ -180,14 +188,15 @@ class Player:
         turned = False
         while not stop.is_set():
             t0 = time.monotonic()
-            ric, direction = next_frame(app.ric_um, self.direction, teach.play_step_um)
+            name, lo, hi, step = play_grid(teach, app)
+            value, direction = next_frame(getattr(app, name), self.direction, step, lo, hi)
             if not teach.play_loop and turned and direction > 0:
                 break            # back at the start of the way down: one round trip done
             turned |= direction < 0
             self.direction = direction
-            self._prefetch(ric, direction)
+            self._prefetch(name, value, direction)
             self.frames += 1
-            app.ric_um = ric     # computes the point here; published on the page's loop
+            setattr(app, name, value)    # computes the point here; published on the page's loop
             t1 = time.monotonic()
             if self.wait_for_paint:
                 # one frame in flight: this one is computed and sent while the page paints
@@ -199,11 +208,12 @@ class Player:
         if not stop.is_set():
             app.dispatch(lambda: setattr(teach, "playing", False))
 
-    def _prefetch(self, ric: float, direction: int) -> None:
+    def _prefetch(self, name: str, value: float, direction: int) -> None:
         app = self.app
         try:
-            jobs = [side_inputs(app, r, app.damping)[:2]
-                    for r in self.upcoming(ric, direction, self.AHEAD)]
+            jobs = [side_inputs(app, v, app.damping)[:2] if name == "ric_um" else
+                    side_inputs(app, app.ric_um, app.damping, **{name: v})[:2]
+                    for v in self.upcoming(value, direction, self.AHEAD)]
         except ValueError:
             jobs = []            # settings the point refuses: the frame says why
         self.prefetcher.want(jobs)

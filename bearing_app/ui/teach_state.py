@@ -6,9 +6,11 @@ both states) and goes through :func:`.inputs.apply`, which refuses a value outsi
 range and says so in :attr:`TeachState.input_error`. Ranges come from the core's FieldSpecs
 (the RIC of either side is the operating point's RIC).
 
-* **Play** — :attr:`~TeachState.play_step_um`, :attr:`~TeachState.play_fps`,
-  :attr:`~TeachState.play_loop`; the player itself is :class:`.player.Player`. Whether it is
-  playing is not part of a link (a shared link does not start an animation).
+* **Play** — :attr:`~TeachState.play_axis` (the clearance, or the shaft speed: :func:`play_grid`),
+  :attr:`~TeachState.play_step_um` or :attr:`~TeachState.play_step_rpm`,
+  :attr:`~TeachState.play_fps`, :attr:`~TeachState.play_loop`; the player itself is
+  :class:`.player.Player`. Whether it is playing is not part of a link (a shared link does not
+  start an animation).
 * **Compare** — :attr:`~TeachState.compare` and each side's RIC and damping law; every other
   setting is the app's, shared by both sides (:func:`side_inputs`).
 * **Lessons** — :attr:`~TeachState.lesson` names one of :data:`.lessons.LESSONS`; choosing one
@@ -24,11 +26,16 @@ from ..dynamics.params import field_specs
 from ..dynamics.units import OperatingPoint
 from .lessons import LESSONS
 
-__all__ = ["TeachState", "side_inputs", "compute_side", "PLAY_RANGE_UM"]
+__all__ = ["TeachState", "side_inputs", "compute_side", "play_grid", "PLAY_RANGE_UM",
+           "PLAY_SPEED_LO_RPM"]
 
 _RIC = field_specs(OperatingPoint)["ric_um"]
+_SPEED = field_specs(OperatingPoint)["speed_rpm"]
 #: The clearances the player runs over (the paper's Figs. 5–8 and the sweep grid).
 PLAY_RANGE_UM = (1.0, 50.0)
+#: The lowest speed the player plays (the speed slider's low end); the highest is the bearing's
+#: limiting speed (:func:`play_grid`).
+PLAY_SPEED_LO_RPM = 500.0
 
 
 def _ric(default: float, label: str) -> param.Number:
@@ -47,7 +54,10 @@ class TeachState(param.Parameterized):
     # is longer than a frame
     play_fps = param.Number(default=4.0, bounds=(0.5, 12.0), step=1.0,
                             label="Play speed [frames/s]")
-    play_loop = param.Boolean(default=True, label="Loop (1 → 50 µm and back, again)")
+    play_loop = param.Boolean(default=True, label="Loop (there and back, again)")
+    play_axis = param.Selector(default="ric", objects=["ric", "speed"], label="Play over")
+    play_step_rpm = param.Number(default=500.0, bounds=(10.0, 5000.0), step=100.0,
+                                 label="Play step [rpm]")
 
     # --- compare ------------------------------------------------------------------------------
     compare = param.Boolean(default=False, label="Compare two clearances (A/B)")
@@ -78,14 +88,30 @@ class TeachState(param.Parameterized):
         return getattr(self, f"ric_{which}"), getattr(self, f"damping_{which}")
 
 
-def side_inputs(app, ric_um: float, damping: str):
+def play_grid(teach: TeachState, app) -> tuple[str, float, float, float]:
+    """(the app's control the player moves, low end, high end, step) of the player's axis: the
+    RIC over :data:`PLAY_RANGE_UM`, or the shaft speed from :data:`PLAY_SPEED_LO_RPM` up to the
+    bearing's limiting speed (its FieldSpec'd ``limiting_speed_rpm``; the speed's own range
+    where that is lower)."""
+    if teach.play_axis == "ric":
+        return ("ric_um", *PLAY_RANGE_UM, teach.play_step_um)
+    hi = min(float(app.bearing.limiting_speed_rpm), _SPEED.ui_range[1])
+    lo = max(PLAY_SPEED_LO_RPM, _SPEED.ui_range[0])
+    if hi <= lo:                    # a bearing rated below the slider's low end
+        lo = _SPEED.ui_range[0]
+    return "speed_rpm", lo, hi, teach.play_step_rpm
+
+
+def side_inputs(app, ric_um: float, damping: str, **changes):
     """(ModelParams, SimConfig, RQASettings) of the app's settings at another RIC and damping
-    law: built as :meth:`AppState.model_params` builds the current point's, so the same
-    clearance gives the same cache key (ValueError as the app's own point would raise)."""
+    law (and other operating-point ``changes``, e.g. ``speed_rpm``): built as
+    :meth:`AppState.model_params` builds the current point's, so the same clearance gives the
+    same cache key (ValueError as the app's own point would raise)."""
     from ..dynamics.units import to_model
 
     const, var = app.laws()
-    op = app.operating_point().replace(ric_um=float(ric_um))
+    op = app.operating_point().replace(ric_um=float(ric_um),
+                                       **{k: float(v) for k, v in changes.items()})
     params = to_model(op, app.bearing, damping=const if damping == "constant" else var)
     return params, app.sim_config(), app.rqa_settings()
 

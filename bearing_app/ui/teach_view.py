@@ -67,16 +67,7 @@ class TeachView:
         """The lessons and the two mode switches (top of the sidebar) and the player's row
         (under the RIC slider, :attr:`player_row`)."""
         t, page = self.teach, self.page
-        play = W.Toggle.from_param(t.param.playing, label="▶ Play RIC", color="primary",
-                                   width=105, margin=(22, 5, 5, 10))
-        t.param.watch(lambda e: setattr(play, "label", "❚❚ Pause" if e.new else "▶ Play RIC"),
-                      "playing")
-        self.player_row = pn.Row(
-            play, number(t, "play_step_um", label="step [µm]", width=80, margin=(5, 3)),
-            number(t, "play_fps", label="frames/s", width=80, margin=(5, 3)),
-            W.Checkbox.from_param(t.param.play_loop, label="loop", margin=(30, 3, 5, 3),
-                                  width=50),
-            page.pane(self.ack, margin=0), sizing_mode="stretch_width")
+        self.player_row = self._player_row()
         titles = {"": "—"} | {n: lesson.title for n, lesson in LESSONS.items()}
         self.lesson_select = select = W.Select(options={v: k for k, v in titles.items()},
                                                value=t.lesson, width=240, margin=(5, 5, 5, 10))
@@ -106,6 +97,34 @@ class TeachView:
             pn.Row(W.Checkbox.from_param(t.param.compare, label="Compare A/B", width=150),
                    W.Checkbox.from_param(t.param.projector, label="Projector mode")),
             sizing_mode="stretch_width")
+
+    def _player_row(self):
+        """Play/pause, the step of the axis played (µm or rpm), the frame rate, loop, and
+        under them the axis: RIC or speed."""
+        t = self.teach
+        play = W.Toggle.from_param(t.param.playing, label=_play_label(t), color="primary",
+                                   width=105, margin=(22, 5, 5, 10))
+        steps = {"ric": number(t, "play_step_um", label="step [µm]", width=80, margin=(5, 3)),
+                 "speed": number(t, "play_step_rpm", label="step [rpm]", width=80,
+                                 margin=(5, 3), visible=t.play_axis == "speed")}
+        steps["ric"].visible = t.play_axis == "ric"
+        axis = W.RadioButtonGroup.from_param(t.param.play_axis, options={"over RIC": "ric",
+                                             "over speed": "speed"}, variant="outline",
+                                             width=200, margin=(0, 10, 5, 10))
+        axis._param_name = "play_axis"      # the control it drives
+
+        def follow(*events):
+            play.label = _play_label(t)
+            for name, box in steps.items():
+                box.visible = t.play_axis == name
+        t.param.watch(follow, ["playing", "play_axis"])
+        return pn.Column(
+            pn.Row(play, *steps.values(),
+                   number(t, "play_fps", label="frames/s", width=80, margin=(5, 3)),
+                   W.Checkbox.from_param(t.param.play_loop, label="loop", margin=(30, 3, 5, 3),
+                                         width=50),
+                   self.page.pane(self.ack, margin=0), sizing_mode="stretch_width"),
+            axis, sizing_mode="stretch_width")
 
     def choose(self, name: str) -> None:
         """Show lesson ``name`` ("" none): the app and the teaching controls take its state."""
@@ -180,6 +199,10 @@ class TeachView:
     def close(self) -> None:
         self.player.close()
         self.compare.close()
+
+
+def _play_label(t: TeachState) -> str:
+    return "❚❚ Pause" if t.playing else f"▶ Play {'RIC' if t.play_axis == 'ric' else 'speed'}"
 
 
 def _next_lesson(name: str) -> str:
