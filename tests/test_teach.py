@@ -10,7 +10,7 @@ import param
 import pytest
 
 from app_state_helpers import _private_cache, two_point_state  # noqa: F401 (a fixture)
-from bearing_app.dynamics.params import ModelParams, field_specs
+from bearing_app.dynamics.params import ModelParams, SimConfig, field_specs
 from bearing_app.study import cache as cache_mod
 from bearing_app.ui import captions as cap
 from bearing_app.ui.compare_view import compare_table_html
@@ -306,6 +306,50 @@ def test_projector_mode_enlarges_the_fonts_and_says_the_symbols_in_words():
     teach.projector = False
     assert damping.yaxis[0].axis_label == DampingFigure().fig.yaxis[0].axis_label
     assert app.trace.figure.ax.glyph.line_width == pytest.approx(1.2)
+    app.close()
+
+
+def _fonts_ok(fig) -> bool:
+    return (fig.title is None or fig.title.text_font_size == "20px") and all(
+        a.major_label_text_font_size == "16px" for a in fig.xaxis + fig.yaxis)
+
+
+def test_projector_mode_reaches_what_is_built_after_the_switch_and_leaves_it_again():
+    from bearing_app.ui.app import BearingApp
+    from bearing_app.ui.figures import TraceFigure
+    import panel as pn
+
+    app = BearingApp(two_point_state(), sync_url=False)
+    app.maps.maps.param.update(map_ric_n=3, map_axis_n=2)       # a small map: it computes
+    teach = app.teach.teach
+    teach.projector = True
+    before = {p.id for p in app.teach.plots()}
+    # opened after the switch: every advanced card, Maps, Diagnose, compare, a tab
+    for card in [*app.controls.advanced_cards, app.maps.card, app.diagnose.card]:
+        card.collapsed = False
+    teach.compare = True
+    _wait(lambda: app.teach.compare.published >= 1)
+    app.recurrence.tabs.__panel__().active = 2                  # the spectrum
+    plots = app.teach.plots()
+    names = {p.name for p in plots if p.id not in before}
+    assert {"compare-a-rp", "compare-b-trace"} <= names
+    assert app.maps.figures is not None and app.diagnose.built
+    later = [p for p in plots if p.id not in before]
+    assert len(later) >= 8 and all(_fonts_ok(p) for p in plots)
+    dt = next(w for w in app.controls.__panel__().select(pn.widgets.Widget)
+              if getattr(w, "_param_name", None) == "dt")
+    assert dt.label == field_specs(SimConfig)["dt"].plain.capitalize()
+    # a label the app changes afterwards is said in plain words too
+    app.state.units = "dimensionless"
+    assert app.trace.figure.fig.xaxis[0].axis_label == "time (time units)"
+    # and off: everything as it is without the projector
+    teach.projector = False
+    fresh = TraceFigure().fig
+    assert app.trace.figure.fig.title.text_font_size == fresh.title.text_font_size
+    for p in plots:
+        assert not _fonts_ok(p) or p.title is None, p.name
+    assert dt.label == app.state.param.dt.label
+    assert app.trace.figure.fig.xaxis[0].axis_label == "τ (dimensionless)"
     app.close()
 
 

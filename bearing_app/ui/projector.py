@@ -43,11 +43,16 @@ def plain_label(label) -> str:
 
 
 class Projector:
-    """Restyles plots for a projector and back; remembers what it changed, per plot."""
+    """Restyles plots for a projector and back; remembers what it changed, per plot.
+
+    Applying it again is safe and cheap: an attribute that still has the projector's value is
+    left alone, one the app changed since (an axis label after a change of units, a figure
+    rebuilt in place) is styled again and its new value is what going back restores."""
 
     def __init__(self):
         self.on = False
-        self._saved: dict[str, list] = {}      # plot id → [(model, attribute, original)]
+        # plot id → {(model id, attribute): (model, original, projector's value)}
+        self._saved: dict[str, dict] = {}
 
     def apply(self, plots, on: bool) -> int:
         """Style ``plots`` for the projector (``on``) or back; returns how many changed."""
@@ -56,36 +61,46 @@ class Projector:
         for plot in plots:
             if not isinstance(plot, Plot):
                 continue
-            if on and plot.id not in self._saved:
-                self._saved[plot.id] = self._style(plot)
-                n += 1
-            elif not on and plot.id in self._saved:
-                for model, attr, value in reversed(self._saved.pop(plot.id)):
-                    setattr(model, attr, value)
+            if on:
+                saved = self._saved.setdefault(plot.id, {})
+                n += self._style(plot, saved) > 0
+            elif plot.id in self._saved:
+                for model, attr, original, styled in self._saved.pop(plot.id).values():
+                    if getattr(model, attr) == styled:      # not changed by the app since
+                        setattr(model, attr, original)
                 n += 1
         return n
 
     @staticmethod
-    def _style(plot) -> list:
-        saved = []
+    def _style(plot, saved: dict) -> int:
+        changed = 0
 
-        def put(model, attr, value):
-            old = getattr(model, attr)
-            if old != value:
-                saved.append((model, attr, old))
+        def put(model, attr, value_of):
+            nonlocal changed
+            key = (model.id, attr)
+            now = getattr(model, attr)
+            if key in saved and saved[key][3] == now:
+                return                      # still as styled
+            value = value_of(now)
+            saved[key] = (model, attr, now, value)
+            if value != now:
                 setattr(model, attr, value)
+                changed += 1
+
+        def size(px):
+            return lambda now: px
 
         if plot.title is not None:
-            put(plot.title, "text_font_size", SIZES["title"])
+            put(plot.title, "text_font_size", size(SIZES["title"]))
         for axis in plot.select({"type": Axis}):
-            put(axis, "major_label_text_font_size", SIZES["ticks"])
-            put(axis, "axis_label_text_font_size", SIZES["axis"])
-            put(axis, "axis_label", plain_label(axis.axis_label))
+            put(axis, "major_label_text_font_size", size(SIZES["ticks"]))
+            put(axis, "axis_label_text_font_size", size(SIZES["axis"]))
+            put(axis, "axis_label", plain_label)
         for legend in plot.select({"type": Legend}):
-            put(legend, "label_text_font_size", SIZES["legend"])
+            put(legend, "label_text_font_size", size(SIZES["legend"]))
         for r in plot.renderers:
             glyph = getattr(r, "glyph", None) if isinstance(r, GlyphRenderer) else None
             width = getattr(glyph, "line_width", None)
             if isinstance(width, (int, float)) and not isinstance(width, bool):
-                put(glyph, "line_width", width * LINE_FACTOR)
-        return saved
+                put(glyph, "line_width", lambda now: now * LINE_FACTOR)
+        return changed

@@ -173,28 +173,45 @@ class TeachView:
 
     def _on_projector(self, *events) -> None:
         on = self.teach.projector
-
-        def restyle():       # on the session's loop: a control's watcher may run elsewhere
-            self.projector.apply(self.plots(), on)
-            for w in self.app_view.controls.__panel__().select(W.Widget):
-                name = getattr(w, "_param_name", None)
-                if name in _PLAIN_CONTROLS:
-                    w.label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
-        self.page.run(restyle)
+        self.page.run(lambda: self._apply_projector(on))   # a watcher may run off the loop
         if on and not self._following:
-            # figures built later (the sweep's, a tab's, compare mode's) get the style too
             self._following = True
-            later = lambda *e: self.page.later(self._restyle)     # noqa: E731
-            self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay"])
-            self.teach.param.watch(later, ["compare"])
-            self.app_view.recurrence.tabs.__panel__().param.watch(later, "active")
-            if self.page.served:
-                pn.state.onload(self._restyle)
+            self._follow_later_builds()
+
+    def _follow_later_builds(self) -> None:
+        """Figures and controls built or relabelled after the switch get the style too: the
+        sweep's figures (rebuilt on a result, a measure or layout change), the point's tabs,
+        compare mode's, the cards built when first opened (the advanced controls, Maps,
+        Diagnose), the trace's axis after a change of units. Nothing here follows the RIC."""
+        later = lambda *e: self.page.later(self._restyle)     # noqa: E731
+        v = self.app_view
+        self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay", "units",
+                                     "show_y"])
+        self.teach.param.watch(later, ["compare"])
+        v.recurrence.tabs.__panel__().param.watch(later, "active")
+        cards = [*getattr(getattr(v, "controls", None), "advanced_cards", ())]
+        cards += [getattr(getattr(v, name, None), "card", None) for name in ("maps", "diagnose")]
+        for card in filter(None, cards):
+            card.param.watch(later, "collapsed")
+        if self.page.served:
+            pn.state.onload(self._restyle)
+
+    def _apply_projector(self, on: bool) -> None:
+        """Every plot and plain-worded control of the page styled for the projector or back
+        (on the session's loop)."""
+        self.projector.apply(self.plots(), on)
+        controls = getattr(self.app_view, "controls", None)
+        for w in controls.__panel__().select(W.Widget) if controls is not None else ():
+            name = getattr(w, "_param_name", None)
+            if name in _PLAIN_CONTROLS:
+                label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
+                if w.label != label:
+                    w.label = label
 
     def _restyle(self) -> None:
         if self.teach.projector:
             with self.page.update():
-                self.projector.apply(self.plots(), True)
+                self._apply_projector(True)
 
     def close(self) -> None:
         self.player.close()
