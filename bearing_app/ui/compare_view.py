@@ -99,7 +99,11 @@ class CompareView(pn.viewable.Viewer):
         self._gen = 0
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(3, thread_name_prefix="compare")
-        self._layout = pn.Column(sizing_mode="stretch_width", visible=False)
+        # min-width 0 here and on the sides' row: Panel gives a row the sum of its children's
+        # minimum widths (two fixed recurrence plots, 820 px), wider than the main area at
+        # 1024 px, so the sides could not wrap and the section scrolled sideways
+        self._layout = pn.Column(sizing_mode="stretch_width", visible=False,
+                                 styles={"min-width": "0"})
         shared = [n for n in app.SWEEP_INPUTS if n not in app.BAND_INPUTS]
         app.param.watch(self._on_inputs, shared)
         teach.param.watch(self._on_inputs, ["ric_a", "damping_a", "ric_b", "damping_b"])
@@ -148,7 +152,7 @@ class CompareView(pn.viewable.Viewer):
             text("Same axes and colour scale; every setting but each side's RIC and damping "
                  "is shared.", styles=NOTE),
             pn.Row(column(a, "a"), column(b, "b"), sizing_mode="stretch_width",
-                   styles={"flex-wrap": "wrap"}),
+                   styles={"flex-wrap": "wrap", "min-width": "0"}),
             heading("RQA of A and B", 4), page.pane(self.table, margin=(0, 10))]
 
     # --- computing ------------------------------------------------------------------------------

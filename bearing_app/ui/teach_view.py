@@ -57,7 +57,9 @@ class TeachView:
         self.ack.on_change("text", self._on_ack)
         self.sidebar = self._controls()
         self.lesson_box = self.page.watch_text(_lesson_alert(), _lesson_html, teach.param.lesson)
-        self.main = pn.Column(self.lesson_box, self.compare, sizing_mode="stretch_width")
+        # min-width 0: Panel would pass compare mode's summed minimum width up (.compare_view)
+        self.main = pn.Column(self.lesson_box, self.compare, sizing_mode="stretch_width",
+                              styles={"min-width": "0"})
         teach.param.watch(self._on_playing, "playing")
         teach.param.watch(self._on_projector, "projector")
         if teach.projector:
