@@ -1,7 +1,10 @@
-"""The teaching features in real Chromium: the player runs and stops, compare mode shows both
-sides on equal axes and colour scale, a lesson sets the URL, the view and its text, projector
-mode enlarges the figures' fonts. Screenshots go to /work/shots/teach-play when it exists."""
+"""The teaching features in real Chromium: the player runs and stops (over RIC and over speed),
+compare mode shows both sides on equal axes and colour scale and fits a 1024 px window, a lesson
+sets the URL, the view and its text, projector mode enlarges the figures' fonts, those built
+later included. Screenshots go to $BEARING_APP_SHOTS (default /work/shots/teach-play) when that
+directory exists."""
 
+import os
 import re
 import time
 from pathlib import Path
@@ -12,7 +15,7 @@ from helpers import WATCH_SOURCES_JS, checkbox, slider_title, wait_for_page
 
 pytestmark = pytest.mark.browser
 
-SHOTS = Path("/work/shots/teach-play")
+SHOTS = Path(os.environ.get("BEARING_APP_SHOTS", "/work/shots/teach-play"))
 
 
 def _open(page, url):
@@ -165,5 +168,116 @@ def test_projector_mode_has_large_titles_and_ticks(browser, server):
         time.sleep(1.0)
         _shot(page, "projector", 1024, 768)
         _shot(page, "projector", 1600, 1000)
+    finally:
+        ctx.close()
+
+
+def _small_page(browser):
+    """A 1024×768 page (a projector) that records its console errors."""
+    ctx = browser.new_context(viewport={"width": 1024, "height": 768})
+    page = ctx.new_page()
+    page.console_errors = []
+    page.on("console", lambda m: page.console_errors.append(m.text)
+            if m.type == "error" else None)
+    return ctx, page
+
+
+def _speed_in_url(page):
+    q = page.evaluate("() => new URLSearchParams(location.search).get('speed_rpm')")
+    return None if q is None else float(q)
+
+
+def test_play_over_speed_moves_the_speed_and_the_trace_and_stops(page, server):
+    _open(page, server.url + "?play_axis=speed&play_step_rpm=2000&play_fps=8&play_loop=false")
+    page.get_by_text("Operating conditions").click()
+    _text(page, r"^Shaft speed \[rpm\]: ", 10_000)
+    ric = _ric(page)
+    page.evaluate(WATCH_SOURCES_JS)
+    page.get_by_role("button", name="▶ Play speed").click()
+    # 8061.8 rpm → 8500 (turn), 6500, 4500, 2500, 500, then it stops by itself (no loop)
+    page.wait_for_function("() => new URLSearchParams(location.search).get('speed_rpm') "
+                           "=== '500.0' || new URLSearchParams(location.search)"
+                           ".get('speed_rpm') === '500'", timeout=90_000)
+    page.get_by_role("button", name="▶ Play speed").wait_for(timeout=30_000)   # stopped
+    assert page.evaluate("() => (window.__changes || []).filter(c => c.tag === 'trace')"
+                         ".length") >= 5
+    title = page.locator(".bk-slider-title", has_text="Shaft speed").inner_text()
+    assert re.search(r"Shaft speed \[rpm\]: 500\b", title), title
+    assert _ric(page) == ric                        # the clearance stayed
+    n = _rp_changes(page)
+    time.sleep(1.5)
+    assert _rp_changes(page) == n and _speed_in_url(page) == 500.0
+    _shot(page, "play-speed", 1600, 1000)
+    assert page.console_errors == []
+
+
+_NO_SIDEWAYS_JS = """() => [document.scrollingElement, ...document.querySelectorAll('#main, main')]
+    .map(e => e.scrollWidth - e.clientWidth)"""
+_BOX_JS = """(name) => { const v = Bokeh.index.query_one(v => v.model.name === name);
+    const r = v.el.getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; }"""
+
+
+def test_compare_at_1024_does_not_scroll_sideways_and_at_1600_stands_side_by_side(browser,
+                                                                                  server):
+    ctx, page = _small_page(browser)
+    try:
+        _open(page, server.url + "?compare=true")
+        _text(page, "B · RIC 42 µm", 60_000)
+        time.sleep(1.0)
+        assert max(page.evaluate(_NO_SIDEWAYS_JS)) <= 0
+        a, b = page.evaluate(_BOX_JS, "compare-a-rp"), page.evaluate(_BOX_JS, "compare-b-rp")
+        assert a[0] + a[2] <= 1024 and b[0] + b[2] <= 1024 and b[1] > a[1]   # B under A
+        ranges = page.evaluate(_RANGES_JS)
+        for kind in ("trace", "rp", "phase"):
+            assert ranges[f"compare-a-{kind}"] == ranges[f"compare-b-{kind}"], kind
+        _shot(page, "compare-fits", 1024, 768)
+        page.set_viewport_size({"width": 1600, "height": 1000})
+        time.sleep(1.0)
+        a, b = page.evaluate(_BOX_JS, "compare-a-rp"), page.evaluate(_BOX_JS, "compare-b-rp")
+        assert a[1] == b[1] and b[0] >= a[0] + a[2] and a[2:] == b[2:]     # side by side
+        assert max(page.evaluate(_NO_SIDEWAYS_JS)) <= 0
+        _shot(page, "compare-fits", 1600, 1000)
+        assert page.console_errors == []
+    finally:
+        ctx.close()
+
+
+_FIGURE_FONTS_JS = """(prefix) => [...Bokeh.documents[0].all_models].filter(m => m.type ===
+  'Figure' && m.title && String(m.title.text).startsWith(prefix)).map(f => [f.title.text_font_size,
+  [...f.left, ...f.below].filter(a => 'major_label_text_font_size' in a)
+    .map(a => a.major_label_text_font_size)])"""
+
+
+def test_projector_mode_reaches_cards_opened_after_the_switch(browser, server):
+    ctx, page = _small_page(browser)
+    try:
+        _open(page, server.url)
+        checkbox(page, "Projector mode").click()
+        page.wait_for_function("() => location.search.includes('projector=true')",
+                               timeout=10_000)
+        # built after the switch: Diagnose's figures and the sampling card's controls
+        page.get_by_text("Diagnose a signal").click()
+        page.wait_for_function(f"() => ({_FIGURE_FONTS_JS})('Recurrence plot of its first')"
+                               ".some(f => f[0] === '20px')", timeout=30_000)
+        for title, ticks in page.evaluate(_FIGURE_FONTS_JS, "Recurrence plot of its first"):
+            assert title == "20px" and ticks and all(t == "16px" for t in ticks)
+        page.get_by_text("Sampling and RQA details").click()
+        _text(page, r"^Sampling step \(time units\)", 10_000)
+        assert page.get_by_text("Sampling step Δτ").count() == 0
+        page.locator(".bk-tab", has_text="Spectrum").click()
+        page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => m.type === "
+                               "'Figure' && m.title && String(m.title.text).includes('pectrum')"
+                               " && m.title.text_font_size === '20px')", timeout=30_000)
+        page.evaluate("() => Bokeh.index.query_one(v => v.model.type === 'Figure' && "
+                      "String(v.model.title.text).startsWith('Recurrence plot of its first'))"
+                      ".el.scrollIntoView({block: 'center'})")
+        _shot(page, "projector-later", 1024, 768)
+        _shot(page, "projector-later", 1600, 1000)
+        # and off again: the later figures and labels go back
+        checkbox(page, "Projector mode").click()
+        page.wait_for_function(f"() => ({_FIGURE_FONTS_JS})('Recurrence plot of its first')"
+                               ".every(f => f[0] !== '20px')", timeout=30_000)
+        _text(page, r"^Sampling step Δτ", 10_000)
+        assert page.console_errors == []
     finally:
         ctx.close()
