@@ -181,3 +181,39 @@ def test_a_box_in_the_plot_marks_the_trace_and_an_interval_marks_the_plot(browse
     assert not any(pg.evaluate(MODEL_JS, n)["visible"]
                    for n in ("rp_rows", "trace_cols", "trace_rows"))
     pg.close()
+
+
+def test_a_link_with_a_measure_opens_with_its_structures_and_a_bad_one_is_said(browser, server):
+    """The chosen measure is in the URL: a link with it shows its lines, its explanation and
+    its button chosen; an unknown name is refused in the page, the link's other values kept."""
+    rp = _rp(n_rp=400)
+    pg = browser.new_page(viewport={"width": 1600, "height": 1000})
+    errors = []
+    pg.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    pg.goto(server.url + "?n_rp=400&measure=LAM")
+    wait_for_page(pg)
+    drawn = _wait_drawn(pg, "explain_lines", timeout_ms=30_000)
+    seg = line_segments(rp, "vertical", 2)
+    assert drawn["n"] == len(seg)
+    _see(pg, "LAM — laminarity.")              # its tab is open, with the explanation
+    active = pg.locator(".explain-measures .bk-btn.bk-active").inner_text()
+    assert active == "LAM"
+    _shot(pg, "link-lam-n400-1600x1000.png")
+    # a click moves the URL on
+    _choose(pg, "DET")
+    pg.wait_for_function("() => new URLSearchParams(location.search).get('measure') === 'DET'",
+                         timeout=10_000)
+    # an unknown name: said, naming the control and its choices; nothing drawn; N kept
+    pg.goto(server.url + "?n_rp=400&measure=LAMX&ric_um=42")
+    wait_for_page(pg)
+    msg = pg.locator("text=/In the link, Measure shown in the recurrence plot = 'LAMX'/")
+    msg.wait_for(timeout=30_000)
+    assert "is not allowed: it must be one of none, RR, DET" in msg.inner_text()
+    q = pg.evaluate("() => Object.fromEntries(new URLSearchParams(location.search))")
+    assert q["n_rp"] == "400" and float(q["ric_um"]) == 42.0 and q["measure"] == "none"
+    assert pg.evaluate(MODEL_JS, "explain_lines")["n"] == 0
+    pg.set_viewport_size({"width": 1024, "height": 768})
+    time.sleep(0.5)
+    pg.screenshot(path=str(SHOTS / "link-bad-measure-1024x768.png"))
+    assert errors == []
+    pg.close()
