@@ -327,6 +327,8 @@ def test_projector_mode_reaches_what_is_built_after_the_switch_and_leaves_it_aga
     # opened after the switch: every advanced card, Maps, Diagnose, compare, a tab
     for card in [*app.controls.advanced_cards, app.maps.card, app.diagnose.card]:
         card.collapsed = False
+        assert all(_fonts_ok(p) for p in app.teach.plots())     # each as soon as it opens
+    assert app.diagnose.built and len(app.teach.plots()) >= len(before) + 7
     teach.compare = True
     _wait(lambda: app.teach.compare.published >= 1)
     app.recurrence.tabs.__panel__().active = 2                  # the spectrum

@@ -186,15 +186,19 @@ class TeachView:
         compare mode's, the cards built when first opened (the advanced controls, Maps,
         Diagnose), the trace's axis after a change of units. Nothing here follows the RIC."""
         later = lambda *e: self.page.later(self._restyle)     # noqa: E731
+        # a section builds in its own watcher of the same event, at once or queued by
+        # Page.run (in order): queued the same way, the restyle comes after the build
+        soon = lambda *e: self.page.run(self._restyle)        # noqa: E731
         v = self.app_view
         self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay", "units",
                                      "show_y"])
-        self.teach.param.watch(later, ["compare"])
-        v.recurrence.tabs.__panel__().param.watch(later, "active")
+        self.teach.param.watch(soon, ["compare"])
+        v.recurrence.tabs.__panel__().param.watch(soon, "active")
         cards = [*getattr(getattr(v, "controls", None), "advanced_cards", ())]
         cards += [getattr(getattr(v, name, None), "card", None) for name in ("maps", "diagnose")]
-        for card in filter(None, cards):
-            card.param.watch(later, "collapsed")
+        for card in cards:
+            if card is not None:          # not filter(None, …): an empty Card is falsy
+                card.param.watch(soon, "collapsed")
         if self.page.served:
             pn.state.onload(self._restyle)
 

@@ -199,8 +199,9 @@ def test_play_over_speed_moves_the_speed_and_the_trace_and_stops(page, server):
                            "=== '500.0' || new URLSearchParams(location.search)"
                            ".get('speed_rpm') === '500'", timeout=90_000)
     page.get_by_role("button", name="▶ Play speed").wait_for(timeout=30_000)   # stopped
+    # 5 frames; a point is published only if no newer one was asked for meanwhile
     assert page.evaluate("() => (window.__changes || []).filter(c => c.tag === 'trace')"
-                         ".length") >= 5
+                         ".length") >= 3
     title = page.locator(".bk-slider-title", has_text="Shaft speed").inner_text()
     assert re.search(r"Shaft speed \[rpm\]: 500\b", title), title
     assert _ric(page) == ric                        # the clearance stayed
@@ -237,6 +238,16 @@ def test_compare_at_1024_does_not_scroll_sideways_and_at_1600_stands_side_by_sid
         assert a[1] == b[1] and b[0] >= a[0] + a[2] and a[2:] == b[2:]     # side by side
         assert max(page.evaluate(_NO_SIDEWAYS_JS)) <= 0
         _shot(page, "compare-fits", 1600, 1000)
+        # with the projector's larger fonts too
+        checkbox(page, "Projector mode").click()
+        page.wait_for_function("() => [...Bokeh.documents[0].all_models].some(m => m.type === "
+                               "'Figure' && m.name === 'compare-b-rp' && "
+                               "m.title.text_font_size === '20px')", timeout=30_000)
+        page.set_viewport_size({"width": 1024, "height": 768})
+        time.sleep(1.0)
+        assert max(page.evaluate(_NO_SIDEWAYS_JS)) <= 0
+        _shot(page, "compare-projector", 1024, 768)
+        _shot(page, "compare-projector", 1600, 1000)
         assert page.console_errors == []
     finally:
         ctx.close()
