@@ -554,8 +554,9 @@ def test_focus_figure_shows_the_chosen_quantifier_and_follows_the_point(app):
     np.testing.assert_array_equal(_line_source(focus.figure).data["stepped"],
                                   app.state.sweep_result.curve("stepped", "Trans")[1])
     assert [sp.location for sp in focus.figure.select(type=Span)] == [33.0]
-    top = _main_item(app, app.__panel__().main[3])     # after the teaching section
-    assert any(p.object is app.trace.figure.fig for p in top.select(pn.pane.Bokeh))
+    # the main area's item that holds the trace (below the messages and the teaching section)
+    top = next(t for t in (_main_item(app, item) for item in app.__panel__().main)
+               if any(p.object is app.trace.figure.fig for p in t.select(pn.pane.Bokeh)))
     shown = [p.object for p in top.select(pn.pane.Bokeh)]
     assert any(o is focus.figure for o in shown)             # beside the trace
     lines = [r for r in focus.figure.renderers if r.glyph.__class__.__name__ == "Line"]
