@@ -141,7 +141,8 @@ def test_the_links_values_are_rounded(page, server):
     """A slider's value reaches the URL rounded (no 0.07500000000000001), and the defaults stay
     out of it."""
     _open(page, server.url)
-    rr = page.locator("input.bk-input").nth(7)   # RIC, play step and speed, table, c̃, τ, m, RR
+    # RIC; the player's step in µm, in rpm (hidden over RIC) and frames/s; table, c̃, τ, m, RR
+    rr = page.locator("input.bk-input").nth(8)
     rr.fill("0.07500000000000001")
     rr.press("Enter")
     _wait_url(page, "rr", "0.075")
