@@ -13,6 +13,8 @@ two animation frames after each new image (painted), which frame it was, through
 
 from __future__ import annotations
 
+import html
+
 import panel as pn
 from bokeh.models import CustomJS, Div, Plot
 
@@ -55,7 +57,9 @@ class TeachView:
         self.ack.on_change("text", self._on_ack)
         self.sidebar = self._controls()
         self.lesson_box = self.page.watch_text(_lesson_alert(), _lesson_html, teach.param.lesson)
-        self.main = pn.Column(self.lesson_box, self.compare, sizing_mode="stretch_width")
+        # min-width 0: Panel would pass compare mode's summed minimum width up (.compare_view)
+        self.main = pn.Column(self.lesson_box, self.compare, sizing_mode="stretch_width",
+                              styles={"min-width": "0"})
         teach.param.watch(self._on_playing, "playing")
         teach.param.watch(self._on_projector, "projector")
         if teach.projector:
@@ -65,16 +69,7 @@ class TeachView:
         """The lessons and the two mode switches (top of the sidebar) and the player's row
         (under the RIC slider, :attr:`player_row`)."""
         t, page = self.teach, self.page
-        play = W.Toggle.from_param(t.param.playing, label="▶ Play RIC", color="primary",
-                                   width=105, margin=(22, 5, 5, 10))
-        t.param.watch(lambda e: setattr(play, "label", "❚❚ Pause" if e.new else "▶ Play RIC"),
-                      "playing")
-        self.player_row = pn.Row(
-            play, number(t, "play_step_um", label="step [µm]", width=80, margin=(5, 3)),
-            number(t, "play_fps", label="frames/s", width=80, margin=(5, 3)),
-            W.Checkbox.from_param(t.param.play_loop, label="loop", margin=(30, 3, 5, 3),
-                                  width=50),
-            page.pane(self.ack, margin=0), sizing_mode="stretch_width")
+        self.player_row = self._player_row()
         titles = {"": "—"} | {n: lesson.title for n, lesson in LESSONS.items()}
         self.lesson_select = select = W.Select(options={v: k for k, v in titles.items()},
                                                value=t.lesson, width=240, margin=(5, 5, 5, 10))
@@ -96,12 +91,42 @@ class TeachView:
 
         select.param.watch(chosen, "value")
         t.param.watch(shown, "lesson")
-        self.input_box = page.watch_text(alert("danger"), lambda e: e, t.param.input_error)
+        self.input_box = page.watch_text(
+            alert("danger"), lambda e: "<br>".join(map(html.escape, e.splitlines())),
+            t.param.input_error)          # escaped: it quotes what a link carried
         return pn.Column(
             self.input_box, heading("Lessons"), pn.Row(select, nxt),
             pn.Row(W.Checkbox.from_param(t.param.compare, label="Compare A/B", width=150),
                    W.Checkbox.from_param(t.param.projector, label="Projector mode")),
             sizing_mode="stretch_width")
+
+    def _player_row(self):
+        """Play/pause, the step of the axis played (µm or rpm), the frame rate, loop, and
+        under them the axis: RIC or speed."""
+        t = self.teach
+        play = W.Toggle.from_param(t.param.playing, label=_play_label(t), color="primary",
+                                   width=105, margin=(22, 5, 5, 10))
+        steps = {"ric": number(t, "play_step_um", label="step [µm]", width=80, margin=(5, 3)),
+                 "speed": number(t, "play_step_rpm", label="step [rpm]", width=80,
+                                 margin=(5, 3), visible=t.play_axis == "speed")}
+        steps["ric"].visible = t.play_axis == "ric"
+        axis = W.RadioButtonGroup.from_param(t.param.play_axis, options={"over RIC": "ric",
+                                             "over speed": "speed"}, variant="outline",
+                                             width=200, margin=(0, 10, 5, 10))
+        axis._param_name = "play_axis"      # the control it drives
+
+        def follow(*events):
+            play.label = _play_label(t)
+            for name, box in steps.items():
+                box.visible = t.play_axis == name
+        t.param.watch(follow, ["playing", "play_axis"])
+        return pn.Column(
+            pn.Row(play, *steps.values(),
+                   number(t, "play_fps", label="frames/s", width=80, margin=(5, 3)),
+                   W.Checkbox.from_param(t.param.play_loop, label="loop", margin=(30, 3, 5, 3),
+                                         width=50),
+                   self.page.pane(self.ack, margin=0), sizing_mode="stretch_width"),
+            axis, sizing_mode="stretch_width")
 
     def choose(self, name: str) -> None:
         """Show lesson ``name`` ("" none): the app and the teaching controls take its state."""
@@ -150,32 +175,57 @@ class TeachView:
 
     def _on_projector(self, *events) -> None:
         on = self.teach.projector
-
-        def restyle():       # on the session's loop: a control's watcher may run elsewhere
-            self.projector.apply(self.plots(), on)
-            for w in self.app_view.controls.__panel__().select(W.Widget):
-                name = getattr(w, "_param_name", None)
-                if name in _PLAIN_CONTROLS:
-                    w.label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
-        self.page.run(restyle)
+        self.page.run(lambda: self._apply_projector(on))   # a watcher may run off the loop
         if on and not self._following:
-            # figures built later (the sweep's, a tab's, compare mode's) get the style too
             self._following = True
-            later = lambda *e: self.page.later(self._restyle)     # noqa: E731
-            self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay"])
-            self.teach.param.watch(later, ["compare"])
-            self.app_view.recurrence.tabs.__panel__().param.watch(later, "active")
-            if self.page.served:
-                pn.state.onload(self._restyle)
+            self._follow_later_builds()
+
+    def _follow_later_builds(self) -> None:
+        """Figures and controls built or relabelled after the switch get the style too: the
+        sweep's figures (rebuilt on a result, a measure or layout change), the point's tabs,
+        compare mode's, the cards built when first opened (the advanced controls, Maps,
+        Diagnose), the trace's axis after a change of units. Nothing here follows the RIC."""
+        later = lambda *e: self.page.later(self._restyle)     # noqa: E731
+        # a section builds in its own watcher of the same event, at once or queued by
+        # Page.run (in order): queued the same way, the restyle comes after the build
+        soon = lambda *e: self.page.run(self._restyle)        # noqa: E731
+        v = self.app_view
+        self.app.param.watch(later, ["sweep_result", "focus", "measures", "overlay", "units",
+                                     "show_y"])
+        self.teach.param.watch(soon, ["compare"])
+        v.recurrence.tabs.__panel__().param.watch(soon, "active")
+        cards = [*getattr(getattr(v, "controls", None), "advanced_cards", ())]
+        cards += [getattr(getattr(v, name, None), "card", None) for name in ("maps", "diagnose")]
+        for card in cards:
+            if card is not None:          # not filter(None, …): an empty Card is falsy
+                card.param.watch(soon, "collapsed")
+        if self.page.served:
+            pn.state.onload(self._restyle)
+
+    def _apply_projector(self, on: bool) -> None:
+        """Every plot and plain-worded control of the page styled for the projector or back
+        (on the session's loop)."""
+        self.projector.apply(self.plots(), on)
+        controls = getattr(self.app_view, "controls", None)
+        for w in controls.__panel__().select(W.Widget) if controls is not None else ():
+            name = getattr(w, "_param_name", None)
+            if name in _PLAIN_CONTROLS:
+                label = _PLAIN_CONTROLS[name] if on else self.app.param[name].label
+                if w.label != label:
+                    w.label = label
 
     def _restyle(self) -> None:
         if self.teach.projector:
             with self.page.update():
-                self.projector.apply(self.plots(), True)
+                self._apply_projector(True)
 
     def close(self) -> None:
         self.player.close()
         self.compare.close()
+
+
+def _play_label(t: TeachState) -> str:
+    return "❚❚ Pause" if t.playing else f"▶ Play {'RIC' if t.play_axis == 'ric' else 'speed'}"
 
 
 def _next_lesson(name: str) -> str:
