@@ -48,3 +48,36 @@ def test_zscore_uses_matlab_std_for_crp():
     x = np.array([1.0, 2.0, 3.0, 4.0])
     z = zscore(x, 1)                       # std with n − 1: sqrt(5/3)
     assert z[0] == pytest.approx(-1.5 / math.sqrt(5.0 / 3.0), rel=1e-15)
+
+
+def _fsum_cases():
+    rng = np.random.default_rng(12)
+    yield rng.standard_normal(1520)
+    yield rng.standard_normal(1520) * 1e-300
+    yield np.array([1e16, 1.0, -1e16, 1e-16, 3.0])           # cancellation
+    yield np.array([1.0, 1e-16, 1e-16, 1e-16, 1e-16])        # rounding across partials
+    yield np.array([1e308, 1e308, -1e308])                    # an intermediate overflow that
+    yield np.array([1e100, 1.0, -1e100, 1e-100] * 50)         # ... and wide exponents
+    yield (rng.standard_normal(3000) * 10.0 ** rng.integers(-300, 300, 3000))
+    yield np.array([0.1] * 10)
+    yield np.array([1.0, 2.0 ** -53, 2.0 ** -106])            # half-even correction
+    yield np.array([1.0, -(2.0 ** -53), -(2.0 ** -106)])
+    for _ in range(200):
+        yield rng.standard_normal(rng.integers(1, 60)) * 10.0 ** rng.integers(-20, 20)
+
+
+def test_exact_sum_is_math_fsum_bit_for_bit():
+    from bearing_app.recurrence._fsum import exact_sum
+    checked = 0
+    for a in _fsum_cases():
+        try:
+            want = math.fsum(a.tolist())
+        except OverflowError:              # CPython refuses an intermediate overflow
+            assert exact_sum(a) == math.inf
+            continue
+        got = exact_sum(a)
+        assert got == want and math.copysign(1, got) == math.copysign(1, want), (a[:5], got, want)
+        checked += 1
+    assert checked > 200
+    assert math.isnan(exact_sum(np.array([1.0, np.nan])))
+    assert exact_sum(np.array([1.0, np.inf])) == np.inf

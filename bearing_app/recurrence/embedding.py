@@ -4,8 +4,10 @@ Forward delays: v_i = (x_i, x_{i+τ}, …, x_{i+(m−1)τ}), i = 0..N−1, N = n
 A recurrence plot needs N ≥ 2 vectors, so every entry point requires (m − 1)·τ < n − 1.
 
 The z-score is (x − mean)/std with mean = fsum(x)/n and std = sqrt(fsum((x − mean)²)/(n − ddof))
-(``math.fsum``: the correctly rounded sum, so the result does not depend on summation order;
-ddof = 1 is MATLAB's ``std`` used by crqa, 0 numpy's used by pyunicorn).
+(the correctly rounded sum of ``math.fsum``, so the result does not depend on summation order;
+ddof = 1 is MATLAB's ``std`` used by crqa, 0 numpy's used by pyunicorn). The sums run in
+:func:`._fsum.exact_sum`, CPython's ``math.fsum`` algorithm in numba, bit for bit the same and ~10× faster
+than ``math.fsum`` over a list (the two z-score sums were 3 % of an RQA at N = 1500).
 """
 
 from __future__ import annotations
@@ -49,11 +51,13 @@ def _embed_columns(x: np.ndarray, m: int, tau: int, n_vec: int) -> np.ndarray:
 
 def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
     """(x − mean)/std as in the module docstring; a constant series is an error."""
+    from ._fsum import exact_sum   # here: importing the package loads no kernel
+
     n = x.shape[0]
-    mean = math.fsum(x.tolist()) / n
+    mean = exact_sum(x) / n
     dev = x - mean
-    with np.errstate(over="ignore"):
-        var = math.fsum((dev * dev).tolist()) / (n - ddof)
+    with np.errstate(over="ignore", invalid="ignore"):
+        var = exact_sum(dev * dev) / (n - ddof)
     if not math.isfinite(var):
         raise ValueError("x is too large in magnitude to be z-scored (its variance overflows "
                          "float64); rescale it")
@@ -63,3 +67,4 @@ def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
         raise ValueError(f"{what}, so it cannot be z-scored; pass normalize=False to analyse "
                          "it unscaled")
     return dev / math.sqrt(var)
+
