@@ -420,3 +420,22 @@ def iaaft(x, n_surrogates, seed, max_iter):
             order = new
         out[i] = s
     return out
+
+
+def count_distinct(pts, tol):
+    """Greedy distinct points within tol (max-norm), one comparison at a time."""
+    reps = []
+    for q in [list(map(float, p)) for p in pts]:
+        if not any(max(abs(a - b) for a, b in zip(r, q)) <= tol for r in reps):
+            reps.append(q)
+    return len(reps)
+
+
+def section_period(pts, tol, max_period):
+    """The smallest n ≤ max_period, n ≤ len/2, with |p_(k+n) − p_k| ≤ tol (max-norm) for all k."""
+    pts = [list(map(float, p)) for p in pts]
+    for n in range(1, min(max_period, len(pts) // 2) + 1):
+        if all(max(abs(a - b) for a, b in zip(pts[k + n], pts[k])) <= tol
+               for k in range(len(pts) - n)):
+            return n
+    return 0

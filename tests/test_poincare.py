@@ -127,3 +127,17 @@ def test_count_distinct_by_hand():
 def test_bad_input(kw, match):
     with pytest.raises(ValueError, match=match):
         ba.poincare_section(**kw)
+
+
+def test_distinct_points_and_period_equal_the_plain_loops():
+    from bearing_app.dynamics.poincare import section_period
+    rng = np.random.default_rng(4)
+    cases = [rng.normal(size=(32, 2)), rng.normal(size=(1, 2)), np.zeros((5, 2))]
+    for period in (1, 2, 3, 5, 7, 16):
+        base = rng.normal(size=(period, 2))
+        cases.append(np.tile(base, (64 // period + 1, 1))[:64] + rng.normal(0, 1e-4, (64, 2)))
+    for pts in cases:
+        for tol in (1e-5, 1e-3, 0.5):
+            assert count_distinct(pts, tol) == naive.count_distinct(pts, tol)
+            assert section_period(pts, tol, 16) == naive.section_period(pts, tol, 16)
+    assert section_period(np.tile([[1.0, 2.0], [3.0, 4.0]], (16, 1)), 0.0, 16) == 2

@@ -18,7 +18,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
+from numba import float64, int64
 
 from .._validation import check_int, check_real
 from .integrator import STATUS_MESSAGES, STATUS_OK, _run_grids, _trajectory
@@ -110,11 +112,7 @@ def count_distinct(points: np.ndarray, tol: float) -> int:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or len(pts) == 0 or not np.all(np.isfinite(pts)):
         return 0
-    reps = pts[:1]
-    for q in pts[1:]:
-        if not np.any(np.max(np.abs(reps - q), axis=1) <= tol):
-            reps = np.vstack([reps, q])
-    return len(reps)
+    return int(_count_distinct(np.ascontiguousarray(pts), float(tol)))
 
 
 def section_period(points: np.ndarray, tol: float, max_period: int) -> int:
@@ -123,9 +121,47 @@ def section_period(points: np.ndarray, tol: float, max_period: int) -> int:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         return 0
-    for n in range(1, min(max_period, len(pts) // 2) + 1):
-        if np.max(np.abs(pts[n:] - pts[:-n])) <= tol:
-            return n
+    return int(_section_period(np.ascontiguousarray(pts), float(tol), int(max_period)))
+
+
+# Kernels: a map asks these of every cell, where NumPy's small-array calls per point cost
+# ~0.3 ms (a tenth of the map's serial assembly); loops in numba with the same comparisons.
+@numba.njit(int64(float64[:, ::1], float64), cache=True, nogil=True)
+def _count_distinct(pts, tol):
+    n, d = pts.shape
+    reps = np.empty(n, dtype=np.int64)
+    k = 0
+    for q in range(n):
+        new = True
+        for r in range(k):
+            near = True
+            for c in range(d):
+                if abs(pts[reps[r], c] - pts[q, c]) > tol:
+                    near = False
+                    break
+            if near:
+                new = False
+                break
+        if new:
+            reps[k] = q
+            k += 1
+    return k
+
+
+@numba.njit(int64(float64[:, ::1], float64, int64), cache=True, nogil=True)
+def _section_period(pts, tol, max_period):
+    n, d = pts.shape
+    for p in range(1, min(max_period, n // 2) + 1):
+        ok = True
+        for k in range(n - p):
+            for c in range(d):
+                if abs(pts[k + p, c] - pts[k, c]) > tol:
+                    ok = False
+                    break
+            if not ok:
+                break
+        if ok:
+            return p
     return 0
 
 
