@@ -115,3 +115,11 @@ def test_from_dict_rejects_unknown_keys():
     with pytest.raises(ValueError, match="unknown parameter"):
         ba.ModelParams.from_dict({"ric": 0.5, "clearance": 1})
     assert ba.ModelParams.from_dict(ba.ModelParams().to_dict()) == ba.ModelParams()
+
+
+def test_to_dict_is_dataclasses_asdict_so_cache_keys_do_not_move():
+    import dataclasses
+    for obj in (ba.ModelParams(ric=0.3), ba.SimConfig(), ba.Bearing()):
+        d = obj.to_dict()
+        assert d == dataclasses.asdict(obj) and list(d) == list(dataclasses.asdict(obj))
+        assert all(isinstance(v, (int, float, str, bool)) for v in d.values())   # shallow is enough

@@ -60,7 +60,9 @@ class _Params:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        # every field is a number: a shallow dict equals dataclasses.asdict, without its
+        # deep copies (~40 µs a call, 0.3 s of a 1650-cell map's set-up)
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]):
