@@ -79,6 +79,12 @@ _ETA2_JS = """() => [...Bokeh.documents[0].all_models].filter(
   m => typeof m.text === 'string' && m.text.includes('eta2-table')).map(m => m.text).join('')"""
 
 
+_CURVES_DRAWN_JS = """() => [...Bokeh.documents[0].all_models].some(m =>
+  m.type === 'ColumnDataSource' && 'ric' in m.data && Object.keys(m.data).some(k =>
+    k !== 'ric' && !k.endsWith('::lo') && !k.endsWith('::hi')
+    && Array.from(m.data[k]).some(Number.isFinite)))"""
+
+
 def _first_page(page, srv, query: str, app: bool) -> float:
     """Seconds from spawning the server to the first complete, painted page (page clock)."""
     page.add_init_script(_FIRST_PAGE_INIT % (_APP_DONE if app else _PEER_DONE))
@@ -169,7 +175,10 @@ def main(argv=None):
             try:
                 page = browser.new_page(viewport={"width": 1600, "height": 2300})
                 first_page = _first_page(page, srv, args.query, app=True)
-                page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
+                if args.during_bands:    # the one-window curves are drawn, the bands still to come
+                    page.wait_for_function(_CURVES_DRAWN_JS, timeout=300_000)
+                else:
+                    page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
                 next_paint(page)
                 with_sweep = time.perf_counter() - srv.started_at
                 work = _Work(page, srv.proc.pid)

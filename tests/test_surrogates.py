@@ -59,6 +59,8 @@ def test_equals_the_plain_algorithm_on_a_bearing_window_for_any_number_of_thread
         for threads in (1, 2, 3):
             _parallel.set_threads(threads)
             np.testing.assert_array_equal(ba.iaaft(x, 5, seed=2, max_iter=150), want)
+            np.testing.assert_array_equal(ba.iaaft(x, 5, seed=2, max_iter=150, threads=threads),
+                                          want)
     finally:
         _parallel.set_threads(old)
 
@@ -77,6 +79,7 @@ def test_seeded_reproducible_and_distinct():
     (dict(seed=0.5), "seed = 0.5 must be an integer"),
     (dict(seed=-3), "seed = -3 is outside the allowed range"),
     (dict(max_iter=0), "max_iter = 0 is outside the allowed range [1, 100000]"),
+    (dict(threads=0), "threads = 0 is outside the allowed range [1, 64]"),
     (dict(x=np.ones(50)), "x is constant"),
     (dict(x=[1.0, np.nan, 2.0, 3.0]), "x contains NaN"),
     (dict(x=[1.0, 2.0]), "at least 4 values"),

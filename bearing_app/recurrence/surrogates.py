@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numba import boolean, float64, int64
 
-from .._validation import check_finite_array
+from .._validation import check_finite_array, check_int
 from ._parallel import get_threads, run
 from .settings import SURROGATE_SPECS
 
@@ -46,7 +46,8 @@ def check_surrogate_count(name: str, n) -> int:
     return SURROGATE_SPECS["n_surrogates"].check(name, n)
 
 
-def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000) -> np.ndarray:
+def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000,
+          threads: int | None = None) -> np.ndarray:
     """``n_surrogates`` iAAFT surrogates of the 1-D series ``x``, as an (S, n) float64 array.
 
     Parameters
@@ -56,17 +57,22 @@ def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000) -> 
     seed : integer in [0, 2**63 − 1]; the same seed gives the same surrogates
     max_iter : rounds of amplitude adjustment at most, 1 … 100 000 (a surrogate usually reaches
         its fixed point in a few dozen rounds; one that has not is still value-exact)
+    threads : threads to iterate blocks of surrogates in, 1 … 64 (None: one per core, as
+        :func:`~bearing_app.recurrence._parallel.get_threads`); the result does not depend on it.
+        A caller that is itself one of several workers passes 1.
     """
     x = check_finite_array("x", x, min_len=4)
     n_sur = check_surrogate_count("n_surrogates", n_surrogates)
     seed = check_seed(seed)
     max_iter = SURROGATE_SPECS["max_iter"].check("max_iter", max_iter)
+    threads = get_threads() if threads is None else check_int("threads", threads, 1, 64)
     if np.all(x == x[0]):
         raise ValueError("x is constant: a surrogate of a constant series is the series itself")
-    return _iaaft(x, n_sur, np.random.default_rng(seed), max_iter)
+    return _iaaft(x, n_sur, np.random.default_rng(seed), max_iter, threads)
 
 
-def _iaaft(x: np.ndarray, n_sur: int, rng: np.random.Generator, max_iter: int) -> np.ndarray:
+def _iaaft(x: np.ndarray, n_sur: int, rng: np.random.Generator, max_iter: int,
+           threads: int) -> np.ndarray:
     from scipy import fft
 
     n = x.shape[0]
@@ -78,7 +84,7 @@ def _iaaft(x: np.ndarray, n_sur: int, rng: np.random.Generator, max_iter: int) -
     order = np.argsort(rng.random((n_sur, n)), axis=1)   # a uniform random permutation per row
     out[np.arange(n_sur)[:, None], order] = xs
     # rows are independent, so blocks of rows iterate in threads with the same result
-    bounds = np.linspace(0, n_sur, min(get_threads(), n_sur) + 1).astype(np.int64)
+    bounds = np.linspace(0, n_sur, min(threads, n_sur) + 1).astype(np.int64)
     run(_iterate, [(out[a:b], order[a:b], xs, amp, max_iter)
                    for a, b in zip(bounds[:-1], bounds[1:]) if b > a])
     return out

@@ -171,7 +171,9 @@ def _surrogate_rqa(x, n_sur: int, seed: int, settings: RQASettings):
     eps = np.full(n_sur, math.nan)
     if x is None or np.all(x == x[0]):
         return meas, eps
-    for i, s in enumerate(iaaft(x, n_sur, seed=seed, max_iter=SURROGATE_MAX_ITER)):
+    # one thread: the sweep's workers already run in parallel, and they run nicer than the
+    # page's event loop, which the shared thread pool's threads would not
+    for i, s in enumerate(iaaft(x, n_sur, seed=seed, max_iter=SURROGATE_MAX_ITER, threads=1)):
         try:
             res = rqa(s, settings=settings)
         except ValueError:        # an RQA that cannot be computed: NaN, as for the window
