@@ -61,9 +61,17 @@ def test_play_advances_the_point_and_pause_stops_it(page, server):
                   .group(1))
     assert shown > start + 4                   # the caption follows
     page.get_by_role("button", name="❚❚ Pause").click()
-    time.sleep(1.0)                            # a frame on its way may still land
-    n, ric = _rp_changes(page), _ric(page)
-    time.sleep(1.5)
+    # a frame already on its way may still land, late on a loaded machine: wait until none has
+    # come for 1.5 s (a player still running at 8 frames/s never is that quiet)
+    deadline, n = time.monotonic() + 20, _rp_changes(page)
+    quiet_since = time.monotonic()
+    while time.monotonic() - quiet_since < 1.5:
+        assert time.monotonic() < deadline, "the recurrence plot kept changing after Pause"
+        time.sleep(0.25)
+        if _rp_changes(page) != n:
+            n, quiet_since = _rp_changes(page), time.monotonic()
+    ric = _ric(page)
+    time.sleep(2.0)
     assert _rp_changes(page) == n and _ric(page) == ric
     assert "play_fps=8" in page.evaluate("() => location.search")
     assert page.console_errors == []
