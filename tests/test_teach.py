@@ -78,15 +78,19 @@ def test_pause_stops_the_frames():
     player.close()
 
 
+def _prefetch_and_wait(player, field, value, timeout, settle):
+    player._prefetch(field, value, 1)
+    deadline = time.monotonic() + timeout
+    while not player.prefetcher.idle() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(settle)                   # the last job popped may still run
+
+
 def test_prefetch_puts_the_next_points_in_the_cache():
     state = two_point_state(ric_um=20.0)
     teach = TeachState(play_step_um=1.0)
     player = Player(state, teach)
-    player._prefetch("ric_um", 21.0, 1)
-    deadline = time.monotonic() + 30
-    while not player.prefetcher.idle() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(0.3)                      # the last job popped may still run
+    _prefetch_and_wait(player, "ric_um", 21.0, timeout=30, settle=0.3)
     store = cache_mod.default_cache()
     for r in player.upcoming(21.0, 1, Player.AHEAD):       # 22 … 27 µm
         params, sim, _ = side_inputs(state, r, state.damping)
@@ -143,11 +147,7 @@ def test_prefetch_over_speed_puts_the_next_speeds_in_the_cache():
     state = two_point_state(ric_um=20.0, speed_rpm=2500.0)
     teach = TeachState(play_axis="speed", play_step_rpm=500.0)
     player = Player(state, teach)
-    player._prefetch("speed_rpm", 3000.0, 1)
-    deadline = time.monotonic() + 60
-    while not player.prefetcher.idle() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(0.5)                      # the last job popped may still run
+    _prefetch_and_wait(player, "speed_rpm", 3000.0, timeout=60, settle=0.5)
     store = cache_mod.default_cache()
     ahead = player.upcoming(3000.0, 1, Player.AHEAD)
     assert ahead == [3500.0, 4000.0, 4500.0, 5000.0, 5500.0, 6000.0]
