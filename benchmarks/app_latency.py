@@ -42,8 +42,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
 
-from helpers import (AppServer, MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider,  # noqa: E402
-                     launch_chromium, next_paint, wait_for_changes, wait_for_page)
+from helpers import (ETA2_JS, AppServer, MARK_MOUSEUP_JS, WATCH_SOURCES_JS, drag_slider,  # noqa: E402
+                     launch_chromium, next_paint, wait_for_changes, wait_for_page,
+                     wait_for_sweep)
 
 # the RQA table is the last text of an update's second message
 _RQA_TEXT_JS = ("() => [...Bokeh.documents[0].all_models].find(m => m.type === 'Div' && "
@@ -74,9 +75,6 @@ _APP_DONE = ("const ms = [...doc.all_models]; return ms.some(m => m.type === 'Co
 _PEER_DONE = ("return [...doc.all_models].some(m => m.type === 'ColumnDataSource' && "
               "'ax' in m.data && m.data.ax.length > 0);")
 
-
-_ETA2_JS = """() => [...Bokeh.documents[0].all_models].filter(
-  m => typeof m.text === 'string' && m.text.includes('eta2-table')).map(m => m.text).join('')"""
 
 
 _CURVES_DRAWN_JS = """() => [...Bokeh.documents[0].all_models].some(m =>
@@ -178,12 +176,12 @@ def main(argv=None):
                 if args.during_bands:    # the one-window curves are drawn, the bands still to come
                     page.wait_for_function(_CURVES_DRAWN_JS, timeout=300_000)
                 else:
-                    page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
+                    wait_for_sweep(page)
                 next_paint(page)
                 with_sweep = time.perf_counter() - srv.started_at
                 work = _Work(page, srv.proc.pid)
                 lat, full = _moves(page, args.moves, ["trace", "rp"], details=True, work=work)
-                bands_pending = "computing the windows" in page.evaluate(_ETA2_JS)
+                bands_pending = "computing the windows" in page.evaluate(ETA2_JS)
                 page.close()
             finally:
                 srv.stop()

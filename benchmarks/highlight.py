@@ -29,7 +29,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
 
 from helpers import (AppServer, MARK_MOUSEUP_JS, launch_chromium, next_paint,  # noqa: E402
-                     wait_for_page)
+                     wait_for_page, wait_for_sweep)
 
 MEASURES = ("DET", "LAM", "T1", "T2", "RTE", "Vmax", "Clust")
 
@@ -61,7 +61,7 @@ def _in_page(rounds: int) -> tuple[dict, list]:
                 page = browser.new_page(viewport={"width": 1600, "height": 1000})
                 page.goto(srv.url)
                 wait_for_page(page)
-                page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
+                wait_for_sweep(page)
                 page.locator(".bk-tab", has_text="What a measure counts").click()
                 page.wait_for_selector(".explain-measures", timeout=10_000)
                 page.evaluate(_WATCH_JS)

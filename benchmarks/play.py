@@ -35,7 +35,7 @@ sys.path.insert(0, str(HERE))
 
 from app_latency import _moves, _stats  # noqa: E402
 from helpers import (AppServer, checkbox, drag_slider, launch_chromium, next_paint,  # noqa: E402
-                     wait_for_page)
+                     wait_for_page, wait_for_sweep)
 
 # every image of the recurrence plots: arrival and paint (two animation frames later), page clock
 _WATCH_RP_JS = """
@@ -152,7 +152,7 @@ def main(argv=None):
                 page = browser.new_page(viewport={"width": 1600, "height": 2300})
                 page.goto(srv.url)
                 wait_for_page(page)
-                page.wait_for_selector("text=/100 points/", timeout=300_000, state="attached")
+                wait_for_sweep(page)
                 next_paint(page)
                 out["slider"], _ = _moves(page, args.moves, ["trace", "rp"], details=False)
                 out["play_max"] = _play(page, args.seconds, 12)

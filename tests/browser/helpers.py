@@ -176,6 +176,16 @@ def wait_for_page(page, timeout_ms: float = 60_000) -> None:
     page.wait_for_selector("canvas", timeout=timeout_ms)
 
 
+#: The η² table's HTML as the page has it (empty before the table exists).
+ETA2_JS = """() => [...Bokeh.documents[0].all_models].filter(
+  m => typeof m.text === 'string' && m.text.includes('eta2-table')).map(m => m.text).join('')"""
+
+
+def wait_for_sweep(page, timeout_ms: float = 300_000) -> None:
+    """Wait until the default clearance sweep (100 points) has finished and its status says so."""
+    page.wait_for_selector("text=/100 points/", timeout=timeout_ms, state="attached")
+
+
 def wait_for_changes(page, tags, since: float, timeout_ms: float = 30_000) -> list[float]:
     """Wait until each tag in ``tags`` had a data-source change after ``since`` (page clock);
     return the time of the first such change per tag."""

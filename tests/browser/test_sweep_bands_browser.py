@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from helpers import wait_for_page
+from helpers import ETA2_JS, wait_for_page
 
 pytestmark = pytest.mark.browser
 
@@ -20,8 +20,6 @@ BAND_VALUES_JS = """() => {
   }
   return n;
 }"""
-ETA2_JS = """() => [...Bokeh.documents[0].all_models].filter(
-  m => typeof m.text === 'string' && m.text.includes('eta2-table')).map(m => m.text).join('')"""
 
 
 def test_windows_fill_in_the_bands_and_the_eta2_table(page, server):
