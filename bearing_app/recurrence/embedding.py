@@ -6,8 +6,8 @@ A recurrence plot needs N ≥ 2 vectors, so every entry point requires (m − 1)
 The z-score is (x − mean)/std with mean = fsum(x)/n and std = sqrt(fsum((x − mean)²)/(n − ddof))
 (the correctly rounded sum of ``math.fsum``, so the result does not depend on summation order;
 ddof = 1 is MATLAB's ``std`` used by crqa, 0 numpy's used by pyunicorn). The sums run in
-:func:`._fsum.exact_sum`, CPython's ``math.fsum`` algorithm in numba, bit for bit the same and ~10× faster
-than ``math.fsum`` over a list (the two z-score sums were 3 % of an RQA at N = 1500).
+:func:`._fsum.exact_sum`, CPython's ``math.fsum`` algorithm in numba: bit for bit the same, and
+~10× faster than ``math.fsum`` over a list (the two sums were 3 % of an RQA at N = 1500).
 """
 
 from __future__ import annotations
@@ -67,4 +67,3 @@ def zscore(x: np.ndarray, ddof: int) -> np.ndarray:
         raise ValueError(f"{what}, so it cannot be z-scored; pass normalize=False to analyse "
                          "it unscaled")
     return dev / math.sqrt(var)
-

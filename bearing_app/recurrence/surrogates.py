@@ -18,8 +18,9 @@ as one array: one batched real FFT per round, and rows that have converged drop 
 rank-ordering re-sorts each row starting from the previous round's order: after the first
 rounds only a few ranks change per round, so an insertion sort over that nearly sorted row costs
 O(n + moves) instead of a full O(n log n) argsort. A row whose order moved a lot is sorted afresh
-until it settles, so the early rounds do not pay for a failed insertion sort first. Seeded through :class:`numpy.random.Generator`, so the
-same ``seed`` gives the same surrogates bit for bit.
+until it settles, so the early rounds do not pay for a failed insertion sort first. Seeded
+through :class:`numpy.random.Generator`, so the same ``seed`` gives the same surrogates bit for
+bit.
 """
 
 from __future__ import annotations

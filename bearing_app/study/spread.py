@@ -33,9 +33,9 @@ __all__ = ["summary", "explained", "explained_table", "eta2_interval", "Explaine
            "SUMMARY_STATS", "SURROGATE_STATS"]
 
 SUMMARY_STATS = ("mean", "std", "q10", "q50", "q90")
+SURROGATE_STATS = ("surr_q05", "surr_q95")
 #: The level of η²'s confidence interval.
 LEVEL = 0.90
-SURROGATE_STATS = ("surr_q05", "surr_q95")
 
 
 def _per_point(values: np.ndarray, n_points: int) -> np.ndarray:
@@ -81,7 +81,7 @@ class Explained:
     n_groups: int        # clearances with at least one finite window
     n_obs: int           # finite windows used
     note: str = ""       # why a value is NaN, when it is
-    eta2_lo: float = math.nan     # 90 % confidence interval of η² (noncentral F)
+    eta2_lo: float = math.nan     # 90 % interval of the clearance's share (noncentral F)
     eta2_hi: float = math.nan
     eta2_null: float = math.nan   # (G − 1)/(N − 1): the mean η² of pure window noise
 

@@ -12,7 +12,6 @@ for K windows the median over the windows of each measure, of ε and of each sta
 from __future__ import annotations
 
 import functools
-
 from dataclasses import dataclass
 from typing import Mapping
 

@@ -257,11 +257,13 @@ def eta2_table(result, bands_pending: bool = False, running: bool = False) -> st
     def cell(e):
         if not math.isfinite(e.eta2):
             return "<td title='" + e.note.replace("'", "’") + "'>—</td>"
-        band = ("" if not math.isfinite(e.eta2_lo) else
-                f" <span class='eta2-ci' style='color:#666'>[{e.eta2_lo:.2f}, {e.eta2_hi:.2f}]"
-                "</span>")
-        return (f"<td title='F = {e.f:.3g}, p = {e.p:.2g}; clearance share beyond window noise, "
-                f"90 % interval {e.eta2_lo:.2f}–{e.eta2_hi:.2f}'>{e.eta2:.2f}{band}</td>")
+        title, band = f"F = {e.f:.3g}, p = {e.p:.2g}", ""
+        if math.isfinite(e.eta2_lo):             # none where F is infinite
+            title += (f"; clearance share beyond window noise, 90 % interval "
+                      f"{e.eta2_lo:.2f}–{e.eta2_hi:.2f}")
+            band = (f" <span class='eta2-ci' style='color:#666'>[{e.eta2_lo:.2f}, "
+                    f"{e.eta2_hi:.2f}]</span>")
+        return f"<td title='{title}'>{e.eta2:.2f}{band}</td>"
 
     body = "".join(f"<tr><td>{m}</td>{''.join(cell(by[(law, m)]) for law in laws)}</tr>"
                    for m in order)
