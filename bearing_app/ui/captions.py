@@ -27,6 +27,9 @@ __all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", 
 #: The name of each RQA measure (the table's and the sweep figures' hover): the core's.
 MEASURE_INFO = NAMES
 
+#: The cells of the page's tables: a little room between the columns.
+_PAD = "padding:0 8px"
+
 _RIC_PLAIN = field_specs(ModelParams)["ric"].plain
 NO_TRACE = "no trajectory"
 NO_RP = "no recurrence plot"
@@ -116,8 +119,8 @@ def rqa_rows(values: Mapping | None) -> list[tuple[str, str, str]]:
 def rqa_table_html(values: Mapping | None) -> str:
     """The 13 measures in one row (hover a name for its meaning)."""
     rows = rqa_rows(values)
-    head = "".join(f"<th title='{d}' style='padding:0 8px'>{k}</th>" for k, _, d in rows)
-    vals = "".join(f"<td style='padding:0 8px;text-align:center'>{v}</td>" for _, v, _ in rows)
+    head = "".join(f"<th title='{d}' style='{_PAD}'>{k}</th>" for k, _, d in rows)
+    vals = "".join(f"<td style='{_PAD};text-align:center'>{v}</td>" for _, v, _ in rows)
     return ("<table style='font-size:13px;border-collapse:collapse'>"
             f"<tr>{head}</tr><tr>{vals}</tr></table>")
 
@@ -256,18 +259,20 @@ def eta2_table(result, bands_pending: bool = False, running: bool = False) -> st
 
     def cell(e):
         if not math.isfinite(e.eta2):
-            return "<td title='" + e.note.replace("'", "’") + "'>—</td>"
+            note = e.note.replace("'", "’")
+            return f"<td title='{note}' style='{_PAD}'>—</td>"
         title, band = f"F = {e.f:.3g}, p = {e.p:.2g}", ""
         if math.isfinite(e.eta2_lo):             # none where F is infinite
             title += (f"; clearance share beyond window noise, 90 % interval "
                       f"{e.eta2_lo:.2f}–{e.eta2_hi:.2f}")
             band = (f" <span class='eta2-ci' style='color:#666'>[{e.eta2_lo:.2f}, "
                     f"{e.eta2_hi:.2f}]</span>")
-        return f"<td title='{title}'>{e.eta2:.2f}{band}</td>"
+        return f"<td title='{title}' style='{_PAD}'>{e.eta2:.2f}{band}</td>"
 
-    body = "".join(f"<tr><td>{m}</td>{''.join(cell(by[(law, m)]) for law in laws)}</tr>"
+    body = "".join(f"<tr><td style='{_PAD}'>{m}</td>{''.join(cell(by[(law, m)]) for law in laws)}"
+                   "</tr>"
                    for m in order)
-    header = "".join(f"<th>{law}</th>" for law in laws)
+    header = "".join(f"<th style='{_PAD}'>{law}</th>" for law in laws)
     sur = (f", {result.n_surrogates} surrogates per window (grey band)"
            if result.n_surrogates else "")
     floor = next((e.eta2_null for e in rows if math.isfinite(e.eta2_null)), math.nan)
@@ -275,4 +280,4 @@ def eta2_table(result, bands_pending: bool = False, running: bool = False) -> st
              "interval of the share beyond that noise" if math.isfinite(floor) else "")
     return (f"{head}<div class='eta2-status'>{result.n_windows} windows per point{sur}{noise}; "
             "hover a value for F and p</div><table class='eta2-values' style='border-collapse:"
-            f"collapse'><tr><th>measure</th>{header}</tr>{body}</table></div>")
+            f"collapse'><tr><th style='{_PAD}'>measure</th>{header}</tr>{body}</table></div>")
