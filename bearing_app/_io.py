@@ -10,14 +10,33 @@
 from __future__ import annotations
 
 import contextlib
-import functools
 import json
 import math
 import os
+import itertools
 import sys
-import tempfile
+import threading
 
 __all__ = ["atomic_writer", "atomic_write_text", "plain", "json_text"]
+
+
+_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0) | getattr(os, "O_CLOEXEC", 0)
+_serial = itertools.count()
+
+
+def _create_temporary(directory: str, name: str) -> tuple[int, str]:
+    """A new file ``.name.<pid>-<thread>-<n>.tmp`` in ``directory``, open for writing. Created
+    with mode 0666 through O_EXCL, so the OS applies the umask exactly as for a plain open();
+    hidden, and never taken for a finished file by its extension. The name is unique within
+    this process; O_EXCL keeps another process (or host) from ever sharing one."""
+    for _ in range(1000):
+        tmp = os.path.join(directory, f".{name}.{os.getpid()}-{threading.get_ident()}-"
+                                      f"{next(_serial)}.tmp")
+        try:
+            return os.open(tmp, _FLAGS, 0o666), tmp
+        except FileExistsError:   # left by a crashed process of the same pid
+            continue
+    raise FileExistsError(f"no free temporary name beside {name} in {directory}")
 
 
 @contextlib.contextmanager
@@ -25,37 +44,19 @@ def atomic_writer(path, mode: str = "w"):
     """Open a temporary file beside ``path`` for writing (``mode`` "w" for text, "wb" for
     bytes); on a clean exit it replaces ``path``, on any error it is removed and an existing
     file at ``path`` is left untouched."""
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    # ".name.XXXX.tmp": hidden, and never taken for a finished file by its extension
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{os.path.basename(path)}.", suffix=".tmp")
+    directory, name = os.path.split(os.path.abspath(os.fspath(path)))
+    fd, tmp = _create_temporary(directory, name)
+    replaced = False
     try:
-        # mkstemp creates the file 0600; a finished file gets the mode open() would give it
-        os.chmod(tmp, 0o666 & ~_umask())
         text = {} if "b" in mode else {"encoding": "utf-8", "newline": ""}
         with os.fdopen(fd, mode, **text) as f:
             yield f
         os.replace(tmp, path)
+        replaced = True
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-@functools.cache
-def _umask() -> int:
-    """The process's umask, read once, without changing it where the system allows (Linux):
-    setting and restoring it would open a moment in which another thread's new file is
-    world-writable. Once: reading /proc while worker threads run costs ~1 ms a file."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    except (OSError, ValueError):
-        pass
-    mask = os.umask(0o077)   # elsewhere: set a strict mask for that moment, and put it back
-    os.umask(mask)
-    return mask
+        if not replaced:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
 
 
 def atomic_write_text(path, text: str) -> None:

@@ -929,8 +929,8 @@ def test_script_sweep_with_progress_bar_without_a_tty(out, cache_dir):
 
 @pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600)])
 def test_script_output_file_has_the_mode_the_umask_gives(out, cache_dir, umask, mode):
-    """Written through a temporary file (mkstemp makes it 0600), yet finished with the mode
-    any new file of the user gets."""
+    """Written through a temporary file and a rename, yet with the mode any new file of the
+    user gets."""
     path = out / "out.csv"
     env = {**os.environ, "BEARING_APP_CACHE_DIR": str(cache_dir)}
     proc = subprocess.run([str(SCRIPT), "simulate", *SMALL, "-o", str(path)], env=env,
