@@ -9,7 +9,7 @@ self-distances). Values are in the pass domain s of :mod:`._distances` (squared 
 The algorithm (:func:`_rate_bits`), O(N²·m) with the constant of one or two passes:
 
 1. Sample — :func:`_bracket`: a deterministic uniform random sample of pair distances
-   (:func:`~._distances._sample_sq`, fixed seed) gives a bracket [lo, hi] of ±4.5 binomial
+   (:func:`~._distances._sample_sq`, fixed seed) gives a bracket [lo, hi] of ±3 binomial
    standard deviations around the target quantile, and the number of pairs expected inside;
    with few pairs (≤ 40 000) the bracket is [0, bound], i.e. every pair is collected.
 2. A small bracket (≤ 2²¹ pairs expected, 32 MB): one SPLIT pass (:mod:`._rowpass`) sets the
@@ -51,6 +51,11 @@ _DIRECT_PAIRS = 40_000      # below this many pairs, collect them all and select
 _COLLECT_CAP = 1 << 18      # collect a bin of at most this many pairs
 _ONE_PASS = 1 << 21         # a bracket expected to hold at most this many: one pass (32 MB)
 _SEED = 0x2545F4914F6CDD1D
+#: The bracket's half-width in binomial standard deviations. Narrower brackets collect fewer
+#: pairs (each costs a recomputed distance, ~17 ns) but miss more often (then the exact fallback,
+#: ~3× the whole selection). At 3: P(miss) = 0.27 % (2 of 960 windows of the bearing's sweep
+#: grid), 0.15 ms saved of ~1.7 ms at N = 1500 against 4.5, at an expected cost of 0.015 ms.
+_SIGMAS = 3.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -139,7 +144,7 @@ def _bracket(x, m, tau, metric, ksel, rank, n_pairs, bound):
     """(lo, hi, expected): a bracket of s likely to hold the rank-th smallest pair value, and
     the number of pairs expected inside it.
 
-    From a deterministic uniform sample of the pair distances: ±4.5 binomial standard
+    From a deterministic uniform sample of the pair distances: ±:data:`_SIGMAS` binomial standard
     deviations around the target quantile; for few pairs [0, bound] (collect them all). Only the
     speed depends on this: the caller checks the rank against the exact counts of the pass.
     """
@@ -149,7 +154,7 @@ def _bracket(x, m, tau, metric, ksel, rank, n_pairs, bound):
     sample = np.empty(size)
     _sample_sq(x, m, tau, metric, ksel, _SEED, sample)
     q = (rank + 0.5) / n_pairs
-    delta = 4.5 * math.sqrt(q * (1.0 - q) / size) + 2.0 / size
+    delta = _SIGMAS * math.sqrt(q * (1.0 - q) / size) + 2.0 / size
     i_lo = math.floor((q - delta) * size)
     i_hi = math.ceil((q + delta) * size)
     kth = [k for k in (i_lo, i_hi) if 0 <= k < size]
