@@ -7,19 +7,24 @@
 """
 
 import math
+import threading
 
 import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.recurrence import _parallel
+from bearing_app.recurrence import _parallel, _rowpass
 from bearing_app.recurrence.measures import MEASURES, NotComputed, rqa, rqa_from_matrix
 from rqa_signals import SIGNALS
 
 
-@pytest.fixture
-def threads(monkeypatch):
+@pytest.fixture(params=["whole diagonals", "row blocks"])
+def threads(monkeypatch, request):
+    """set_threads, with the small-N shortcut to one thread off; the row passes in both
+    layouts (below _BLOCKS_FROM: 2T long and short blocks; above: 256-row blocks)."""
     monkeypatch.setattr(_parallel, "MIN_ROWS", 1)
+    if request.param == "row blocks":
+        monkeypatch.setattr(_rowpass, "_BLOCKS_FROM", 1)
     old = _parallel.set_threads(None)
     yield _parallel.set_threads
     _parallel.set_threads(old)
@@ -51,6 +56,43 @@ def test_threads_setting_is_validated():
     for bad in (0, -1, 1.5, True, "2"):
         with pytest.raises(ValueError, match="threads"):
             _parallel.set_threads(bad)
+        with pytest.raises(ValueError, match="threads"):
+            _parallel.limit_threads(bad)
+
+
+def test_a_thread_limit_holds_in_its_thread_only(threads):
+    threads(3)
+    seen = {}
+
+    def worker():
+        old = _parallel.limit_threads(1)
+        seen["limited"] = _parallel.get_threads()
+        _parallel.limit_threads(old)
+        seen["restored"] = _parallel.get_threads()
+
+    t = threading.Thread(target=worker)
+    t.start()
+    t.join()
+    assert seen == {"limited": 1, "restored": 3}
+    assert _parallel.get_threads() == 3
+
+
+def test_sweep_and_map_workers_keep_their_passes_on_their_own_thread(threads, monkeypatch):
+    """The workers are one per core already: a pass that split again would make them wait
+    for each other. A serial sweep in the calling thread still splits its passes."""
+    threads(2)
+    jobs = []
+    real = _parallel.run
+    monkeypatch.setattr(_parallel, "run", lambda fn, j: (jobs.append(len(j)), real(fn, j)))
+    sim = ba.SimConfig(dt=0.2, n_samples=220, t_transient=50.0)
+    rqa_s = ba.RQASettings(m=3, tau=2)
+    ba.sweep([5.0, 25.0, 45.0], sim=sim, rqa=rqa_s, workers=2, cache=None)
+    ba.regime_map([5.0, 25.0], speed_rpm=[3000.0, 4000.0], laws=("stepped",), sim=sim,
+                  rqa=rqa_s, cache=None)
+    assert jobs and set(jobs) == {1}
+    jobs.clear()
+    ba.sweep([5.0], sim=sim, rqa=rqa_s, workers=1, cache=None)
+    assert jobs and set(jobs) == {2}
 
 
 @pytest.mark.parametrize("convention", ["crp", "pyunicorn"])

@@ -4,13 +4,16 @@ The kernels release the GIL (``nogil``), so plain Python threads run them in par
 split by rows (or row blocks, or groups of bit-set words) into disjoint parts whose results do
 not depend on the split: each part writes its own rows, or adds integer counts that are summed
 afterwards. The result is therefore bit for bit the same for any number of threads
-(tests/test_rqa_threads.py). Below :data:`MIN_ROWS` vectors one thread does everything: starting
-threads would cost more than it saves.
+(tests/test_rqa_threads.py). Below :data:`MIN_ROWS` vectors one thread does everything: handing
+work to a second thread would cost more than it saves. A thread that is itself one of several
+workers (a sweep's) calls :func:`limit_threads` (1): its points then never wait for each other's
+passes, and the cores stay one per point.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 __all__ = ["set_threads", "get_threads"]
@@ -19,6 +22,7 @@ __all__ = ["set_threads", "get_threads"]
 MIN_ROWS = 3000
 
 _state = {"threads": None, "pool": None}
+_local = threading.local()     # a per-thread limit (limit_threads)
 
 
 def _cores() -> int:
@@ -38,9 +42,22 @@ def set_threads(n: int | None) -> int | None:
     return old
 
 
+def limit_threads(n: int | None) -> int | None:
+    """Let the passes called from this thread use at most ``n`` threads (None: no limit of
+    its own); returns the previous limit. For worker threads that already run one task per
+    core."""
+    if n is not None and (not isinstance(n, int) or isinstance(n, bool) or n < 1):
+        raise ValueError(f"threads = {n!r} must be None or an integer ≥ 1")
+    old = getattr(_local, "limit", None)
+    _local.limit = n
+    return old
+
+
 def get_threads() -> int:
-    """The number of threads a big pass uses."""
-    return _state["threads"] or _cores()
+    """The number of threads a big pass uses (called from this thread)."""
+    n = _state["threads"] or _cores()
+    limit = getattr(_local, "limit", None)
+    return n if limit is None else min(n, limit)
 
 
 def threads_for(rows: int) -> int:
@@ -49,13 +66,18 @@ def threads_for(rows: int) -> int:
 
 
 def run(fn, jobs: list) -> None:
-    """Call ``fn(*job)`` for each job, one job per thread (in this thread if only one)."""
+    """Call ``fn(*job)`` for each job, one job per thread: the first in this thread, the others
+    in the pool (one hand-over fewer than waiting idle for all of them)."""
     if len(jobs) == 1:
         fn(*jobs[0])
         return
     pool = _state["pool"]
-    if pool is None or pool._max_workers < len(jobs):
-        pool = _state["pool"] = ThreadPoolExecutor(max_workers=max(len(jobs), _cores()),
+    if pool is None or pool._max_workers < len(jobs) - 1:
+        pool = _state["pool"] = ThreadPoolExecutor(max_workers=max(len(jobs) - 1, _cores()),
                                                    thread_name_prefix="rqa")
-    for fut in [pool.submit(fn, *job) for job in jobs]:
-        fut.result()
+    futures = [pool.submit(fn, *job) for job in jobs[1:]]
+    try:
+        fn(*jobs[0])
+    finally:                        # the others write into the caller's arrays: wait for them
+        for fut in futures:
+            fut.result()

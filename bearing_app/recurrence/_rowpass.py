@@ -36,6 +36,7 @@ from ._distances import _X, _diag_partial, _pair_sq
 
 PACK, SPLIT, HIST = 0, 1, 2
 _BLOCK = 256
+_BLOCKS_FROM = 3000     # vectors; below, R fits in cache and whole diagonals are faster
 
 
 @numba.njit(int64(float64[::1], float64), cache=True, nogil=True)
@@ -150,6 +151,21 @@ def _rows(x, m, tau, metric, kmin, starts, bsize, lo, hi, mode, bits, edges, his
                 _scatter(bits, r0, nt, k0, w)
 
 
+def _layout(nv: int, nthreads: int) -> tuple[int, list]:
+    """(rows per block, the block starts of each thread). From _BLOCKS_FROM vectors blocks of
+    _BLOCK rows, dealt round-robin; below, one block of all rows on one thread (whole
+    diagonals, the longest vectorised loops), or 2T equal blocks, thread t taking blocks t and
+    2T − 1 − t: the upper triangle's rows shorten, so a long and a short block balance."""
+    if nv >= _BLOCKS_FROM:
+        starts = np.arange(0, nv, _BLOCK, dtype=np.int64)
+        return _BLOCK, [np.ascontiguousarray(starts[t::nthreads]) for t in range(nthreads)]
+    if nthreads == 1:
+        return nv, [np.zeros(1, dtype=np.int64)]
+    bsize = -(-nv // (2 * nthreads))
+    starts = np.arange(0, 2 * nthreads * bsize, bsize, dtype=np.int64)
+    return bsize, [np.ascontiguousarray(starts[[t, 2 * nthreads - 1 - t]]) for t in range(nthreads)]
+
+
 class PassResult:
     """What a SPLIT or HIST pass returns: ``below`` (the pairs with s < lo), ``n_in`` (those
     in [lo, hi]), ``hist`` (HIST), ``vals``/``idx`` (SPLIT: the collected pairs, in no
@@ -165,15 +181,13 @@ def row_pass(x, m, tau, metric, kmin, lo, hi, mode, bits, edges=None, cap=0):
     :class:`PassResult` (None for PACK). ``cap``: the pairs each thread may collect (SPLIT)."""
     nv = x.shape[0] - (m - 1) * tau
     nthreads = _parallel.threads_for(nv)
-    # one block of all rows below MIN_ROWS: whole diagonals, the longest vectorised loops
-    bsize = _BLOCK if nv >= _parallel.MIN_ROWS else nv
-    starts = np.arange(0, nv, bsize, dtype=np.int64)
+    bsize, dealt = _layout(nv, nthreads)
     if edges is None:
         edges = np.zeros(2)
     parts = []
     for t in range(nthreads):
         parts.append(dict(
-            starts=np.ascontiguousarray(starts[t::nthreads]),
+            starts=dealt[t],
             hist=np.zeros(edges.shape[0] - 1 if mode == HIST else 1, dtype=np.int64),
             vals=np.empty(cap), idx=np.empty(cap, dtype=np.int64),
             cnt=np.zeros(2, dtype=np.int64)))

@@ -29,6 +29,7 @@ import numpy as np
 
 from .._validation import check_finite_array, check_int
 from .._version import __version__
+from ..recurrence import _parallel
 from ..recurrence.surrogates import check_seed
 from .point import STAT_COLUMNS, resolve_cache
 from .sweep_result import COLUMNS, SURROGATE_COLUMNS, WINDOW_COLUMNS, SweepResult
@@ -114,6 +115,13 @@ def be_nicer(nice: int) -> None:
         os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + nice))
     except OSError:   # not permitted here: run at the normal priority
         pass
+
+
+def _start_worker(nice: int) -> None:
+    """A sweep worker: ``nice`` steps nicer, and its RQA passes on its own thread (the workers
+    are already one per core)."""
+    be_nicer(nice)
+    _parallel.limit_threads(1)
 
 
 def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: ModelParams | None = None,
@@ -211,7 +219,7 @@ def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list
                 progress(done, total)
         return results
     with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
-                               initializer=be_nicer, initargs=(nice,)) as pool:
+                               initializer=_start_worker, initargs=(nice,)) as pool:
         futures = {pool.submit(run, i): i for i in range(total)}
         try:
             for fut in cf.as_completed(futures):

@@ -25,6 +25,8 @@ import math
 import os
 from typing import Callable, Sequence
 
+from ..recurrence import _parallel
+
 __all__ = ["run_points", "connect", "PointFailed", "CLUSTER_EXTRA", "batch_size"]
 
 CLUSTER_EXTRA = "pip install bearing-app[cluster]"
@@ -64,7 +66,12 @@ def batch_size(total: int, workers: int) -> int:
 
 
 def _run_batch(fn: Callable, batch: Sequence) -> list:
-    return [fn(item) for item in batch]
+    # the executor already runs a task per core: the RQA passes of one stay on its thread
+    old = _parallel.limit_threads(1)
+    try:
+        return [fn(item) for item in batch]
+    finally:
+        _parallel.limit_threads(old)
 
 
 def _as_executor(executor):
