@@ -13,7 +13,7 @@ tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cor
     and to the fixed point, against a plain numpy/scipy implementation (one surrogate at a
     time, a full argsort per round; same random start, same result) — target ≤ 20 ms.
 
-    .venv/bin/python benchmarks/windows.py [--repeat 3]
+    .venv/bin/python benchmarks/windows.py [--repeat 3] [--only iaaft]
 """
 
 from __future__ import annotations
@@ -96,11 +96,13 @@ def plain_iaaft(x, n_sur, seed, max_iter):
     xs, amp = np.sort(x), np.abs(fft.rfft(x))
     start = np.argsort(np.random.default_rng(seed).random((n_sur, n)), axis=1)
     out = np.empty((n_sur, n))
+    rounds = np.zeros(n_sur, dtype=np.int64)
     for i in range(n_sur):
         order = start[i]
         s = np.empty(n)
         s[order] = xs
         for _ in range(max_iter):
+            rounds[i] += 1
             spec = fft.rfft(s)
             spec = amp * np.exp(1j * np.angle(spec))
             new = np.argsort(fft.irfft(spec, n))
@@ -110,7 +112,7 @@ def plain_iaaft(x, n_sur, seed, max_iter):
                 break
             order = new
         out[i] = s
-    return out
+    return out, rounds
 
 
 def timed(fn, repeat):
@@ -128,9 +130,10 @@ def bench_iaaft(repeat):
     rows = []
     for max_iter in (SURROGATE_MAX_ITER, 1000):
         t_ours, s_ours = timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter), repeat)
-        t_peer, s_peer = timed(lambda: plain_iaaft(x, 19, 1, max_iter), max(1, repeat // 2))
+        t_peer, (s_peer, rounds) = timed(lambda: plain_iaaft(x, 19, 1, max_iter),
+                                         max(1, repeat // 2))
         rows.append((max_iter, min(t_ours), min(t_peer), spectrum_error(x, s_ours),
-                     bool(np.array_equal(s_ours, s_peer))))
+                     bool(np.array_equal(s_ours, s_peer)), rounds))
     return rows
 
 
@@ -143,6 +146,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="cold runs per variant (default 3)")
     ap.add_argument("--hits", type=int, default=20, help="cache-hit runs (default 20)")
+    ap.add_argument("--only", choices=("iaaft",), help="run only (f), the iAAFT part")
     args = ap.parse_args(argv)
     cores = os.cpu_count() or 1
     print(f"windows benchmark: {len(DEFAULT_GRID_UM)} × {len(DEFAULT_LAWS)} = "
@@ -151,6 +155,13 @@ def main(argv=None):
     warm_up()
     iaaft(np.sin(np.arange(100.0)), 2, seed=0, max_iter=2)
     print(f"  load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.only != "iaaft":
+        sweeps(args)
+    print_iaaft(max(3, args.repeat))
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+def sweeps(args):
     with tempfile.TemporaryDirectory(prefix="bearing-win-") as tmp_root:
         t1, _ = cold(args.repeat, 1, tmp_root)
         t8, store = cold(args.repeat, K, tmp_root)
@@ -180,11 +191,15 @@ def main(argv=None):
           f"{statistics.median(t_disk) * 1e3:.2f} ms   {verdict(min(t_disk), CACHE_TARGET_S)}")
     print(f"(e) K = {K} after K = 4     best {min(t8_after4):.3f} s   (interior windows 0–2 "
           f"reused; the runs are simulated again)")
-    for max_iter, t_ours, t_peer, err, same in bench_iaaft(max(3, args.repeat)):
+
+
+def print_iaaft(repeat):
+    for max_iter, t_ours, t_peer, err, same, rounds in bench_iaaft(repeat):
         print(f"(f) iAAFT 19 × 1520, max_iter {max_iter:4d}: {t_ours * 1e3:7.1f} ms vs plain "
               f"{t_peer * 1e3:7.1f} ms ({t_peer / t_ours:.1f}× faster), spectrum error "
               f"{err:.3f}, identical to the plain one: {same}   {verdict(t_ours, IAAFT_TARGET_S)}")
-    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        print(f"    rounds per surrogate: min {rounds.min()}, median {int(np.median(rounds))}, "
+              f"max {rounds.max()}, {rounds.sum()} in all")
 
 
 if __name__ == "__main__":
