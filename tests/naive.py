@@ -394,7 +394,8 @@ def eta_squared(groups):
 
 
 # ----------------------------------------------------------------------------------------------
-# iAAFT surrogates (Schreiber & Schmitz 1996), one surrogate at a time, full argsort each round.
+# iAAFT surrogates (Schreiber & Schmitz 1996), one surrogate at a time, full argsort each round
+# (a stable one: equal values are ranked by position).
 # ----------------------------------------------------------------------------------------------
 
 
@@ -412,7 +413,7 @@ def iaaft(x, n_surrogates, seed, max_iter):
         for _ in range(max_iter):
             spec = np.fft.rfft(s)
             spec = amp * np.exp(1j * np.angle(spec))
-            new = np.argsort(np.fft.irfft(spec, n))
+            new = np.argsort(np.fft.irfft(spec, n), kind="stable")
             s = np.empty(n)
             s[new] = xs
             if np.array_equal(new, order):

@@ -89,3 +89,35 @@ def test_bad_input(kw, fragment):
     with pytest.raises(ValueError) as e:
         ba.iaaft(args.pop("x"), args.pop("n_surrogates"), **args)
     assert fragment in str(e.value)
+
+
+def test_rank_order_is_the_stable_argsort_with_ties_zeros_and_near_ties():
+    """The rank-ordering kernel against NumPy's stable argsort on rows built to hit its edge
+    cases: exact ties, −0.0 beside +0.0, values a few ulps apart (equal high bits of the sort
+    key), denormals, and both signs."""
+    from bearing_app.recurrence.surrogates import _rank_order, _sort_keys
+    rng = np.random.default_rng(7)
+    n = 300
+    tiny = np.array([0.0, -0.0, 5e-324, -5e-324, 1e-310, -1e-310])
+    rows = [rng.standard_normal(n),
+            rng.choice(np.array([-1.5, -0.0, 0.0, 2.0, 3.25]), n),
+            1.0 + rng.integers(-40, 40, n) * np.finfo(float).eps,
+            -1.0 + rng.integers(-40, 40, n) * np.finfo(float).eps,
+            rng.choice(tiny, n),
+            np.where(rng.random(n) < 0.5, rng.standard_normal(n), 0.0)]
+    y = np.ascontiguousarray(rows)
+    m = y.shape[0]
+    xs = np.sort(rng.standard_normal(n))
+    shift = (n - 1).bit_length()
+    keys = np.empty((m, n))
+    _sort_keys(y, y.view(np.int64), shift, keys.view(np.int64))
+    keys.sort(axis=1)
+    order = np.tile(np.arange(n), (m, 1))
+    out = np.empty((m, n))
+    changed = np.empty(m, dtype=np.bool_)
+    _rank_order(keys.view(np.int64), y, shift, np.arange(m), order, xs, out, changed)
+    want = np.argsort(y, axis=1, kind="stable")
+    np.testing.assert_array_equal(order, want)
+    for i in range(m):
+        np.testing.assert_array_equal(out[i, want[i]], xs)
+    assert changed.all()

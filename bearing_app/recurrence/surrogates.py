@@ -8,19 +8,23 @@ structure.
 
 Algorithm, per surrogate: start from a random permutation of x; repeat (1) replace the Fourier
 amplitudes by those of x, keeping the phases, (2) rank-order: give the values of x the ranks of
-the result. Stop when the ranks no longer change (a fixed point) or after ``max_iter`` rounds;
-the surrogate returned is the rank-ordered series of the last round, so its values are always
-exactly those of x and only its spectrum carries the remaining error.
+the result (equal values ranked by position, a stable sort). Stop when the ranks no longer
+change (a fixed point) or after ``max_iter`` rounds; the surrogate returned is the rank-ordered
+series of the last round, so its values are always exactly those of x and only its spectrum
+carries the remaining error. Why no rule for cycles: a deterministic map of rank orders could
+end in a cycle that never reaches a fixed point, but none was seen (docs/rqa.md §5: 437
+surrogates of 22 windows of the default sweep, each to an exact fixed point in 33–1066
+rounds), so the rule stays Schreiber & Schmitz's; ``max_iter`` bounds the rounds either way.
 
-The surrogates are iterated in blocks of rows, one block per thread (scipy's FFT and the numba
-kernels release the GIL; rows are independent, so the split does not change a bit), each block
-as one array: one batched real FFT per round, and rows that have converged drop out. The
-rank-ordering re-sorts each row starting from the previous round's order: after the first
-rounds only a few ranks change per round, so an insertion sort over that nearly sorted row costs
-O(n + moves) instead of a full O(n log n) argsort. A row whose order moved a lot is sorted afresh
-until it settles, so the early rounds do not pay for a failed insertion sort first. Seeded
-through :class:`numpy.random.Generator`, so the same ``seed`` gives the same surrogates bit for
-bit.
+The surrogates are iterated in blocks of rows, one block per thread (scipy's FFT, NumPy's sort
+and the numba kernels release the GIL; rows are independent, so the split does not change a
+bit), each block as one array: one batched real FFT per round, and rows that have converged drop
+out. The rank-ordering is one SIMD sort of float64 keys per row: each value with the lowest
+mantissa bits replaced by its position, so the sorted keys carry the order and the positions in
+one array (NumPy's argsort of float64 is ≈ 3× slower); keys whose other bits are equal (values a
+few ulps apart) are then put in order of their values, so the order is exactly the stable
+argsort's. Seeded through :class:`numpy.random.Generator`, so the same ``seed`` gives the same
+surrogates bit for bit.
 """
 
 from __future__ import annotations
@@ -56,8 +60,8 @@ def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000,
     x : finite 1-D series, at least 4 values, not constant
     n_surrogates : S, 0 … 10 000 (0 gives an empty (0, n) array)
     seed : integer in [0, 2**63 − 1]; the same seed gives the same surrogates
-    max_iter : rounds of amplitude adjustment at most, 1 … 100 000 (a surrogate usually reaches
-        its fixed point in a few dozen rounds; one that has not is still value-exact)
+    max_iter : rounds of amplitude adjustment at most, 1 … 100 000 (a surrogate reaches its fixed
+        point in a few dozen to several hundred rounds; one that has not is still value-exact)
     threads : threads to iterate blocks of surrogates in, 1 … 64 (None: one per core, as
         :func:`~bearing_app.recurrence._parallel.get_threads`); the result does not depend on it.
         A caller that is itself one of several workers passes 1.
@@ -98,16 +102,20 @@ def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray
     from scipy import fft
 
     n = xs.shape[0]
+    shift = max(1, (n - 1).bit_length())       # low bits of a sort key that hold the position
     active = np.arange(out.shape[0])
-    resort = np.ones(out.shape[0], dtype=np.bool_)   # the row's order moved a lot last round
     changed = np.empty(out.shape[0], dtype=np.bool_)
+    keys = np.empty(out.shape)
     for _ in range(max_iter):
-        spec = fft.rfft(out[active], axis=1)
+        rows = out if active.size == out.shape[0] else out[active]
+        spec = fft.rfft(rows, axis=1)
         _adjust_amplitudes(spec, amp)
         y = fft.irfft(spec, n, axis=1)
-        # NumPy's argsort is SIMD-vectorised, ~3× numba's: rows to sort afresh are sorted here
-        full = np.argsort(y[resort[active]], axis=1)
-        _rank_order(y, active, order, xs, out, resort, full, changed)
+        k = keys[:active.size]
+        _sort_keys(y, y.view(np.int64), shift, k.view(np.int64))
+        # NumPy's SIMD sort (GIL released); on float64 it is ≈ 1.3× faster than on int64
+        k.sort(axis=1)
+        _rank_order(k.view(np.int64), y, shift, active, order, xs, out, changed)
         active = active[changed[:active.size]]
         if active.size == 0:
             break
@@ -127,71 +135,56 @@ def _adjust_amplitudes(spec, amp):
                 spec[i, j] = complex(v.real * f, v.imag * f)
 
 
-@numba.njit(int64(float64[::1], int64[::1], int64), cache=True, nogil=True)
-def _insertion_sort(z, o, budget):
-    """Sort ``z`` in place carrying ``o`` along; give up after ``budget`` moves (then ``z`` and
-    ``o`` are partly sorted and the caller sorts afresh). Returns the moves made."""
-    moves = 0
-    for j in range(1, z.shape[0]):
-        v = z[j]
-        oj = o[j]
-        k = j - 1
-        while k >= 0 and z[k] > v:
-            z[k + 1] = z[k]
-            o[k + 1] = o[k]
-            k -= 1
-            moves += 1
-        z[k + 1] = v
-        o[k + 1] = oj
-        if moves > budget:
-            break
-    return moves
+@numba.njit(numba.void(float64[:, ::1], int64[:, ::1], int64, int64[:, ::1]), cache=True,
+            nogil=True)
+def _sort_keys(y, bits, shift, keys):
+    """``keys[r, j]`` (the bits of a float64 sort key): ``y[r, j]`` with the lowest ``shift``
+    bits of its mantissa replaced by j. Sorted as floats, the keys follow the values except
+    within a run of keys whose other bits are equal (values within ≈ 2^(shift − 52) of each
+    other), and the low bits give the positions. ``bits`` is ``y`` viewed as int64. A finite
+    ``y`` gives a finite key (the exponent is untouched), and no two keys of a row are equal."""
+    low = (np.int64(1) << shift) - 1
+    for r in range(y.shape[0]):
+        for j in range(y.shape[1]):
+            b = 0 if y[r, j] == 0.0 else bits[r, j]    # −0.0 is +0.0, as a float sort has it
+            keys[r, j] = (b & ~low) | j
 
 
-@numba.njit(int64(int64[::1], int64[::1], int64[::1]), cache=True, nogil=True)
-def _take_order(o, new, pos):
-    """``o`` ← ``new``; returns Spearman's footrule between them, Σ|j − old position of new[j]|,
-    which bounds the inversions (an insertion sort's moves) within a factor 2 (Diaconis &
-    Graham 1977)."""
-    n = o.shape[0]
-    for j in range(n):
-        pos[o[j]] = j
-    footrule = 0
-    for j in range(n):
-        footrule += abs(j - pos[new[j]])
-        o[j] = new[j]
-    return footrule
-
-
-@numba.njit(numba.void(float64[:, ::1], int64[::1], int64[:, ::1], float64[::1], float64[:, ::1],
-                       boolean[::1], int64[:, ::1], boolean[::1]), cache=True, nogil=True)
-def _rank_order(y, active, order, xs, out, resort, full, changed):
-    """For the r-th active row i: ``order[i]`` ← argsort(y[r]), ``out[i]`` ← the sorted values
-    xs placed by that order, ``changed[r]`` ← whether the order moved. A row flagged
-    ``resort[i]`` takes the next row of ``full`` (its argsort); the others are sorted by an
-    insertion sort from their previous order, O(n + moves). ``resort[i]`` is then set for the
-    next round when the order moved by more than the insertion sort's budget."""
+@numba.njit(numba.void(int64[:, ::1], float64[:, ::1], int64, int64[::1], int64[:, ::1],
+                       float64[::1], float64[:, ::1], boolean[::1]), cache=True, nogil=True)
+def _rank_order(keys, y, shift, active, order, xs, out, changed):
+    """For the r-th active row i, given its keys (:func:`_sort_keys`) sorted as floats:
+    ``order[i]`` ← the stable argsort of ``y[r]`` (ties by position), ``out[i]`` ← the sorted
+    values xs placed by that order, ``changed[r]`` ← whether the order moved. A run of keys with
+    equal high bits (rare) is put in order of (value, position) by an insertion sort."""
     n = y.shape[1]
-    budget = 8 * n
-    z = np.empty(n)
-    pos = np.empty(n, dtype=np.int64)
-    f = 0
+    low = (np.int64(1) << shift) - 1
     for r in range(active.shape[0]):
         i = active[r]
+        k = keys[r]
+        yr = y[r]
+        start = 0
+        for j in range(1, n + 1):
+            if j < n and (k[j] & ~low) == (k[start] & ~low):
+                continue
+            for a in range(start + 1, j):          # a run of equal high bits: sort it
+                v = k[a]
+                pv = v & low
+                b = a - 1
+                while b >= start and (yr[k[b] & low] > yr[pv] or
+                                      (yr[k[b] & low] == yr[pv] and (k[b] & low) > pv)):
+                    k[b + 1] = k[b]
+                    b -= 1
+                k[b + 1] = v
+            start = j
         o = order[i]
-        if resort[i]:
-            moved = _take_order(o, full[f], pos)
-            f += 1
-        else:
-            for j in range(n):
-                z[j] = y[r, o[j]]
-            moved = _insertion_sort(z, o, budget)
-            if moved > budget:                     # rare: it moved more than the last round
-                moved = _take_order(o, np.argsort(y[r]), pos)
-        resort[i] = moved > budget
-        changed[r] = moved > 0
+        moved = 0
         for j in range(n):
-            out[i, o[j]] = xs[j]
+            p = k[j] & low
+            moved |= o[j] ^ p                      # branch-free: most positions move early on
+            o[j] = p
+            out[i, p] = xs[j]
+        changed[r] = moved != 0
 
 
 def spectrum_error(x, s) -> float:
