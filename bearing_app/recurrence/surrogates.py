@@ -110,7 +110,7 @@ def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray
         rows = out if active.size == out.shape[0] else out[active]
         spec = fft.rfft(rows, axis=1)
         _adjust_amplitudes(spec, amp)
-        y = fft.irfft(spec, n, axis=1)
+        y = fft.irfft(spec, n, axis=1, overwrite_x=True)   # spec is scratch: ≈ 10 % faster
         k = keys[:active.size]
         _sort_keys(y, y.view(np.int64), shift, k.view(np.int64))
         # NumPy's SIMD sort (GIL released); on float64 it is ≈ 1.3× faster than on int64
@@ -150,40 +150,46 @@ def _sort_keys(y, bits, shift, keys):
             keys[r, j] = (b & ~low) | j
 
 
+@numba.njit(numba.void(int64[::1], float64[::1], int64, int64, int64), cache=True, nogil=True)
+def _sort_run(k, y, lo, hi, low):
+    """Insertion-sort the keys ``k[lo:hi]`` (equal high bits) by (value ``y``, position)."""
+    for a in range(lo + 1, hi):
+        v = k[a]
+        pv = v & low
+        b = a - 1
+        while b >= lo and (y[k[b] & low] > y[pv] or (y[k[b] & low] == y[pv] and
+                                                      (k[b] & low) > pv)):
+            k[b + 1] = k[b]
+            b -= 1
+        k[b + 1] = v
+
+
 @numba.njit(numba.void(int64[:, ::1], float64[:, ::1], int64, int64[::1], int64[:, ::1],
                        float64[::1], float64[:, ::1], boolean[::1]), cache=True, nogil=True)
 def _rank_order(keys, y, shift, active, order, xs, out, changed):
     """For the r-th active row i, given its keys (:func:`_sort_keys`) sorted as floats:
     ``order[i]`` ← the stable argsort of ``y[r]`` (ties by position), ``out[i]`` ← the sorted
     values xs placed by that order, ``changed[r]`` ← whether the order moved. A run of keys with
-    equal high bits (rare) is put in order of (value, position) by an insertion sort."""
+    equal high bits (rare) is first put in order of (value, position)."""
     n = y.shape[1]
     low = (np.int64(1) << shift) - 1
     for r in range(active.shape[0]):
         i = active[r]
         k = keys[r]
-        yr = y[r]
-        start = 0
-        for j in range(1, n + 1):
-            if j < n and (k[j] & ~low) == (k[start] & ~low):
-                continue
-            for a in range(start + 1, j):          # a run of equal high bits: sort it
-                v = k[a]
-                pv = v & low
-                b = a - 1
-                while b >= start and (yr[k[b] & low] > yr[pv] or
-                                      (yr[k[b] & low] == yr[pv] and (k[b] & low) > pv)):
-                    k[b + 1] = k[b]
-                    b -= 1
-                k[b + 1] = v
-            start = j
         o = order[i]
+        row = out[i]
         moved = 0
+        done = 0                                   # k[:done] is in its final order
         for j in range(n):
+            if j >= done and j + 1 < n and (k[j + 1] & ~low) == (k[j] & ~low):
+                done = j + 2
+                while done < n and (k[done] & ~low) == (k[j] & ~low):
+                    done += 1
+                _sort_run(k, y[r], j, done, low)
             p = k[j] & low
             moved |= o[j] ^ p                      # branch-free: most positions move early on
             o[j] = p
-            out[i, p] = xs[j]
+            row[p] = xs[j]
         changed[r] = moved != 0
 
 
