@@ -11,7 +11,8 @@ tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cor
 (e) K = 8 cold after K = 4 on the same cache (the interior windows reused);
 (f) iAAFT, 19 surrogates of one 1520-sample window (42 µm, stepped), at the sweep's 100 rounds
     and to the fixed point, against a plain numpy/scipy implementation (one surrogate at a
-    time, a full argsort per round; same random start, same result) — target ≤ 20 ms.
+    time, a full argsort per round; same random start, same result) — target ≤ 20 ms; also on
+    one thread (a sweep's worker), and the rounds each surrogate took.
 
     .venv/bin/python benchmarks/windows.py [--repeat 3] [--only iaaft]
 """
@@ -125,14 +126,21 @@ def timed(fn, repeat):
 
 
 def bench_iaaft(repeat):
+    """Ours on all cores, ours on one thread (as a sweep's worker runs it) and the peer, timed
+    in turn so that a load spike on the shared machine hits all three alike."""
     p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
     x = np.asarray(simulate(p, SIM).ax)
     rows = []
     for max_iter in (SURROGATE_MAX_ITER, 1000):
-        t_ours, s_ours = timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter), repeat)
-        t_peer, (s_peer, rounds) = timed(lambda: plain_iaaft(x, 19, 1, max_iter),
-                                         max(1, repeat // 2))
-        rows.append((max_iter, min(t_ours), min(t_peer), spectrum_error(x, s_ours),
+        t_ours, t_one, t_peer = [], [], []
+        for k in range(repeat):
+            t_ours += timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter), 1)[0]
+            t_one += timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter, threads=1), 1)[0]
+            if k % 2 == 0:
+                t, (s_peer, rounds) = timed(lambda: plain_iaaft(x, 19, 1, max_iter), 1)
+                t_peer += t
+        s_ours = iaaft(x, 19, seed=1, max_iter=max_iter)
+        rows.append((max_iter, min(t_ours), min(t_one), min(t_peer), spectrum_error(x, s_ours),
                      bool(np.array_equal(s_ours, s_peer)), rounds))
     return rows
 
@@ -194,11 +202,12 @@ def sweeps(args):
 
 
 def print_iaaft(repeat):
-    for max_iter, t_ours, t_peer, err, same, rounds in bench_iaaft(repeat):
+    for max_iter, t_ours, t_one, t_peer, err, same, rounds in bench_iaaft(repeat):
         print(f"(f) iAAFT 19 × 1520, max_iter {max_iter:4d}: {t_ours * 1e3:7.1f} ms vs plain "
               f"{t_peer * 1e3:7.1f} ms ({t_peer / t_ours:.1f}× faster), spectrum error "
               f"{err:.3f}, identical to the plain one: {same}   {verdict(t_ours, IAAFT_TARGET_S)}")
-        print(f"    rounds per surrogate: min {rounds.min()}, median {int(np.median(rounds))}, "
+        print(f"    one thread: {t_one * 1e3:.1f} ms ({t_peer / t_one:.1f}× the plain one); "
+              f"rounds per surrogate: min {rounds.min()}, median {int(np.median(rounds))}, "
               f"max {rounds.max()}, {rounds.sum()} in all")
 
 
