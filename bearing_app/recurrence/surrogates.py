@@ -36,6 +36,7 @@ import numpy as np
 from numba import boolean, float64, int64
 
 from .._validation import check_finite_array, check_int
+from .._priority import checkpoint
 from ._parallel import get_threads, run
 from .settings import SURROGATE_SPECS
 
@@ -107,6 +108,7 @@ def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray
     changed = np.empty(out.shape[0], dtype=np.bool_)
     keys = np.empty(out.shape)
     for _ in range(max_iter):
+        checkpoint()    # a round is a piece of background work (bearing_app._priority)
         rows = out if active.size == out.shape[0] else out[active]
         spec = fft.rfft(rows, axis=1)
         _adjust_amplitudes(spec, amp)

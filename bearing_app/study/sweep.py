@@ -27,6 +27,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from .._priority import mark_background
 from .._validation import check_finite_array, check_int
 from .._version import __version__
 from ..recurrence import _parallel
@@ -119,9 +120,12 @@ def be_nicer(nice: int) -> None:
 
 def _start_worker(nice: int) -> None:
     """A sweep worker: ``nice`` steps nicer, and its RQA passes on its own thread (the workers
-    are already one per core)."""
+    are already one per core); nicer than its caller, it is background work (it pauses for
+    interactive points, :mod:`bearing_app._priority`)."""
     be_nicer(nice)
     _parallel.limit_threads(1)
+    if nice > 0:
+        mark_background()
 
 
 def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: ModelParams | None = None,
@@ -147,7 +151,10 @@ def sweep(ric_um: Iterable[float] = DEFAULT_GRID_UM, laws=DEFAULT_LAWS, base: Mo
     nice : 0–19; the worker threads run that much nicer than the caller, so a background sweep
         takes only the CPU that interactive work leaves (the app's sweep uses 10). Linux only,
         where each thread has its own niceness; elsewhere it is ignored. With ``workers=1``
-        the points run on one worker thread, so the calling thread keeps its priority.
+        the points run on one worker thread, so the calling thread keeps its priority. With
+        ``nice > 0`` the workers are background work: between the pieces of a point they
+        pause while an interactive point of any session computes and is drawn
+        (:mod:`bearing_app._priority`); the numbers are the same.
     windows : K ≥ 1 consecutive windows of ``sim.n_samples`` samples per point, after one
         transient (K·n_samples within SimConfig.n_samples' range); 1 is one window, as before
     surrogates : S ≥ 0 iAAFT surrogates per window, analysed like the window (0: none)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._fields import field_specs
+from .._priority import checkpoint
 from .._validation import check_int
 from .presets import WINDOWS_SPEC
 from ..dynamics.integrator import simulate
@@ -89,6 +90,8 @@ def window_points(tr, params: ModelParams, settings: RQASettings, bearing: Beari
     ax, contacts = np.asarray(tr.ax), np.asarray(tr.contacts)
     out = []
     for k in range(n_win):
+        if need[k]:
+            checkpoint()      # background work: an interactive point first
         valid = tr.success if n_win == 1 else tr.n_valid >= (k + 1) * n
         sl = slice(k * n, (k + 1) * n)
         out.append(None if not need[k] else
@@ -147,6 +150,7 @@ def _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got,
     """Simulate the whole run once and fill in the windows (and surrogates) not cached."""
     n_win, n = len(keys), sim.n_samples
     run = sim if n_win == 1 else sim.replace(n_samples=n_win * n)
+    checkpoint()
     tr = simulate(params, run)
     ax = np.asarray(tr.ax)
     fresh = window_points(tr, params, settings, bearing, n_win, [g is None for g in got])
@@ -174,6 +178,7 @@ def _surrogate_rqa(x, n_sur: int, seed: int, settings: RQASettings):
     # one thread: the sweep's workers already run in parallel, and they run nicer than the
     # page's event loop, which the shared thread pool's threads would not
     for i, s in enumerate(iaaft(x, n_sur, seed=seed, max_iter=SURROGATE_MAX_ITER, threads=1)):
+        checkpoint()
         try:
             res = rqa(s, settings=settings)
         except ValueError:        # an RQA that cannot be computed: NaN, as for the window

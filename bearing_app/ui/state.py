@@ -42,8 +42,8 @@ from ..recurrence.conventions import CONVENTIONS, METRICS
 from ..recurrence.thresholds import FixedRecurrenceRate
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..study.palette import PAPER_NINE  # the nine measures the paper plots (Figs. 5–8)
-from ..study.presets import DEFAULT, PAPER, Preset
-from ..study.presets import DEFAULT_GRID_UM, WINDOWS_SPEC
+from ..study.presets import DEFAULT, DEFAULT_GRID_UM, PAPER, WINDOWS_SPEC, Preset
+from .._priority import interactive
 from .background import SweepRunner
 from ..dynamics.units import OperatingPoint, to_model
 
@@ -255,7 +255,7 @@ class AppState(param.Parameterized):
         with self._point_lock:
             self._point_generation += 1
             gen = self._point_generation
-        with self._compute_lock:
+        with interactive(), self._compute_lock:    # background work waits meanwhile
             if gen != self._point_generation:
                 return  # a newer request is queued behind us; skip this stale one
             ric = self.ric_um

@@ -1,0 +1,100 @@
+"""Interactive work first: background threads pause while a point someone is looking at computes
+and is drawn (private).
+
+A niced thread only yields the CPU to threads of its own process group: the kernel's autogroups
+share the cores between groups (sessions) first, and the browser on the same machine is in a
+group of its own. So while the sweep's bands computed, a slider move's repaint in the browser
+waited for the CPU about twice as long as without them (benchmarks/RESULTS.md). Hence a gate,
+one per process and so shared by every session of a server:
+
+* :func:`interactive` — around the computation of a point a page shows (the app's slider path).
+  While one is in flight, and for :data:`HOLD_S` after the last one ended (the page still
+  receives and paints it), the gate is closed.
+* :func:`checkpoint` — called by background work between its pieces (a window's RQA, one
+  surrogate, one iAAFT round). In a thread marked by :func:`mark_background` it waits while the
+  gate is closed, at most :data:`MAX_WAIT_S` at one checkpoint, so the background never starves
+  for good; in any other thread it returns at once. A pause changes only when a piece runs,
+  never its numbers.
+
+No deadlock: interactive work never waits for the gate, and a background thread waits on it
+with a time limit only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+
+__all__ = ["interactive", "checkpoint", "mark_background", "Gate", "GATE"]
+
+#: The gate stays closed this long after the last interactive point ended: the page receives
+#: its two messages (the second ~0.1 s after the first) and paints them meanwhile.
+HOLD_S = 0.5
+#: A background piece waits at most this long at one checkpoint, however busy the pages are.
+MAX_WAIT_S = 2.0
+
+
+class Gate:
+    """Closed while interactive work runs and for ``hold_s`` after it (module docstring)."""
+
+    def __init__(self, hold_s: float = HOLD_S, max_wait_s: float = MAX_WAIT_S):
+        self.hold_s = hold_s
+        self.max_wait_s = max_wait_s
+        self._cond = threading.Condition()
+        self._active = 0
+        self._open_at = 0.0            # time.monotonic() at which the hold ends
+        self._local = threading.local()
+        #: Background waits so far and their total seconds (tests, benchmarks).
+        self.waits = 0
+        self.waited_s = 0.0
+
+    @contextlib.contextmanager
+    def interactive(self):
+        with self._cond:
+            self._active += 1
+        try:
+            yield
+        finally:
+            with self._cond:
+                self._active -= 1
+                self._open_at = max(self._open_at, time.monotonic() + self.hold_s)
+                self._cond.notify_all()
+
+    def closed(self) -> bool:
+        with self._cond:
+            return self._active > 0 or time.monotonic() < self._open_at
+
+    def mark_background(self) -> None:
+        """The calling thread's checkpoints wait while the gate is closed."""
+        self._local.background = True
+
+    def checkpoint(self) -> float:
+        """Wait while the gate is closed, if this is a background thread; the seconds waited."""
+        if not getattr(self._local, "background", False):
+            return 0.0
+        t0 = time.monotonic()
+        deadline = t0 + self.max_wait_s
+        with self._cond:
+            while True:
+                now = time.monotonic()
+                if now >= deadline:
+                    break
+                if self._active:
+                    self._cond.wait(deadline - now)
+                elif now < self._open_at:
+                    self._cond.wait(min(self._open_at, deadline) - now)
+                else:
+                    break
+            waited = time.monotonic() - t0
+            if waited > 0.001:
+                self.waits += 1
+                self.waited_s += waited
+        return waited
+
+
+#: The process's gate.
+GATE = Gate()
+interactive = GATE.interactive
+checkpoint = GATE.checkpoint
+mark_background = GATE.mark_background
