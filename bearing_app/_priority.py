@@ -1,11 +1,11 @@
 """Interactive work first: background threads pause while a point someone is looking at computes
 and is drawn (private).
 
-A niced thread only yields the CPU to threads of its own process group: the kernel's autogroups
-share the cores between groups (sessions) first, and the browser on the same machine is in a
-group of its own. So while the sweep's bands computed, a slider move's repaint in the browser
-waited for the CPU about twice as long as without them (benchmarks/RESULTS.md). Hence a gate,
-one per process and so shared by every session of a server:
+A niced thread yields the CPU only to threads of its own session: the kernel's autogroups share
+the cores between sessions first, and a browser on the same machine runs in a session of its
+own. Without a pause, a slider move's repaint in the browser waits for the CPU about twice as
+long while the sweep's bands compute (measured: benchmarks/RESULTS.md). Hence a gate, one per
+process and so shared by every session (page) of a server:
 
 * :func:`interactive` — around the computation of a point a page shows (the app's slider path).
   While one is in flight, and for :data:`HOLD_S` after the last one ended (the page still
