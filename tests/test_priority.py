@@ -122,3 +122,22 @@ def test_the_sweep_workers_are_background_and_a_pause_changes_no_number(monkeypa
             same = (np.array_equal(a, b, equal_nan=True) if a.dtype.kind == "f"
                     else np.array_equal(a, b))
             assert a.dtype == b.dtype and same, (table, k)
+
+
+def test_the_apps_map_workers_are_background_too(monkeypatch):
+    """The Maps section computes on its own pool: its workers pause for a slider move like the
+    sweep's, and keep their RQA passes on their own thread."""
+    from bearing_app.recurrence import _parallel
+    from bearing_app.ui import maps_state
+
+    seen = {}
+
+    def worker():
+        maps_state.start_worker(maps_state.MapState.NICE)
+        seen["background"] = getattr(_priority.GATE._local, "background", False)
+        seen["threads"] = _parallel.get_threads()
+
+    t = threading.Thread(target=worker)
+    t.start()
+    t.join()
+    assert seen == {"background": True, "threads": 1}

@@ -42,7 +42,7 @@ from ..dynamics.units import scales
 from .presets import DEFAULT_GRID_UM, DEFAULT_LAWS
 
 __all__ = ["sweep", "SweepResult", "DEFAULT_GRID_UM", "DEFAULT_LAWS", "COLUMNS", "point_params",
-           "be_nicer", "check_grid", "WINDOW_COLUMNS", "SURROGATE_COLUMNS"]
+           "be_nicer", "start_worker", "check_grid", "WINDOW_COLUMNS", "SURROGATE_COLUMNS"]
 
 # the per-window and surrogate tables share the sweep's cache entry under these prefixes
 _WIN, _SUR = "windows__", "surrogates__"
@@ -118,10 +118,11 @@ def be_nicer(nice: int) -> None:
         pass
 
 
-def _start_worker(nice: int) -> None:
-    """A sweep worker: ``nice`` steps nicer, and its RQA passes on its own thread (the workers
-    are already one per core); nicer than its caller, it is background work (it pauses for
-    interactive points, :mod:`bearing_app._priority`)."""
+def start_worker(nice: int) -> None:
+    """Initializer of a worker thread of a sweep (or of the app's maps): ``nice`` steps nicer,
+    and its RQA passes on its own thread (the workers are already one per core); nicer than
+    its caller, it is background work (it pauses for interactive points,
+    :mod:`bearing_app._priority`)."""
     be_nicer(nice)
     _parallel.limit_threads(1)
     if nice > 0:
@@ -226,7 +227,7 @@ def _run_all(run, total: int, workers: int, nice: int, progress, cancel) -> list
                 progress(done, total)
         return results
     with cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sweep",
-                               initializer=_start_worker, initargs=(nice,)) as pool:
+                               initializer=start_worker, initargs=(nice,)) as pool:
         futures = {pool.submit(run, i): i for i in range(total)}
         try:
             for fut in cf.as_completed(futures):

@@ -36,7 +36,7 @@ from ..dynamics.units import OperatingPoint
 from ..recurrence.measures import MEASURES
 from ..study.bifurcation import bifurcation
 from ..study.regime_map import regime_map
-from ..study.sweep import be_nicer
+from ..study.sweep import start_worker
 
 __all__ = ["MapState", "MAP_QUANTITIES", "QUANTITY_LABELS", "Cancelled"]
 
@@ -264,7 +264,7 @@ class MapState(param.Parameterized):
             return report
 
         pool = cf.ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="map",
-                                     initializer=be_nicer, initargs=(self.NICE,))
+                                     initializer=start_worker, initargs=(self.NICE,))
         try:
             res = regime_map(**m_args, executor=pool, progress=progress(0))
             bif = bifurcation(**b_args, executor=pool, progress=progress(n_map))
