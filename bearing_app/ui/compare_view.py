@@ -6,17 +6,22 @@ ranges, so do their phase portraits and their recurrence plots (a zoom in one zo
 the recurrence plots' shades are the same map of recurrent fraction to colour, shown once in a
 colour bar whose mapper both sides reference. The RQA table has A, B and B − A.
 
-Built when compare mode is first switched on (:class:`CompareView` is an empty column until
-then, with its data, in one message), and computed only while it is on: off, it costs the
-slider nothing. A side whose inputs did not change keeps its results (nothing is sent for it);
-when both changed they are computed at once in two threads (the kernels release the GIL),
-and published in one message.
+Served, the section is built hidden once the page has been still for a moment (no new point,
+no sweep running; :attr:`CompareView.IDLE_S`), with both sides computed and their data in one
+message, so the switch only shows it: building it then (~100 models) was most of the switch's
+time, mostly in the browser. Switched on before that, it is built then, the same way. Its
+sides follow the inputs only while it is on: off, it costs the slider nothing (nothing of it is
+sent on a move; hidden, the page does not lay it out). A side whose inputs did not change keeps
+its results (nothing is sent for it); when both changed they are computed at once in two
+threads (the kernels release the GIL), and published, with the switch's showing, in one
+message.
 """
 
 from __future__ import annotations
 
 import math
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import panel as pn
@@ -32,6 +37,10 @@ from .teach_state import TeachState, compute_side, side_inputs
 __all__ = ["CompareView", "compare_table_html"]
 
 W = pn.widgets
+
+# "" removes a property the browser has from before (BokehJS sets styles, never clears them)
+_SHOWN = {"min-width": "0", "height": "", "overflow": "", "visibility": ""}
+_HIDDEN = {**_SHOWN, "height": "0px", "overflow": "hidden", "visibility": "hidden"}
 
 
 def compare_table_html(a, b) -> str:
@@ -89,6 +98,11 @@ class CompareView(pn.viewable.Viewer):
 
     RP_SIZE = 380
 
+    #: Served, the section is built hidden, with both sides' data, once the page has been
+    #: still this long (no new point, no input moved, no sweep running); the switch then
+    #: shows it instead of building it. Longer than the gaps between a user's slider moves.
+    IDLE_S = 3.0
+
     def __init__(self, app, teach: TeachState, page: Page, **params):
         super().__init__(**params)
         self.app, self.teach, self._page = app, teach, page
@@ -97,25 +111,86 @@ class CompareView(pn.viewable.Viewer):
         self.published = 0                 # comparisons shown (tests, benchmarks)
         self._shown: dict = {}             # side → (inputs, results) shown
         self._gen = 0
+        self._building = False
+        self._idle: tuple | None = None    # (periodic callback, last activity, since)
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(3, thread_name_prefix="compare")
         # min-width 0 here and on the sides' row: Panel gives a row the sum of its children's
         # minimum widths (two fixed recurrence plots, 820 px), wider than the main area at
         # 1024 px, so the sides could not wrap and the section scrolled sideways
-        self._layout = pn.Column(sizing_mode="stretch_width", visible=False,
-                                 styles={"min-width": "0"})
+        self._layout = pn.Column(sizing_mode="stretch_width", visible=False, styles=_SHOWN)
         shared = [n for n in app.SWEEP_INPUTS if n not in app.BAND_INPUTS]
         app.param.watch(self._on_inputs, shared)
         teach.param.watch(self._on_inputs, ["ric_a", "damping_a", "ric_b", "damping_b"])
         teach.param.watch(self._on_toggle, ["compare"])
         if teach.compare:
             self._on_toggle()
+        elif page.served:
+            # onload callbacks may run in Panel's thread pool: the timer is set on the loop
+            pn.state.onload(lambda: page.dispatch(self._watch_idle))
 
     def __panel__(self):
         return self._layout
 
+    # --- building ahead, while the page is still --------------------------------------------------
+    def _watch_idle(self) -> None:
+        cb = self._page.doc.add_periodic_callback(self._idle_tick, 500)
+        self._idle = (cb, None, time.monotonic())
+
+    def _activity(self) -> tuple:
+        a = self.app
+        return (a.ric_um, a.trajectory, a.rp, a.sweep_result, a.sweep_running,
+                a.sweep_bands_pending)
+
+    def _idle_tick(self) -> None:
+        """Every 0.5 s until built: build once nothing has changed for :attr:`IDLE_S`. Read
+        on the session's loop, so no watcher is added to the slider's path."""
+        cb, last, since = self._idle
+        now, seen = time.monotonic(), self._activity()
+        if self.sides or self._building or self.teach.compare or self._page.closed:
+            self._stop_idle()
+        elif seen != last or self.app.sweep_running or self.app.sweep_bands_pending:
+            self._idle = (cb, seen, now)
+        elif now - since >= self.IDLE_S:
+            self._stop_idle()
+            self._start_build()
+
+    def _stop_idle(self) -> None:
+        if self._idle is not None:
+            cb, self._idle = self._idle[0], None
+            if not self._page.closed:
+                self._page.doc.remove_periodic_callback(cb)
+
     # --- building -------------------------------------------------------------------------------
-    def _build(self) -> None:
+    def _start_build(self) -> None:
+        """Build the section and compute both sides in the pool (the figures are made while
+        the points compute), and put them in the page in one message: shown if compare mode
+        is on by then, hidden otherwise."""
+        self._building = True
+        with self._lock:
+            self._gen += 1
+            gen = self._gen
+
+        def work():
+            results = self._pool.submit(self._compute, gen)
+            sides, objects = self._build()
+            results = results.result()
+            for k, side in sides.items():      # the images, off the page's event loop
+                side.prerender(results[k][1])
+            self._page.dispatch(lambda: self._attach(sides, objects, results))
+        self._pool.submit(work)
+
+    def _attach(self, sides: dict, objects: list, results: dict) -> None:
+        with self._page.update():
+            self.sides = sides
+            self._layout.objects = objects
+            self._show(results)
+            self._display(self.teach.compare)
+        self._building = False
+        if self.teach.compare:
+            self.refresh()               # an input may have moved while it was built
+
+    def _build(self) -> tuple[dict, list]:
         t = self.teach
         a, b = (_Side(n, self.RP_SIZE) for n in ("A", "B"))
         # one set of ranges per kind of figure: equal axes, and a zoom in one is a zoom in both
@@ -129,7 +204,6 @@ class CompareView(pn.viewable.Viewer):
             side.rp.fig.add_layout(ColorBar(color_mapper=mapper, width=10, title="recurrent fraction",
                                             title_text_font_size="11px",
                                             major_label_text_font_size="11px"), "right")
-        self.sides = {"A": a, "B": b}
         self.table = Div(text=compare_table_html(None, None), sizing_mode="stretch_width",
                          height=80, styles={"overflow-x": "auto"})
         page = self._page
@@ -147,7 +221,7 @@ class CompareView(pn.viewable.Viewer):
                              page.pane(side.phase.fig), sizing_mode="stretch_width",
                              styles={"min-width": "480px", "flex": "1 1 480px"})
 
-        self._layout.objects = [
+        return {"A": a, "B": b}, [
             heading("Compare A and B"),
             text("Same axes and colour scale; every setting but each side's RIC and damping "
                  "is shared.", styles=NOTE),
@@ -157,24 +231,14 @@ class CompareView(pn.viewable.Viewer):
 
     # --- computing ------------------------------------------------------------------------------
     def _on_toggle(self, *events) -> None:
-        on = self.teach.compare
-        if on and not self.sides:
-            # the first time: the figures go to the page with their data, in one message (an
-            # empty layout first would cost the browser a layout and a paint more)
-            with self._lock:
-                self._gen += 1
-                gen = self._gen
-            results = self._pool.submit(self._compute, gen)    # computed while it is built
-
-            def first():
-                self._build()
-                self._show(results.result())
-                self._layout.visible = True
-            self._page.run(first)    # a control's watcher may run off the session's loop
-            return
-        self._page.run(lambda: setattr(self._layout, "visible", on))
-        if on:
-            self.refresh()
+        if not self.sides:
+            if self.teach.compare and not self._building:
+                self._start_build()
+            return                  # being built: shown when it is in the page
+        if self.teach.compare:
+            self.refresh()          # shown with the changed sides' data, in one message
+        else:
+            self._page.run(lambda: self._display(False))
 
     def _on_inputs(self, *events) -> None:
         if self.teach.compare:
@@ -182,7 +246,10 @@ class CompareView(pn.viewable.Viewer):
 
     def refresh(self) -> None:
         """Compute the sides whose inputs changed (both at once, B in a second thread) and
-        publish them together, unless a newer request came in meanwhile."""
+        publish them together, unless a newer request came in meanwhile. Not before it is
+        built (its build computes both and calls this once it is in the page)."""
+        if not self.sides:
+            return
         with self._lock:
             self._gen += 1
             gen = self._gen
@@ -225,6 +292,12 @@ class CompareView(pn.viewable.Viewer):
             return
         with self._page.update():
             self._show(results)
+            self._display(self.teach.compare)
+
+    def _display(self, on: bool) -> None:
+        # hidden by its style, not by ``visible`` (display: none): laid out and drawn while
+        # hidden, showing it costs the browser a repaint instead of laying out six figures
+        self._layout.param.update(visible=True, styles=_SHOWN if on else _HIDDEN)
 
     def _show(self, results: dict) -> None:
         for k, side in self.sides.items():
@@ -235,6 +308,7 @@ class CompareView(pn.viewable.Viewer):
         self.published += 1
 
     def close(self) -> None:
+        self._stop_idle()
         with self._lock:
             self._gen += 1
         self._pool.shutdown(wait=False, cancel_futures=True)
