@@ -12,9 +12,9 @@
    animation frames), and from a move of A's RIC slider to A repainted (B's results are kept
    and not sent again); against the app's own RIC slider update (release → trace and RP
    painted) in the same run. The page is first left still until the section is built ahead
-   (hidden), the slider is moved again with it in the page, and then the switch is clicked;
-   then a new page is clicked as soon as its sweep is drawn (the section not yet built
-   ahead: built on the click).
+   (hidden; up to 20 s), then the slider is moved (with it in the page) and the switch is
+   clicked; then a new page is clicked as soon as its sweep is drawn (the section not yet
+   built ahead: built on the click).
 
 The peer is ``benchmarks/peer_app.py`` (one slider, one line), measured as in
 ``benchmarks/app_latency.py``: its update rate is 1000 / its median slider latency.
@@ -226,16 +226,17 @@ def main(argv=None):
                 wait_for_page(page)
                 wait_for_sweep(page)
                 next_paint(page)
+                out["work_built"] = work = _Work(page, srv.proc.pid)
+                work.start()
+                out["built_after_s"] = _built_ahead(page)   # the page left still
+                next_paint(page)
+                work.stop()
                 out["work"] = work = _Work(page, srv.proc.pid)
                 out["slider"], _ = _moves(page, args.moves, ["trace", "rp"], details=False,
                                           work=work)
                 if not args.no_play:
                     out["play_max"] = _play(page, args.seconds, 12)
                     out["play_4"] = _play(page, args.seconds, 4)
-                out["built_after_s"] = _built_ahead(page)
-                out["work_built"] = work = _Work(page, srv.proc.pid)
-                out["slider_built"], _ = _moves(page, args.moves, ["trace", "rp"],
-                                                details=False, work=work)
                 time.sleep(1.0)
                 out["work_click"] = work = _Work(page, srv.proc.pid)
                 out["compare_first"], out["compare_updates"] = _compare(page, args.moves, work)
@@ -268,10 +269,9 @@ def _report(out: dict, frame: dict, args) -> None:
     print(f"app RIC slider release → trace + RP repainted: {_stats(out['slider'])}")
     print(f"  CPU per move, median: {out['work'].summary()}")
     built = out["built_after_s"]
-    print("compare section built ahead: " + ("no (not within 20 s of the slider's last move)"
-          if built is None else f"in the page {built:.1f} s after the slider's last move"))
-    print(f"app RIC slider, compare section in the page (hidden): {_stats(out['slider_built'])}")
-    print(f"  CPU per move, median: {out['work_built'].summary()}")
+    print("compare section built ahead: " + ("no (not within 20 s of the sweep's curves)"
+          if built is None else f"in the page {built:.1f} s after the sweep's curves; the page's "
+          f"work meanwhile: {out['work_built'].summary()}"))
     first = out["compare_first"]
     print(f"compare: click → both sides painted (first paint) {first:.0f} ms = "
           f"{first / slider:.2f}× the slider's update   (target ≤ 1.5×)")

@@ -221,6 +221,32 @@ def test_compare_mode_computes_only_while_on():
     app.close()
 
 
+def test_compare_mode_is_built_ahead_hidden_once_the_page_is_still():
+    from bearing_app.ui.app import BearingApp
+
+    app = BearingApp(two_point_state(), sync_url=False)
+    view = app.teach.compare
+    long_ago = time.monotonic() - view.IDLE_S - 1.0
+    view._idle = (None, view._activity(), long_ago)
+    app.state.ric_um = 5.0                 # a new point: the page is not still
+    view._idle_tick()
+    assert not view.sides and view._idle[2] > long_ago
+    view._idle = (None, view._activity(), long_ago)
+    view._idle_tick()                      # still for longer than IDLE_S: built, hidden
+    _wait(lambda: view.published >= 1)
+    assert view._idle is None and view.sides and not app.teach.teach.compare
+    assert view._layout.styles["visibility"] == "hidden" and view._layout.styles["height"] == "0px"
+    assert "15 µm" in view.sides["A"].caption.text and "42 µm" in view.sides["B"].caption.text
+    shown, n = dict(view._shown), view.published
+    app.teach.teach.compare = True         # the switch shows it: nothing computed again
+    _wait(lambda: view.published > n)
+    assert view._layout.styles["visibility"] == "" and view._layout.styles["height"] == ""
+    assert all(view._shown[k] is shown[k] for k in "AB")
+    app.teach.teach.compare = False
+    assert view._layout.styles["visibility"] == "hidden"
+    app.close()
+
+
 def _wait(cond, timeout=30.0):
     deadline = time.monotonic() + timeout
     while not cond():

@@ -6,15 +6,16 @@ ranges, so do their phase portraits and their recurrence plots (a zoom in one zo
 the recurrence plots' shades are the same map of recurrent fraction to colour, shown once in a
 colour bar whose mapper both sides reference. The RQA table has A, B and B − A.
 
-Served, the section is built hidden once the page has been still for a moment (no new point,
-no sweep running; :attr:`CompareView.IDLE_S`), with both sides computed and their data in one
-message, so the switch only shows it: building it then (~100 models) was most of the switch's
-time, mostly in the browser. Switched on before that, it is built then, the same way. Its
-sides follow the inputs only while it is on: off, it costs the slider nothing (nothing of it is
-sent on a move; hidden, the page does not lay it out). A side whose inputs did not change keeps
-its results (nothing is sent for it); when both changed they are computed at once in two
-threads (the kernels release the GIL), and published, with the switch's showing, in one
-message.
+Served, the section is built hidden once the server has been still for a moment (no new
+point, no sweep running; :attr:`CompareView.IDLE_S`), with both sides computed and their data
+in one message, so the switch only shows it: building it (~100 models, six figures for the
+browser to lay out) would be most of the switch's time. Hidden by its style (no height, not
+visible), it is laid out and drawn once, ahead; switched on before that, it is built then, the
+same way. Its sides follow the inputs only while it is on: off, it costs the slider nothing
+(nothing of it is sent on a move, and it is an item of the page of its own, which a move does
+not lay out again). A side whose inputs did not change keeps its results (nothing is sent for
+it); when both changed they are computed at once in two threads (the kernels release the GIL),
+and published, with the switch's showing, in one message.
 """
 
 from __future__ import annotations
@@ -98,10 +99,13 @@ class CompareView(pn.viewable.Viewer):
 
     RP_SIZE = 380
 
-    #: Served, the section is built hidden, with both sides' data, once the page has been
+    #: Served, the section is built hidden, with both sides' data, once the server has been
     #: still this long (no new point, no input moved, no sweep running); the switch then
-    #: shows it instead of building it. Longer than the gaps between a user's slider moves.
-    IDLE_S = 3.0
+    #: shows it instead of building it. Its arrival costs the browser ~0.6 s of work, which a
+    #: slider move arriving meanwhile waits for: 5 s is more than a loaded machine's browser
+    #: takes to draw the sweep's result after the server is done with it, so the section does
+    #: not land on the first move after the sweep.
+    IDLE_S = 5.0
 
     def __init__(self, app, teach: TeachState, page: Page, **params):
         super().__init__(**params)
@@ -158,7 +162,7 @@ class CompareView(pn.viewable.Viewer):
     def _stop_idle(self) -> None:
         if self._idle is not None:
             cb, self._idle = self._idle[0], None
-            if not self._page.closed:
+            if cb is not None and self._page.served and not self._page.closed:
                 self._page.doc.remove_periodic_callback(cb)
 
     # --- building -------------------------------------------------------------------------------
