@@ -103,13 +103,13 @@ _BUILT_AHEAD_JS = ("() => [...Bokeh.documents[0].all_models].filter(m => m.type 
 def test_compare_shows_both_sides_on_equal_axes_and_colour_scale(page, server):
     _open(page, server.url)
     # left still, the page gets the section ahead, hidden: none of it shows or takes room
-    caption = _text(page, r"RIC [\d.]+ µm \(")
-    y0 = caption.bounding_box()["y"]
+    below = page.get_by_text("RQA of this point")
+    y0 = below.bounding_box()["y"]
     page.wait_for_function(_BUILT_AHEAD_JS, timeout=120_000)
     time.sleep(1.0)
     assert not page.get_by_text("Compare A and B").is_visible()
     assert not page.get_by_text("B · RIC 42 µm", exact=False).is_visible()
-    assert caption.bounding_box()["y"] == y0
+    assert below.bounding_box()["y"] == y0
     _shot(page, "compare-built-ahead-off", 1600, 1000)
     _shot(page, "compare-built-ahead-off", 1024, 768)
     checkbox(page, "Compare A/B").click()
