@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+import traceback
 from concurrent.futures import ThreadPoolExecutor
 
 import panel as pn
@@ -176,11 +177,16 @@ class CompareView(pn.viewable.Viewer):
             gen = self._gen
 
         def work():
-            results = self._pool.submit(self._compute, gen)
-            sides, objects = self._build()
-            results = results.result()
-            for k, side in sides.items():      # the images, off the page's event loop
-                side.prerender(results[k][1])
+            try:
+                results = self._pool.submit(self._compute, gen)
+                sides, objects = self._build()
+                results = results.result()
+                for k, side in sides.items():      # the images, off the page's event loop
+                    side.prerender(results[k][1])
+            except Exception:  # noqa: BLE001 - said in the log; the next switch tries again
+                traceback.print_exc()
+                self._building = False
+                return
             self._page.dispatch(lambda: self._attach(sides, objects, results))
         self._pool.submit(work)
 
