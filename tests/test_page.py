@@ -65,3 +65,16 @@ def test_run_from_another_thread_waits_for_the_loop_and_sends_one_message():
     doc.ticks.pop()()                                 # the loop's next tick
     assert [d.text for d in divs] == ["b", "c"]
     assert updates == [2]                             # both in one update: one message
+
+
+def test_open_pages_counts_served_pages_until_each_is_gone_once():
+    before = Page.open_pages()
+    _, first = _served_page()
+    _, second = _served_page()
+    Page(None)                        # not served (a notebook, a test): not counted
+    assert Page.open_pages() == before + 2
+    first.close()
+    first.close()                     # found gone twice: counted once
+    assert Page.open_pages() == before + 1
+    second.close()
+    assert Page.open_pages() == before

@@ -224,6 +224,8 @@ def test_compare_mode_computes_only_while_on():
 def test_compare_mode_is_built_ahead_hidden_once_the_page_is_still():
     from bearing_app.ui.app import BearingApp
 
+    from bearing_app.ui._page import Page
+
     app = BearingApp(two_point_state(), sync_url=False)
     view = app.teach.compare
     long_ago = time.monotonic() - view.IDLE_S - 1.0
@@ -231,6 +233,15 @@ def test_compare_mode_is_built_ahead_hidden_once_the_page_is_still():
     app.state.ric_um = 5.0                 # a new point: the page is not still
     view._idle_tick()
     assert not view.sides and view._idle[2] > long_ago
+    # a class on the server: no page builds it ahead (each would stall everyone's slider)
+    open_before = Page._open
+    Page._open = view.AHEAD_MAX_PAGES + 1
+    try:
+        view._idle = (None, view._activity(), long_ago)
+        view._idle_tick()
+        assert not view.sides and view._idle[2] > long_ago
+    finally:
+        Page._open = open_before
     view._idle = (None, view._activity(), long_ago)
     view._idle_tick()                      # still for longer than IDLE_S: built, hidden
     _wait(lambda: view.published >= 1)

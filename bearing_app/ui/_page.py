@@ -37,9 +37,15 @@ class Page:
     #: (maxima over 300) and 285–305.
     DETAIL_DELAY_MS = 100
 
+    _open = 0                         # served pages of this process not yet gone
+    _open_lock = threading.Lock()
+
     def __init__(self, doc=None):
         self.doc = doc
         self.closed = False           # the page is gone: nothing is sent any more
+        if self.served:
+            with Page._open_lock:
+                Page._open += 1
         self.on_close: list = []      # called once when the page is found gone
         self._seen_connection = False
         self._bokeh_panes: list = []
@@ -49,6 +55,11 @@ class Page:
         # the session's event loop runs here: built with the session, and every dispatched
         # callback runs there (see :meth:`run`)
         self._loop_thread = threading.get_ident()
+
+    @staticmethod
+    def open_pages() -> int:
+        """Served pages of this server process that are still open."""
+        return Page._open
 
     @property
     def served(self) -> bool:
@@ -110,6 +121,9 @@ class Page:
         if self.closed:
             return
         self.closed = True
+        if self.served:
+            with Page._open_lock:
+                Page._open -= 1
         with self._deferred_lock:
             self._deferred = []
         for fn in self.on_close:

@@ -107,6 +107,10 @@ class CompareView(pn.viewable.Viewer):
     #: takes to draw the sweep's result after the server is done with it, so the section does
     #: not land on the first move after the sweep.
     IDLE_S = 5.0
+    #: ... and only while the server has at most this many pages open: building it ahead costs
+    #: the server ~0.4 s of its event loop per page, which a class of 20 that opened the app
+    #: at once would pay 20 times, each a stall of everyone's slider; there a switch builds it.
+    AHEAD_MAX_PAGES = 4
 
     def __init__(self, app, teach: TeachState, page: Page, **params):
         super().__init__(**params)
@@ -154,7 +158,8 @@ class CompareView(pn.viewable.Viewer):
         now, seen = time.monotonic(), self._activity()
         if self.sides or self._building or self.teach.compare or self._page.closed:
             self._stop_idle()
-        elif seen != last or self.app.sweep_running or self.app.sweep_bands_pending:
+        elif (seen != last or self.app.sweep_running or self.app.sweep_bands_pending
+              or Page.open_pages() > self.AHEAD_MAX_PAGES):
             self._idle = (cb, seen, now)
         elif now - since >= self.IDLE_S:
             self._stop_idle()
