@@ -221,6 +221,34 @@ def test_compare_mode_computes_only_while_on():
     app.close()
 
 
+def test_unlinked_b_keeps_its_settings_while_a_follows_the_controls():
+    """Unlinked, B keeps the app's settings of that moment: a changed τ recomputes A only,
+    the section names what differs, and B follows again once linked."""
+    from bearing_app.ui.app import BearingApp
+
+    app = BearingApp(two_point_state(), sync_url=False)
+    view = app.teach.compare
+    app.teach.teach.compare = True
+    _wait(lambda: view.published >= 1)
+    assert "every setting but each side's RIC and damping is shared" in view.links.text
+    tau0 = app.state.tau
+    view.unlink.value = True
+    assert app.teach.teach.b_settings is not None
+    b_before, n = view._shown["B"], view.published
+    app.state.tau = tau0 + 3
+    _wait(lambda: view.published > n and view._shown["A"][0][2].tau == tau0 + 3)
+    assert view._shown["B"] is b_before and view._shown["B"][0][2].tau == tau0
+    assert view._shown["B"][1]["point"].settings.tau == tau0
+    assert f"τ [samples]: {tau0 + 3} → {tau0}" in view.links.text   # A → B
+    assert "B is unlinked" in view.links.text
+    n = view.published
+    view.unlink.value = False              # linked again: B takes the app's settings
+    _wait(lambda: view.published > n)
+    assert view._shown["B"][0][2].tau == tau0 + 3 and app.teach.teach.b_settings is None
+    assert "is shared" in view.links.text
+    app.close()
+
+
 def test_compare_mode_is_built_ahead_hidden_once_the_page_is_still():
     from bearing_app.ui.app import BearingApp
 

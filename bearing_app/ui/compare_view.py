@@ -30,11 +30,11 @@ import panel as pn
 from bokeh.models import ColorBar, Div, LinearColorMapper
 
 from . import captions as cap
-from ._page import NOTE, Page, heading, text
+from ._page import NOTE, Page, heading
 from .figures import PhaseFigure, TraceFigure
 from .input_widgets import slider_with_input
 from .rp_figure import _RP_PALETTE, RecurrenceFigure
-from .teach_state import TeachState, compute_side, side_inputs
+from .teach_state import TeachState, compute_side, differences, settings_of, side_inputs
 
 __all__ = ["CompareView", "compare_table_html"]
 
@@ -221,6 +221,10 @@ class CompareView(pn.viewable.Viewer):
                                             major_label_text_font_size="11px"), "right")
         self.table = Div(text=compare_table_html(None, None), sizing_mode="stretch_width",
                          height=80, styles={"overflow-x": "auto"})
+        self.links = Div(text=self._links_text(), styles=NOTE, sizing_mode="stretch_width")
+        self.unlink = W.Checkbox(label="Unlink B: B keeps the other settings it has now",
+                                 value=t.b_settings is not None, margin=(0, 10))
+        self.unlink.param.watch(self._on_unlink, "value")
         page = self._page
 
         def column(side: _Side, which: str):
@@ -237,12 +241,40 @@ class CompareView(pn.viewable.Viewer):
                              styles={"min-width": "480px", "flex": "1 1 480px"})
 
         return {"A": a, "B": b}, [
-            heading("Compare A and B"),
-            text("Same axes and colour scale; every setting but each side's RIC and damping "
-                 "is shared.", styles=NOTE),
+            heading("Compare A and B"), page.pane(self.links, margin=(0, 10)), self.unlink,
             pn.Row(column(a, "a"), column(b, "b"), sizing_mode="stretch_width",
                    styles={"flex-wrap": "wrap", "min-width": "0"}),
             heading("RQA of A and B", 4), page.pane(self.table, margin=(0, 10))]
+
+    # --- B's own settings -------------------------------------------------------------------
+    def _on_unlink(self, event) -> None:
+        """Unlinked, B keeps a copy of the app's settings of this moment (A follows the
+        controls); linked again, B shares them. Settings that cannot make a point (a refused
+        input) cannot be kept: the box stays unticked."""
+        if event.new:
+            try:
+                self.teach.b_settings = settings_of(self.app)
+            except ValueError:
+                self.unlink.value = False
+                return
+        else:
+            self.teach.b_settings = None
+        self.refresh()
+
+    def _links_text(self) -> str:
+        if self.teach.b_settings is None:
+            return "Same axes and colour scale; every setting but each side's RIC and damping " \
+                   "is shared."
+        try:
+            diff = differences(settings_of(self.app), self.teach.b_settings)
+        except ValueError:                 # a refused input: A has no settings to compare
+            diff = []
+        return ("Same axes and colour scale. B is unlinked: it keeps the settings it had then"
+                + (", which differ from A's (A → B) in: " + "; ".join(diff) if diff
+                   else "; none differs from A's yet") + ".")
+
+    def _settings(self, side: str):
+        return self.teach.b_settings if side == "B" else None
 
     # --- computing ------------------------------------------------------------------------------
     def _on_toggle(self, *events) -> None:
@@ -276,17 +308,17 @@ class CompareView(pn.viewable.Viewer):
         keys = {}
         for k in ("A", "B"):
             try:
-                keys[k] = side_inputs(self.app, *self.teach.side(k.lower()))
+                keys[k] = side_inputs(self.app, *self.teach.side(k.lower()), self._settings(k))
             except ValueError:
                 keys[k] = None
         todo = [k for k in ("A", "B")
                 if keys[k] is None or self._shown.get(k, (None,))[0] != keys[k]]
-        other = (self._pool.submit(compute_side, self.app, *self.teach.side(todo[1].lower()))
-                 if len(todo) == 2 else None)
+        other = (self._pool.submit(compute_side, self.app, *self.teach.side(todo[1].lower()),
+                                   self._settings(todo[1])) if len(todo) == 2 else None)
         out = {k: self._shown[k] for k in ("A", "B") if k not in todo}
         if todo:
             out[todo[0]] = (keys[todo[0]], compute_side(self.app, *self.teach.side(
-                todo[0].lower())))
+                todo[0].lower()), self._settings(todo[0])))
         if other is not None:
             out[todo[1]] = (keys[todo[1]], other.result())
         return out
@@ -319,6 +351,7 @@ class CompareView(pn.viewable.Viewer):
             if results[k] is not self._shown.get(k):
                 side.show(results[k][1], self.app.bearing)
         self._shown = dict(results)
+        self.links.text = self._links_text()
         self.table.text = compare_table_html(results["A"][1]["point"], results["B"][1]["point"])
         self.published += 1
 

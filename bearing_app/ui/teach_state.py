@@ -12,7 +12,9 @@ range and says so in :attr:`TeachState.input_error`. Ranges come from the core's
   :class:`.player.Player`. Whether it is playing is not part of a link (a shared link does not
   start an animation).
 * **Compare** — :attr:`~TeachState.compare` and each side's RIC and damping law; every other
-  setting is the app's, shared by both sides (:func:`side_inputs`).
+  setting is the app's, shared by both sides (:func:`side_inputs`), unless B is unlinked: then
+  B keeps the settings the app had at that moment (:attr:`~TeachState.b_settings`) while A
+  follows the controls, and the section says where the two differ (:func:`differences`).
 * **Lessons** — :attr:`~TeachState.lesson` names one of :data:`.lessons.LESSONS`; choosing one
   sets the app to its state (:func:`.lessons.apply_lesson`).
 * **Projector** — larger fonts, thicker lines, plain-language labels (:mod:`.projector`).
@@ -20,14 +22,17 @@ range and says so in :attr:`TeachState.input_error`. Ranges come from the core's
 
 from __future__ import annotations
 
+import dataclasses
+
 import param
 
-from ..dynamics.params import field_specs
+from ..dynamics.params import SimConfig, field_specs
 from ..dynamics.units import OperatingPoint
+from ..recurrence.settings import RQASettings
 from .lessons import LESSONS
 
-__all__ = ["TeachState", "side_inputs", "compute_side", "play_grid", "PLAY_RANGE_UM",
-           "PLAY_SPEED_LO_RPM"]
+__all__ = ["TeachState", "side_inputs", "compute_side", "settings_of", "differences", "play_grid",
+           "PLAY_RANGE_UM", "PLAY_SPEED_LO_RPM"]
 
 _RIC = field_specs(OperatingPoint)["ric_um"]
 _SPEED = field_specs(OperatingPoint)["speed_rpm"]
@@ -74,6 +79,9 @@ class TeachState(param.Parameterized):
 
     # --- not in a link ----------------------------------------------------------------------------
     playing = param.Boolean(default=False, precedence=-1)
+    #: B's own settings (:func:`settings_of`) while B is unlinked; None: B shares the app's.
+    #: Not in a link: a link carries the controls, not a second set of settings.
+    b_settings = param.Parameter(default=None, precedence=-1)
     #: What the last input of these controls refused, one line per value; "" when none.
     input_error = param.String(default="", precedence=-1)
 
@@ -102,24 +110,51 @@ def play_grid(teach: TeachState, app) -> tuple[str, float, float, float]:
     return "speed_rpm", lo, hi, teach.play_step_rpm
 
 
-def side_inputs(app, ric_um: float, damping: str, **changes):
-    """(ModelParams, SimConfig, RQASettings) of the app's settings at another RIC and damping
-    law (and other operating-point ``changes``, e.g. ``speed_rpm``): built as
-    :meth:`AppState.model_params` builds the current point's, so the same clearance gives the
-    same cache key (ValueError as the app's own point would raise)."""
+def settings_of(app) -> tuple:
+    """(OperatingPoint, (constant law, variable law), SimConfig, RQASettings): every setting of
+    the app a side shares (ValueError as the app's own point would raise)."""
+    return app.operating_point(), app.laws(), app.sim_config(), app.rqa_settings()
+
+
+def side_inputs(app, ric_um: float, damping: str, settings: tuple | None = None, **changes):
+    """(ModelParams, SimConfig, RQASettings) of the app's settings (or of ``settings``, from
+    :func:`settings_of`) at another RIC and damping law (and other operating-point
+    ``changes``, e.g. ``speed_rpm``): built as :meth:`AppState.model_params` builds the current
+    point's, so the same clearance gives the same cache key (ValueError as the app's own point
+    would raise)."""
     from ..dynamics.units import to_model
 
-    const, var = app.laws()
-    op = app.operating_point().replace(ric_um=float(ric_um),
-                                       **{k: float(v) for k, v in changes.items()})
+    op, (const, var), sim, rqa = settings_of(app) if settings is None else settings
+    op = op.replace(ric_um=float(ric_um), **{k: float(v) for k, v in changes.items()})
     params = to_model(op, app.bearing, damping=const if damping == "constant" else var)
-    return params, app.sim_config(), app.rqa_settings()
+    return params, sim, rqa
 
 
-def compute_side(app, ric_um: float, damping: str) -> dict:
-    """Trajectory, recurrence matrix and RQA of one side of the comparison (the app's settings
-    at ``ric_um`` and ``damping``), as the current point's are computed
+def compute_side(app, ric_um: float, damping: str, settings: tuple | None = None) -> dict:
+    """Trajectory, recurrence matrix and RQA of one side of the comparison (the app's settings,
+    or ``settings``, at ``ric_um`` and ``damping``), as the current point's are computed
     (:func:`.state.point_results`); a failure is a message in ``error``, never an exception."""
     from .state import point_results
 
-    return point_results(lambda: side_inputs(app, ric_um, damping))
+    return point_results(lambda: side_inputs(app, ric_um, damping, settings))
+
+
+_SHARED = ((0, OperatingPoint), (2, SimConfig), (3, RQASettings))
+
+
+def differences(a: tuple, b: tuple) -> list[str]:
+    """The settings (other than the RIC) in which two :func:`settings_of` differ, as
+    "label: a → b" lines."""
+    out = []
+    for i, cls in _SHARED:
+        specs = field_specs(cls)
+        for f in dataclasses.fields(cls):
+            va, vb = getattr(a[i], f.name), getattr(b[i], f.name)
+            if f.name != "ric_um" and va != vb:
+                label = specs[f.name].label if f.name in specs else f.name
+                out.append(f"{label or f.name}: {va:g} → {vb:g}" if isinstance(va, float)
+                           else f"{label or f.name}: {va} → {vb}")
+    for law_a, law_b, which in zip(a[1], b[1], ("constant", "variable")):
+        if law_a != law_b:
+            out.append(f"{which} damping law: {law_a} → {law_b}")
+    return out

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import WATCH_SOURCES_JS, checkbox, slider_title, wait_for_page
+from helpers import WATCH_SOURCES_JS, checkbox, drag_slider, slider_title, wait_for_page
 
 pytestmark = pytest.mark.browser
 
@@ -314,3 +314,49 @@ def test_projector_mode_reaches_cards_opened_after_the_switch(browser, server):
         assert page.console_errors == []
     finally:
         ctx.close()
+
+
+UNLINK = "Unlink B: B keeps the other settings it has now"
+# a figure's data, hashed whole: an image's data URL differs only far into the string
+_FINGERPRINT_JS = """(name) => {
+  const f = [...Bokeh.documents[0].all_models].find(m => m.name === name);
+  let h = 0;
+  for (const r of f.renderers) {
+    const d = r.data_source && r.data_source.data;
+    if (!d) continue;
+    for (const k of Object.keys(d).sort()) {
+      const s = k + ':' + Array.from(d[k], String).join(',');
+      for (let i = 0; i < s.length; i++) h = (Math.imul(h, 31) + s.charCodeAt(i)) | 0;
+    }
+  }
+  return h;
+}"""
+
+
+def test_unlinked_b_keeps_its_settings_while_a_follows_tau(page, server):
+    """Unlink B, move τ: A's figures change, B's stay, and the section says where the two
+    differ; linked again, B follows."""
+    _open(page, server.url + "?compare=true")
+    _text(page, "B · RIC 42 µm", 120_000)
+    page.wait_for_function("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
+                           "'ColumnDataSource' && 'url' in m.data && m.data.url.length > 0)"
+                           ".length >= 3", timeout=60_000)
+    checkbox(page, UNLINK).click()
+    time.sleep(1.0)
+    before = {n: page.evaluate(_FINGERPRINT_JS, n) for n in ("compare-a-rp", "compare-b-rp",
+                                                            "compare-b-trace")}
+    tau0 = int(slider_title(page, 1).split(":")[1])
+    drag_slider(page, 1, 40)
+    note = _text(page, r"B is unlinked: .*τ \[samples\]: \d+ → " + str(tau0), 60_000)
+    page.wait_for_function(f"() => ({_FINGERPRINT_JS})('compare-a-rp') !== "
+                           f"{before['compare-a-rp']}", timeout=60_000)
+    assert page.evaluate(_FINGERPRINT_JS, "compare-b-rp") == before["compare-b-rp"]
+    assert page.evaluate(_FINGERPRINT_JS, "compare-b-trace") == before["compare-b-trace"]
+    assert note.is_visible()
+    _shot(page, "compare-unlinked", 1600, 1000)
+    _shot(page, "compare-unlinked", 1024, 768)
+    checkbox(page, UNLINK).click()                 # linked again: B takes the new τ
+    page.wait_for_function(f"() => ({_FINGERPRINT_JS})('compare-b-rp') !== "
+                           f"{before['compare-b-rp']}", timeout=60_000)
+    _text(page, "every setting but each side's RIC and damping is shared")
+    assert page.console_errors == []
