@@ -3,10 +3,11 @@ glyph copies Bokeh makes and these figures never show. Private."""
 
 from __future__ import annotations
 
-from bokeh.models import CustomJSTickFormatter, GlyphRenderer
+from bokeh.core.properties import value
+from bokeh.models import CustomJSTickFormatter, GlyphRenderer, Legend, LegendItem
 from bokeh.plotting import figure
 
-__all__ = ["TOOLS", "new_figure", "lean", "steady_axis"]
+__all__ = ["TOOLS", "new_figure", "lean", "add_lean", "steady_axis"]
 
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 
@@ -28,6 +29,20 @@ def lean(fig):
             r.nonselection_glyph = None
             r.muted_glyph = None
     return fig
+
+
+def add_lean(fig, glyph, source, legend_label: str | None = None, **renderer_kw):
+    """``fig.<glyph>(…)`` as :func:`lean` leaves it, without building the glyph copies first:
+    the same models, about a fifth less of a sweep figure's building time on the server
+    (each session builds its own ~600 sweep models when the first sweep result arrives)."""
+    r = GlyphRenderer(glyph=glyph, data_source=source, nonselection_glyph=None,
+                      muted_glyph=None, **renderer_kw)
+    fig.renderers.append(r)
+    if legend_label is not None:
+        if not fig.legend:
+            fig.add_layout(Legend())
+        fig.legend[0].items.append(LegendItem(label=value(legend_label), renderers=[r]))
+    return r
 
 
 # Ticks as JavaScript prints them (6 significant digits at most), right-aligned in `chars`

@@ -28,7 +28,8 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.core.properties import value
-from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
+from bokeh.models import (ColumnDataSource, DataRange1d, Div, HoverTool, Line, Range1d, Span,
+                          VArea, VStrip)
 from bokeh.plotting import figure
 
 from ..recurrence.measures import MEASURES
@@ -40,7 +41,8 @@ from .input_widgets import slider_with_input
 from .sweep_bands import (BANDS as _BANDS, SUR_COLOR as _SUR_COLOR, band_columns as _band_columns,
                           band_data as _band_data, on_grid as _on_grid, renamed as _renamed,
                           renamed_label as _renamed_label)
-from .figures import band_labels, bands_source, lean, legend_above
+from ._bokeh import add_lean
+from .figures import band_labels, bands_source, legend_above
 from .state import AppState
 
 __all__ = ["SweepGrid", "SweepView", "curves_stale", "follow_law", "shown_laws"]
@@ -87,20 +89,22 @@ class SweepGrid:
                      y_axis_label=measure, toolbar_location="right", min_border_right=5,
                      name=f"sweep:{measure}")
         fig.title.text_font_size = "11px"
-        fig.vstrip(x0="x0", x1="x1", source=self._bands, fill_color="color", fill_alpha=0.12,
-                   line_alpha=0)
+        add_lean(fig, VStrip(x0="x0", x1="x1", fill_color="color", fill_alpha=0.12,
+                             line_color="#1f77b4", line_alpha=0), self._bands)
         band_labels(fig, self._bands)
         src = ColumnDataSource(self._empty(laws))
         lines = []
         for law in laws:
             color = LAW_COLORS.get(law.split("#")[0], "black")
-            sur = fig.varea("ric", law + "::slo", law + "::shi", source=src, color=_SUR_COLOR,
-                            fill_alpha=0.18, name="band:sur")
-            win = fig.varea("ric", law + "::lo", law + "::hi", source=src, color=color,
-                            fill_alpha=0.22, name="band:win")
+            sur = add_lean(fig, VArea(x="ric", y1=law + "::slo", y2=law + "::shi",
+                                      fill_color=_SUR_COLOR, hatch_color=_SUR_COLOR,
+                                      fill_alpha=0.18), src, name="band:sur")
+            win = add_lean(fig, VArea(x="ric", y1=law + "::lo", y2=law + "::hi",
+                                      fill_color=color, hatch_color=color, fill_alpha=0.22),
+                           src, name="band:win")
             self._band_renderers.extend([(win, "win"), (sur, "sur")])
-            kw = {"legend_label": law} if legend else {}
-            lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
+            lines.append(add_lean(fig, Line(x="ric", y=law, line_color=color, line_width=1.8),
+                                  src, legend_label=law if legend else None))
             if legend:
                 self._band_legend(fig, win, f"{law} 10–90 % of windows", "win")
         if legend:
@@ -116,7 +120,7 @@ class SweepGrid:
             legend_above(fig, "9px")
         self._sources.append((measure, src))
         self._spans.append(span)
-        return lean(fig)
+        return fig
 
     @staticmethod
     def _empty(laws) -> dict:
