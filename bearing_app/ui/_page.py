@@ -136,6 +136,19 @@ class Page:
         return pn.io.hold(self.doc)
 
     @contextlib.contextmanager
+    def rebuild(self):
+        """:meth:`hold`, for an update that may add models (the sweep's first curves build
+        ~600): the document's model graph is recomputed once at its end, where each new
+        view's attachment recomputed it twice (~50 ms each for a served page's ~1400 models).
+        Not for every update: the recomputation costs as much when nothing was added."""
+        with self.hold():
+            if self.served:
+                with self.doc.models.freeze():
+                    yield
+            else:
+                yield
+
+    @contextlib.contextmanager
     def update(self):
         """One update of the page: its changes go out in one message (:meth:`hold`) and, in
         Jupyter, are pushed when it ends (:meth:`push`)."""

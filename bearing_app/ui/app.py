@@ -65,7 +65,7 @@ class BearingApp(pn.viewable.Viewer):
             local_stylesheets(page.doc)
         page.DETAIL_DELAY_MS = self.DETAIL_DELAY_MS
         state.dispatch = page.dispatch
-        state.batch = page.hold
+        state.batch, state.sweep_batch = page.hold, self._sweep_batch
         state.prepare = self._prepare
         self.trace = TraceView(state, page)
         self.recurrence = RecurrenceView(state, page)
@@ -133,6 +133,10 @@ class BearingApp(pn.viewable.Viewer):
                 self._show_details()
         if not details_now:
             self.page.later(self._show_details)
+
+    def _sweep_batch(self):
+        # the first curves build the sweep grid and the focus figure (~600 models)
+        return self.page.rebuild() if self.sweep.grid is None else self.page.hold()
 
     def _prepare(self, results: dict) -> None:
         # in the thread that computed the point: the first message's payloads, ready to assign

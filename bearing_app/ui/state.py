@@ -179,9 +179,9 @@ class AppState(param.Parameterized):
         self.auto_sweep = auto_sweep
         self.sweep_workers = sweep_workers
         self.dispatch = dispatch or (lambda fn: fn())
-        #: Context manager around every batch of result updates (the app freezes the bokeh
-        #: document there, so the views re-render with one model-graph recomputation).
-        self.batch = contextlib.nullcontext
+        #: Context managers around every batch of result updates: one message; a sweep's may
+        #: add models (the app then recomputes the document's model graph once, not per view)
+        self.batch = self.sweep_batch = contextlib.nullcontext
         #: Called with a new point's results in the thread that computed them, before they are
         #: published: the app renders its heaviest views there, off the page's event loop.
         self.prepare: Callable[[dict], None] | None = None
@@ -342,7 +342,7 @@ class AppState(param.Parameterized):
                                 sweep_bands_pending=False)
 
     def _publish_sweep(self, **results) -> None:
-        with self.batch():
+        with self.sweep_batch():
             self.param.update(**results)
 
     # --- presets ----------------------------------------------------------------------------
