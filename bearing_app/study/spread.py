@@ -107,8 +107,6 @@ def _groups(windows: Mapping[str, np.ndarray], measure: str, law: str) -> list[n
 def explained(windows: Mapping[str, np.ndarray], measure: str, law: str,
               n_windows: int) -> Explained:
     """η², F and p of ``measure`` against the clearance for ``law`` (module docstring)."""
-    from scipy import stats
-
     nan = math.nan
     if n_windows < 2:
         return Explained(measure, law, nan, nan, nan, 0, 0,
@@ -129,6 +127,10 @@ def explained(windows: Mapping[str, np.ndarray], measure: str, law: str,
         return Explained(measure, law, nan, nan, nan, len(groups), n_obs,
                          "undefined: the measure has the same value in every window")
     ss_between = float(sum(g.size * (g.mean() - grand) ** 2 for g in groups))
+    # imported here: 1.6 CPU-s holding the GIL, which the app's first one-window sweep (the
+    # default) would pay on the server's event loop's time for a table it does not show
+    from scipy import stats
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")    # zero within-group variance: F = inf, said below
         res = stats.f_oneway(*groups)
