@@ -16,8 +16,8 @@ line per damping law (the hover shows each point's value), a dashed ``Span`` at 
 PNG save tool. With K > 1 windows per point the line is the median over the windows and a band
 in the law's colour spans their 10–90 % quantiles; with surrogates a grey band spans the
 surrogates' 5–95 % quantiles (docs/rqa.md §5). The bands are ``VArea`` glyphs on the figure's one
-source (columns ``{law}{suffix}``), so they too are updated and renamed in place; their legend
-entries show only while they hold data.
+source (columns ``{law}{suffix}``), added with the first result that has them and from then on
+updated and renamed in place; their legend entries show only while they hold data.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.core.properties import value
-from bokeh.models import (ColumnDataSource, DataRange1d, Div, HoverTool, Line, Range1d, Span,
-                          VArea, VStrip)
+from bokeh.models import (ColumnDataSource, DataRange1d, Div, GlyphRenderer, HoverTool, Line,
+                          Range1d, Span, VArea, VStrip)
 from bokeh.plotting import figure
 
 from ..recurrence.measures import MEASURES
@@ -70,8 +70,9 @@ class SweepGrid:
         self._spans: list[Span] = []
         self._lines: list = []          # the law lines' renderers (dimmed while stale)
         self._hovers: list[HoverTool] = []
-        self._band_renderers: list = []      # (VArea renderer, "win" | "sur")
         self._band_items: list = []          # (LegendItem, "win" | "sur")
+        self._parts: list = []               # (figure, source, law lines, with legend)
+        self._bands_built = False
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
         for meas in self.measures:
@@ -93,22 +94,9 @@ class SweepGrid:
                              line_color="#1f77b4", line_alpha=0), self._bands)
         band_labels(fig, self._bands)
         src = ColumnDataSource(self._empty(laws))
-        lines = []
-        for law in laws:
-            color = LAW_COLORS.get(law.split("#")[0], "black")
-            sur = add_lean(fig, VArea(x="ric", y1=law + "::slo", y2=law + "::shi",
-                                      fill_color=_SUR_COLOR, hatch_color=_SUR_COLOR,
-                                      fill_alpha=0.18), src, name="band:sur")
-            win = add_lean(fig, VArea(x="ric", y1=law + "::lo", y2=law + "::hi",
-                                      fill_color=color, hatch_color=color, fill_alpha=0.22),
-                           src, name="band:win")
-            self._band_renderers.extend([(win, "win"), (sur, "sur")])
-            lines.append(add_lean(fig, Line(x="ric", y=law, line_color=color, line_width=1.8),
-                                  src, legend_label=law if legend else None))
-            if legend:
-                self._band_legend(fig, win, f"{law} 10–90 % of windows", "win")
-        if legend:
-            self._band_legend(fig, sur, "surrogates 5–95 %", "sur")
+        lines = [add_lean(fig, Line(x="ric", y=law, line_color=_law_color(law), line_width=1.8),
+                          src, legend_label=law if legend else None) for law in laws]
+        self._parts.append((fig, src, lines, legend))
         self._lines.extend(lines)
         hover = HoverTool(renderers=lines[:1], mode="vline", tooltips=_tooltips(laws))
         fig.add_tools(hover)
@@ -127,14 +115,40 @@ class SweepGrid:
         return {"ric": [], **{law: [] for law in laws},
                 **{c: [] for law in laws for c in _band_columns(law)}}
 
-    def _band_legend(self, fig, renderer, label: str, kind: str) -> None:
-        from bokeh.models import Legend, LegendItem
+    def _add_bands(self) -> None:
+        """The band glyphs and their legend entries, in every figure, the first time a result
+        has bands: until then a figure holds ~30 % fewer models for each session to build
+        and send and for its page to draw (one window, no surrogates: the defaults). Each
+        law's bands are drawn just below its line, as if built with it."""
+        self._bands_built = True
+        for fig, src, lines, legend in self._parts:
+            renderers, items = list(fig.renderers), []
+            for k, line in enumerate(lines):
+                law = line.glyph.y
+                color = _law_color(law)
+                sur = GlyphRenderer(glyph=VArea(x="ric", y1=law + "::slo", y2=law + "::shi",
+                                                fill_color=_SUR_COLOR, hatch_color=_SUR_COLOR,
+                                                fill_alpha=0.18), data_source=src,
+                                    nonselection_glyph=None, muted_glyph=None, name="band:sur")
+                win = GlyphRenderer(glyph=VArea(x="ric", y1=law + "::lo", y2=law + "::hi",
+                                                fill_color=color, hatch_color=color,
+                                                fill_alpha=0.22), data_source=src,
+                                    nonselection_glyph=None, muted_glyph=None, name="band:win")
+                at = renderers.index(line)
+                renderers[at:at] = [sur, win]
+                if legend:
+                    items += [fig.legend[0].items[k], self._band_item(
+                        win, f"{law} 10–90 % of windows", "win")]
+            fig.renderers = renderers
+            if legend:
+                fig.legend[0].items = items + [self._band_item(sur, "surrogates 5–95 %", "sur")]
+
+    def _band_item(self, renderer, label: str, kind: str):
+        from bokeh.models import LegendItem
 
         item = LegendItem(label=label, renderers=[renderer], visible=False)
-        if not fig.legend:
-            fig.add_layout(Legend(items=[]))
-        fig.legend[0].items.append(item)
         self._band_items.append((item, kind))
+        return item
 
     def _title(self, measure: str, laws) -> str:
         title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
@@ -144,6 +158,10 @@ class SweepGrid:
     def update(self, result) -> None:
         """Show a :class:`~bearing_app.study.sweep.SweepResult` (None: empty curves). A law the
         result does not hold is drawn as a gap; the clearances are those of the laws it holds."""
+        shown = {"win": result is not None and result.n_windows > 1,
+                 "sur": result is not None and result.n_surrogates > 0}
+        if (shown["win"] or shown["sur"]) and not self._bands_built:
+            self._add_bands()
         summary = _band_data(result, self.measures)
         for measure, src in self._sources:
             laws = [k for k in src.data if k != "ric" and "::" not in k]
@@ -162,8 +180,6 @@ class SweepGrid:
                     data[law + slo] = _on_grid(ric, None if band is None else band[measure][0])
                     data[law + shi] = _on_grid(ric, None if band is None else band[measure][1])
             src.data = {"ric": ric, **data}
-        shown = {"win": result is not None and result.n_windows > 1,
-                 "sur": result is not None and result.n_surrogates > 0}
         for item, kind in self._band_items:
             item.visible = shown[kind]
 
@@ -227,6 +243,10 @@ class SweepGrid:
                f"grid-template-columns: repeat({min(ncols, 2)}, minmax(0, 1fr)); }} }}")
         return pn.Column(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                          sizing_mode="stretch_width", stylesheets=[css])
+
+
+def _law_color(law: str) -> str:
+    return LAW_COLORS.get(law.split("#")[0], "black")
 
 
 def _tooltips(laws) -> list:
