@@ -9,7 +9,9 @@ RIC slider a few times, in turn. Printed per N:
 * slider: mouse release → new trace data in the page, median and p95 over all moves;
 * sweep finished: until the page's status line says "100 points", median and worst;
 * the server's peak RSS and its CPU seconds (with ``--num-procs N``: summed over its
-  processes, pages shared between them counted in each); requests that left loopback (refused).
+  processes, pages shared between them counted in each); requests that left loopback (refused);
+* the browser's CPU seconds (Chromium and Playwright, on the same cores as the server) until
+  the last page showed its first point, and in all.
 
 Everything is loopback only and bounded in time (``--timeout`` per N); a page that did not get
 there in time is counted as such, not waited for.
@@ -73,6 +75,29 @@ def _proc_stats(pid: int) -> tuple[float, float]:
     return rss, cpu
 
 
+def _browser_cpu(server_pid: int) -> float:
+    """CPU seconds of this process's live descendants outside the server (Playwright's driver
+    and the Chromium processes): what the pages cost on the cores the server shares."""
+    tick = os.sysconf("SC_CLK_TCK")
+    stats = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                f = (d / "stat").read_text().rsplit(")", 1)[1].split()
+                stats[int(d.name)] = (int(f[1]), (int(f[11]) + int(f[12])) / tick)
+            except OSError:
+                pass
+
+    def under(pid, root):
+        while pid > 1:
+            if pid == root:
+                return True
+            pid = stats.get(pid, (0, 0))[0]
+        return False
+    return sum(cpu for pid, (_, cpu) in stats.items()
+               if under(pid, os.getpid()) and pid != os.getpid() and not under(pid, server_pid))
+
+
 def _poll(pages, js, started_epoch, deadline, times):
     """Until ``deadline``: for each page not yet in ``times``, its epoch-relative time at which
     ``js`` first held (seconds since the server's start)."""
@@ -95,6 +120,7 @@ def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
         srv = AppServer(cache, timeout=120, serve_args=("--num-procs", str(procs))).start()
         try:
             contexts, pages = [], []
+            cpu0 = _browser_cpu(srv.proc.pid)
             for _ in range(n):
                 ctx = browser.new_context(viewport={"width": 1600, "height": 1000})
                 ctx.route("**/*", lambda r: r.continue_() if LOCAL.match(r.request.url)
@@ -106,6 +132,7 @@ def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
             deadline = time.time() + timeout
             peak_rss = 0.0
             first = _poll(pages, _HAS_POINT, srv.started_epoch, deadline, {})
+            browser_first = _browser_cpu(srv.proc.pid) - cpu0
             lat = []
             for page in pages:
                 if pages.index(page) not in first:
@@ -129,13 +156,15 @@ def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
                     peak_rss = max(peak_rss, _proc_stats(srv.proc.pid)[0])
             sweep = _poll(pages, _SWEEP_DONE, srv.started_epoch, deadline, {})
             rss, cpu = _proc_stats(srv.proc.pid)
+            browser_cpu = _browser_cpu(srv.proc.pid) - cpu0
             alive = srv.proc.poll() is None
             for ctx in contexts:
                 ctx.close()
         finally:
             srv.stop()
     return {"n": n, "first": first, "lat": lat, "sweep": sweep, "rss": max(rss, peak_rss),
-            "cpu": cpu, "outside": outside, "alive": alive}
+            "cpu": cpu, "outside": outside, "alive": alive, "browser_first": browser_first,
+            "browser_cpu": browser_cpu}
 
 
 def _q(xs, q):
@@ -151,7 +180,9 @@ def report(r: dict) -> str:
             f"{med(lat) if lat else float('nan'):5.2f} s median, {_q(lat, 0.95):5.2f} p95 | "
             f"sweep {med(sweep) if sweep else float('nan'):6.1f} s median, "
             f"{max(sweep) if sweep else float('nan'):6.1f} worst ({len(sweep)}/{n}) | "
-            f"RSS {r['rss']:5.0f} MB, CPU {r['cpu']:6.1f} s | outside loopback "
+            f"RSS {r['rss']:5.0f} MB, CPU {r['cpu']:6.1f} s | browser CPU "
+            f"{r['browser_first']:6.1f} s to the last first page, {r['browser_cpu']:6.1f} s "
+            f"in all | outside loopback "
             f"{len(r['outside'])} | server {'up' if r['alive'] else 'DOWN'}"
             + (f"\n      outside: {sorted(set(r['outside']))[:5]}" if r["outside"] else ""))
 
