@@ -16,9 +16,10 @@ import numpy as np
 from ..dynamics.params import ModelParams, field_specs
 from ..dynamics.units import sampling_rate_hz, scales
 from ..recurrence.measures import MEASURES, NAMES
-from ..study.classes import classes_containing
+from ..study.classes import CLEARANCE_CLASSES, classes_containing
+from ..study.palette import CLASS_COLORS
 
-__all__ = ["MEASURE_INFO", "fmt", "trace_facts", "trace_caption", "trace_text", "rp_caption",
+__all__ = ["MEASURE_INFO", "band_key", "fmt", "trace_facts", "trace_caption", "trace_text", "rp_caption",
            "rp_text", "zscored", "orbit_caption", "orbit_text", "rqa_rows", "rqa_table_html",
            "law_note", "error_text", "sweep_status", "speed_warning", "ric_note",
            "constant_note", "delay_note", "speed_note", "load_note", "ecc_note",
@@ -281,3 +282,16 @@ def eta2_table(result, bands_pending: bool = False, running: bool = False) -> st
     return (f"{head}<div class='eta2-status'>{result.n_windows} windows per point{sur}{noise}; "
             "hover a value for F and p</div><table class='eta2-values' style='border-collapse:"
             f"collapse'><tr><th style='{_PAD}'>measure</th>{header}</tr>{body}</table></div>")
+
+
+def band_key() -> str:
+    """The colour key of the clearance bands drawn in the sweep figures (same colours, the
+    swatch a little stronger than the bands' 12 % so it reads on white)."""
+    # joined by spaces: the line may break between two swatches, never inside one
+    items = " ".join(
+        f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
+        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:2px;white-space:nowrap'>"
+        f"{c.label}</span>" for c in CLEARANCE_CLASSES)
+    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'><span "
+            f"style='white-space:nowrap'>Clearance classes (the bands; they overlap):</span> "
+            f"{items}</div>")

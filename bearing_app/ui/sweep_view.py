@@ -33,8 +33,7 @@ from bokeh.models import (ColumnDataSource, DataRange1d, Div, GlyphRenderer, Hov
 from bokeh.plotting import figure
 
 from ..recurrence.measures import MEASURES
-from ..study.classes import CLEARANCE_CLASSES
-from ..study.palette import CLASS_COLORS, LAW_COLORS
+from ..study.palette import LAW_COLORS
 from . import captions as cap
 from ._page import NOTE, Page, heading, text
 from .input_widgets import slider_with_input
@@ -121,24 +120,24 @@ class SweepGrid:
         and send and for its page to draw (one window, no surrogates: the defaults). Each
         law's bands are drawn just below its line, as if built with it."""
         self._bands_built = True
+
+        def band(src, law, lo, hi, color, alpha, name):
+            return GlyphRenderer(glyph=VArea(x="ric", y1=law + lo, y2=law + hi, fill_color=color,
+                                             hatch_color=color, fill_alpha=alpha),
+                                 data_source=src, nonselection_glyph=None, muted_glyph=None,
+                                 name=name)
+
         for fig, src, lines, legend in self._parts:
             renderers, items = list(fig.renderers), []
             for k, line in enumerate(lines):
                 law = line.glyph.y
-                color = _law_color(law)
-                sur = GlyphRenderer(glyph=VArea(x="ric", y1=law + "::slo", y2=law + "::shi",
-                                                fill_color=_SUR_COLOR, hatch_color=_SUR_COLOR,
-                                                fill_alpha=0.18), data_source=src,
-                                    nonselection_glyph=None, muted_glyph=None, name="band:sur")
-                win = GlyphRenderer(glyph=VArea(x="ric", y1=law + "::lo", y2=law + "::hi",
-                                                fill_color=color, hatch_color=color,
-                                                fill_alpha=0.22), data_source=src,
-                                    nonselection_glyph=None, muted_glyph=None, name="band:win")
+                sur = band(src, law, "::slo", "::shi", _SUR_COLOR, 0.18, "band:sur")
+                win = band(src, law, "::lo", "::hi", _law_color(law), 0.22, "band:win")
                 at = renderers.index(line)
                 renderers[at:at] = [sur, win]
                 if legend:
-                    items += [fig.legend[0].items[k], self._band_item(
-                        win, f"{law} 10–90 % of windows", "win")]
+                    items += [fig.legend[0].items[k],
+                              self._band_item(win, f"{law} 10–90 % of windows", "win")]
             fig.renderers = renderers
             if legend:
                 fig.legend[0].items = items + [self._band_item(sur, "surrogates 5–95 %", "sur")]
@@ -253,19 +252,6 @@ def _tooltips(laws) -> list:
     return [("RIC", "@ric{0.0} µm")] + [(law, f"@{{{law}}}{{0.0000}}") for law in laws]
 
 
-def band_key() -> str:
-    """The colour key of the clearance bands drawn in the sweep figures (same colours, the
-    swatch a little stronger than the bands' 12 % so it reads on white)."""
-    # joined by spaces: the line may break between two swatches, never inside one
-    items = " ".join(
-        f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
-        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:2px;white-space:nowrap'>"
-        f"{c.label}</span>" for c in CLEARANCE_CLASSES)
-    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'><span "
-            f"style='white-space:nowrap'>Clearance classes (the bands; they overlap):</span> "
-            f"{items}</div>")
-
-
 class SweepView(pn.viewable.Viewer):
     """The sweep section of the page; its grid is rebuilt on a new choice of measures, layout
     or variable law, and when the first sweep result arrives (until then a note stands in its
@@ -301,7 +287,7 @@ class SweepView(pn.viewable.Viewer):
             s.param.sweep_stale)
         return pn.Column(
             heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
-                    f"damping{band_key()}", 4),
+                    f"damping{cap.band_key()}", 4),
             # toggle buttons: every measure visible at once, and ~0.07 s less to draw
             # than a MultiChoice (Choices.js) on the first page
             # on a narrow window the 13 buttons wrap to more lines (each keeps its width)
