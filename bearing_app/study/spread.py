@@ -127,8 +127,8 @@ def explained(windows: Mapping[str, np.ndarray], measure: str, law: str,
         return Explained(measure, law, nan, nan, nan, len(groups), n_obs,
                          "undefined: the measure has the same value in every window")
     ss_between = float(sum(g.size * (g.mean() - grand) ** 2 for g in groups))
-    # imported here: 1.6 CPU-s holding the GIL, which the app's first one-window sweep (the
-    # default) would pay on the server's event loop's time for a table it does not show
+    # imported here, not above: 1.6 CPU-s holding the GIL, which the server's first sweep at
+    # one window (the app's default) would pay for η² it reports as undefined
     from scipy import stats
 
     with warnings.catch_warnings():
