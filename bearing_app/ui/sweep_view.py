@@ -16,8 +16,8 @@ line per damping law (the hover shows each point's value), a dashed ``Span`` at 
 PNG save tool. With K > 1 windows per point the line is the median over the windows and a band
 in the law's colour spans their 10–90 % quantiles; with surrogates a grey band spans the
 surrogates' 5–95 % quantiles (docs/rqa.md §5). The bands are ``VArea`` glyphs on the figure's one
-source (columns ``{law}{suffix}``), so they too are updated and renamed in place; their legend
-entries show only while they hold data.
+source (columns ``{law}{suffix}``), added with the first result that has them and from then on
+updated and renamed in place; their legend entries show only while they hold data.
 """
 
 from __future__ import annotations
@@ -28,19 +28,20 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.core.properties import value
-from bokeh.models import ColumnDataSource, DataRange1d, Div, HoverTool, Range1d, Span
+from bokeh.models import (ColumnDataSource, DataRange1d, Div, GlyphRenderer, HoverTool, Line,
+                          Range1d, Span, VArea, VStrip)
 from bokeh.plotting import figure
 
 from ..recurrence.measures import MEASURES
-from ..study.classes import CLEARANCE_CLASSES
-from ..study.palette import CLASS_COLORS, LAW_COLORS
+from ..study.palette import LAW_COLORS
 from . import captions as cap
 from ._page import NOTE, Page, heading, text
 from .input_widgets import slider_with_input
 from .sweep_bands import (BANDS as _BANDS, SUR_COLOR as _SUR_COLOR, band_columns as _band_columns,
                           band_data as _band_data, on_grid as _on_grid, renamed as _renamed,
                           renamed_label as _renamed_label)
-from .figures import band_labels, bands_source, lean, legend_above
+from ._bokeh import add_lean
+from .figures import band_labels, bands_source, legend_above
 from .state import AppState
 
 __all__ = ["SweepGrid", "SweepView", "curves_stale", "follow_law", "shown_laws"]
@@ -68,8 +69,9 @@ class SweepGrid:
         self._spans: list[Span] = []
         self._lines: list = []          # the law lines' renderers (dimmed while stale)
         self._hovers: list[HoverTool] = []
-        self._band_renderers: list = []      # (VArea renderer, "win" | "sur")
         self._band_items: list = []          # (LegendItem, "win" | "sur")
+        self._parts: list = []               # (figure, source, law lines, with legend)
+        self._bands_built = False
         self.figures = []
         groups = [self.laws] if mode == "overlaid" else [(law,) for law in self.laws]
         for meas in self.measures:
@@ -87,24 +89,13 @@ class SweepGrid:
                      y_axis_label=measure, toolbar_location="right", min_border_right=5,
                      name=f"sweep:{measure}")
         fig.title.text_font_size = "11px"
-        fig.vstrip(x0="x0", x1="x1", source=self._bands, fill_color="color", fill_alpha=0.12,
-                   line_alpha=0)
+        add_lean(fig, VStrip(x0="x0", x1="x1", fill_color="color", fill_alpha=0.12,
+                             line_color="#1f77b4", line_alpha=0), self._bands)
         band_labels(fig, self._bands)
         src = ColumnDataSource(self._empty(laws))
-        lines = []
-        for law in laws:
-            color = LAW_COLORS.get(law.split("#")[0], "black")
-            sur = fig.varea("ric", law + "::slo", law + "::shi", source=src, color=_SUR_COLOR,
-                            fill_alpha=0.18, name="band:sur")
-            win = fig.varea("ric", law + "::lo", law + "::hi", source=src, color=color,
-                            fill_alpha=0.22, name="band:win")
-            self._band_renderers.extend([(win, "win"), (sur, "sur")])
-            kw = {"legend_label": law} if legend else {}
-            lines.append(fig.line("ric", law, source=src, color=color, line_width=1.8, **kw))
-            if legend:
-                self._band_legend(fig, win, f"{law} 10–90 % of windows", "win")
-        if legend:
-            self._band_legend(fig, sur, "surrogates 5–95 %", "sur")
+        lines = [add_lean(fig, Line(x="ric", y=law, line_color=_law_color(law), line_width=1.8),
+                          src, legend_label=law if legend else None) for law in laws]
+        self._parts.append((fig, src, lines, legend))
         self._lines.extend(lines)
         hover = HoverTool(renderers=lines[:1], mode="vline", tooltips=_tooltips(laws))
         fig.add_tools(hover)
@@ -116,21 +107,47 @@ class SweepGrid:
             legend_above(fig, "9px")
         self._sources.append((measure, src))
         self._spans.append(span)
-        return lean(fig)
+        return fig
 
     @staticmethod
     def _empty(laws) -> dict:
         return {"ric": [], **{law: [] for law in laws},
                 **{c: [] for law in laws for c in _band_columns(law)}}
 
-    def _band_legend(self, fig, renderer, label: str, kind: str) -> None:
-        from bokeh.models import Legend, LegendItem
+    def _add_bands(self) -> None:
+        """The band glyphs and their legend entries, in every figure, the first time a result
+        has bands: until then a figure holds ~30 % fewer models for each session to build
+        and send and for its page to draw (one window, no surrogates: the defaults). Each
+        law's bands are drawn just below its line, as if built with it."""
+        self._bands_built = True
+
+        def band(src, law, lo, hi, color, alpha, name):
+            return GlyphRenderer(glyph=VArea(x="ric", y1=law + lo, y2=law + hi, fill_color=color,
+                                             hatch_color=color, fill_alpha=alpha),
+                                 data_source=src, nonselection_glyph=None, muted_glyph=None,
+                                 name=name)
+
+        for fig, src, lines, legend in self._parts:
+            renderers, items = list(fig.renderers), []
+            for k, line in enumerate(lines):
+                law = line.glyph.y
+                sur = band(src, law, "::slo", "::shi", _SUR_COLOR, 0.18, "band:sur")
+                win = band(src, law, "::lo", "::hi", _law_color(law), 0.22, "band:win")
+                at = renderers.index(line)
+                renderers[at:at] = [sur, win]
+                if legend:
+                    items += [fig.legend[0].items[k],
+                              self._band_item(win, f"{law} 10–90 % of windows", "win")]
+            fig.renderers = renderers
+            if legend:
+                fig.legend[0].items = items + [self._band_item(sur, "surrogates 5–95 %", "sur")]
+
+    def _band_item(self, renderer, label: str, kind: str):
+        from bokeh.models import LegendItem
 
         item = LegendItem(label=label, renderers=[renderer], visible=False)
-        if not fig.legend:
-            fig.add_layout(Legend(items=[]))
-        fig.legend[0].items.append(item)
         self._band_items.append((item, kind))
+        return item
 
     def _title(self, measure: str, laws) -> str:
         title = measure if len(laws) > 1 else f"{measure} — {laws[0]}"
@@ -140,6 +157,10 @@ class SweepGrid:
     def update(self, result) -> None:
         """Show a :class:`~bearing_app.study.sweep.SweepResult` (None: empty curves). A law the
         result does not hold is drawn as a gap; the clearances are those of the laws it holds."""
+        shown = {"win": result is not None and result.n_windows > 1,
+                 "sur": result is not None and result.n_surrogates > 0}
+        if (shown["win"] or shown["sur"]) and not self._bands_built:
+            self._add_bands()
         summary = _band_data(result, self.measures)
         for measure, src in self._sources:
             laws = [k for k in src.data if k != "ric" and "::" not in k]
@@ -158,8 +179,6 @@ class SweepGrid:
                     data[law + slo] = _on_grid(ric, None if band is None else band[measure][0])
                     data[law + shi] = _on_grid(ric, None if band is None else band[measure][1])
             src.data = {"ric": ric, **data}
-        shown = {"win": result is not None and result.n_windows > 1,
-                 "sur": result is not None and result.n_surrogates > 0}
         for item, kind in self._band_items:
             item.visible = shown[kind]
 
@@ -225,21 +244,12 @@ class SweepGrid:
                          sizing_mode="stretch_width", stylesheets=[css])
 
 
+def _law_color(law: str) -> str:
+    return LAW_COLORS.get(law.split("#")[0], "black")
+
+
 def _tooltips(laws) -> list:
     return [("RIC", "@ric{0.0} µm")] + [(law, f"@{{{law}}}{{0.0000}}") for law in laws]
-
-
-def band_key() -> str:
-    """The colour key of the clearance bands drawn in the sweep figures (same colours, the
-    swatch a little stronger than the bands' 12 % so it reads on white)."""
-    # joined by spaces: the line may break between two swatches, never inside one
-    items = " ".join(
-        f"<span style='background:{CLASS_COLORS[c.name]}38;border-left:3px solid "
-        f"{CLASS_COLORS[c.name]};padding:0 5px;margin-left:2px;white-space:nowrap'>"
-        f"{c.label}</span>" for c in CLEARANCE_CLASSES)
-    return (f"<div style='font-size:0.8rem;font-weight:400;margin-top:4px'><span "
-            f"style='white-space:nowrap'>Clearance classes (the bands; they overlap):</span> "
-            f"{items}</div>")
 
 
 class SweepView(pn.viewable.Viewer):
@@ -277,7 +287,7 @@ class SweepView(pn.viewable.Viewer):
             s.param.sweep_stale)
         return pn.Column(
             heading("Quantifiers vs clearance — sweep 1–50 µm, constant vs variable "
-                    f"damping{band_key()}", 4),
+                    f"damping{cap.band_key()}", 4),
             # toggle buttons: every measure visible at once, and ~0.07 s less to draw
             # than a MultiChoice (Choices.js) on the first page
             # on a narrow window the 13 buttons wrap to more lines (each keeps its width)
