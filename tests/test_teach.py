@@ -283,6 +283,7 @@ def test_compare_mode_is_built_ahead_hidden_once_the_page_is_still():
     assert all(view._shown[k] is shown[k] for k in "AB")
     app.teach.teach.compare = False
     assert view._layout.styles["visibility"] == "hidden"
+    view._idle_tick()                      # a tick queued before the timer stopped: nothing
     app.close()
 
 

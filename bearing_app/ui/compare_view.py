@@ -154,6 +154,8 @@ class CompareView(pn.viewable.Viewer):
     def _idle_tick(self) -> None:
         """Every 0.5 s until built: build once nothing has changed for :attr:`IDLE_S`. Read
         on the session's loop, so no watcher is added to the slider's path."""
+        if self._idle is None:             # stopped: a tick already queued runs once more
+            return
         cb, last, since = self._idle
         now, seen = time.monotonic(), self._activity()
         if self.sides or self._building or self.teach.compare or self._page.closed:
@@ -166,10 +168,15 @@ class CompareView(pn.viewable.Viewer):
             self._start_build()
 
     def _stop_idle(self) -> None:
-        if self._idle is not None:
-            cb, self._idle = self._idle[0], None
-            if cb is not None and self._page.served and not self._page.closed:
+        if self._idle is None:
+            return
+        cb, self._idle = self._idle[0], None
+        # also once the page is gone: its session lives on for a while, and so would the timer
+        if cb is not None and self._page.served:
+            try:
                 self._page.doc.remove_periodic_callback(cb)
+            except (ValueError, KeyError, RuntimeError):   # the session dropped it already
+                pass
 
     # --- building -------------------------------------------------------------------------------
     def _start_build(self) -> None:
