@@ -13,18 +13,15 @@ import numpy as np
 import pytest
 
 import bearing_app as ba
-from bearing_app.recurrence import _parallel, _rowpass
+from bearing_app.recurrence import _parallel
 from bearing_app.recurrence.measures import MEASURES, NotComputed, rqa, rqa_from_matrix
 from rqa_signals import SIGNALS
 
 
-@pytest.fixture(params=["whole diagonals", "row blocks"])
-def threads(monkeypatch, request):
-    """set_threads, with the small-N shortcut to one thread off; the row passes in both
-    layouts (below _BLOCKS_FROM: 2T long and short blocks; above: 256-row blocks)."""
+@pytest.fixture
+def threads(monkeypatch):
+    """set_threads, with the small-N shortcut to one thread off."""
     monkeypatch.setattr(_parallel, "MIN_ROWS", 1)
-    if request.param == "row blocks":
-        monkeypatch.setattr(_rowpass, "_BLOCKS_FROM", 1)
     old = _parallel.set_threads(None)
     yield _parallel.set_threads
     _parallel.set_threads(old)

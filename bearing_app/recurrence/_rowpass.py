@@ -152,18 +152,14 @@ def _rows(x, m, tau, metric, kmin, starts, bsize, lo, hi, mode, bits, edges, his
 
 
 def _layout(nv: int, nthreads: int) -> tuple[int, list]:
-    """(rows per block, the block starts of each thread). From _BLOCKS_FROM vectors blocks of
-    _BLOCK rows, dealt round-robin; below, one block of all rows on one thread (whole
-    diagonals, the longest vectorised loops), or 2T equal blocks, thread t taking blocks t and
-    2T − 1 − t: the upper triangle's rows shorten, so a long and a short block balance."""
-    if nv >= _BLOCKS_FROM:
-        starts = np.arange(0, nv, _BLOCK, dtype=np.int64)
-        return _BLOCK, [np.ascontiguousarray(starts[t::nthreads]) for t in range(nthreads)]
-    if nthreads == 1:
+    """(rows per block, the block starts of each thread): one block of all rows on one thread
+    below _BLOCKS_FROM vectors (whole diagonals, the longest vectorised loops; a pass there
+    takes ~1 ms, and splitting it over two idle cores was measured no faster), else blocks of
+    _BLOCK rows dealt round-robin."""
+    if nv < _BLOCKS_FROM and nthreads == 1:
         return nv, [np.zeros(1, dtype=np.int64)]
-    bsize = -(-nv // (2 * nthreads))
-    starts = np.arange(0, 2 * nthreads * bsize, bsize, dtype=np.int64)
-    return bsize, [np.ascontiguousarray(starts[[t, 2 * nthreads - 1 - t]]) for t in range(nthreads)]
+    starts = np.arange(0, nv, _BLOCK, dtype=np.int64)
+    return _BLOCK, [np.ascontiguousarray(starts[t::nthreads]) for t in range(nthreads)]
 
 
 class PassResult:
