@@ -336,8 +336,9 @@ _FINGERPRINT_JS = """(name) => {
 def test_unlinked_b_keeps_its_settings_while_a_follows_tau(page, server):
     """Unlink B, move τ: A's figures change, B's stay, and the section says where the two
     differ; linked again, B follows."""
-    _open(page, server.url + "?compare=true")
-    _text(page, "B · RIC 42 µm", 120_000)
+    _open(page, server.url)
+    checkbox(page, "Compare A/B").click()       # built on the click, or shown if built ahead
+    _text(page, "B · RIC 42 µm", 60_000)
     page.wait_for_function("() => [...Bokeh.documents[0].all_models].filter(m => m.type === "
                            "'ColumnDataSource' && 'url' in m.data && m.data.url.length > 0)"
                            ".length >= 3", timeout=60_000)
