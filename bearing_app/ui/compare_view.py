@@ -132,11 +132,15 @@ class CompareView(pn.viewable.Viewer):
         app.param.watch(self._on_inputs, shared)
         teach.param.watch(self._on_inputs, ["ric_a", "damping_a", "ric_b", "damping_b"])
         teach.param.watch(self._on_toggle, ["compare"])
-        if teach.compare:
+        # Served, nothing is built before the session's document is ready: a build finished
+        # while Bokeh was still setting the session up (a link with compare=true, a warm cache)
+        # dispatched its result into that set-up, and in about one page of three it never ran.
+        self._ready = not page.served
+        if page.served:
+            # onload callbacks may run in Panel's thread pool: the rest runs on the loop
+            pn.state.onload(lambda: page.dispatch(self._on_ready))
+        elif teach.compare:
             self._on_toggle()
-        elif page.served:
-            # onload callbacks may run in Panel's thread pool: the timer is set on the loop
-            pn.state.onload(lambda: page.dispatch(self._watch_idle))
 
     def __panel__(self):
         return self._layout
@@ -284,7 +288,16 @@ class CompareView(pn.viewable.Viewer):
         return self.teach.b_settings if side == "B" else None
 
     # --- computing ------------------------------------------------------------------------------
+    def _on_ready(self) -> None:
+        self._ready = True
+        if self.teach.compare:
+            self._on_toggle()
+        else:
+            self._watch_idle()
+
     def _on_toggle(self, *events) -> None:
+        if not self._ready:
+            return                  # the page is not ready yet: _on_ready builds it then
         if not self.sides:
             if self.teach.compare and not self._building:
                 self._start_build()
