@@ -10,10 +10,10 @@
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import math
 import os
-import itertools
 import sys
 import threading
 

@@ -36,7 +36,6 @@ from ._distances import _X, _diag_partial, _pair_sq
 
 PACK, SPLIT, HIST = 0, 1, 2
 _BLOCK = 256
-_BLOCKS_FROM = 3000     # vectors; below, R fits in cache and whole diagonals are faster
 
 
 @numba.njit(int64(float64[::1], float64), cache=True, nogil=True)
@@ -151,17 +150,6 @@ def _rows(x, m, tau, metric, kmin, starts, bsize, lo, hi, mode, bits, edges, his
                 _scatter(bits, r0, nt, k0, w)
 
 
-def _layout(nv: int, nthreads: int) -> tuple[int, list]:
-    """(rows per block, the block starts of each thread): one block of all rows on one thread
-    below _BLOCKS_FROM vectors (whole diagonals, the longest vectorised loops; a pass there
-    takes ~1 ms, and splitting it over two idle cores was measured no faster), else blocks of
-    _BLOCK rows dealt round-robin."""
-    if nv < _BLOCKS_FROM and nthreads == 1:
-        return nv, [np.zeros(1, dtype=np.int64)]
-    starts = np.arange(0, nv, _BLOCK, dtype=np.int64)
-    return _BLOCK, [np.ascontiguousarray(starts[t::nthreads]) for t in range(nthreads)]
-
-
 class PassResult:
     """What a SPLIT or HIST pass returns: ``below`` (the pairs with s < lo), ``n_in`` (those
     in [lo, hi]), ``hist`` (HIST), ``vals``/``idx`` (SPLIT: the collected pairs, in no
@@ -177,13 +165,15 @@ def row_pass(x, m, tau, metric, kmin, lo, hi, mode, bits, edges=None, cap=0):
     :class:`PassResult` (None for PACK). ``cap``: the pairs each thread may collect (SPLIT)."""
     nv = x.shape[0] - (m - 1) * tau
     nthreads = _parallel.threads_for(nv)
-    bsize, dealt = _layout(nv, nthreads)
+    # one block of all rows below MIN_ROWS: whole diagonals, the longest vectorised loops
+    bsize = _BLOCK if nv >= _parallel.MIN_ROWS else nv
+    starts = np.arange(0, nv, bsize, dtype=np.int64)
     if edges is None:
         edges = np.zeros(2)
     parts = []
     for t in range(nthreads):
         parts.append(dict(
-            starts=dealt[t],
+            starts=np.ascontiguousarray(starts[t::nthreads]),
             hist=np.zeros(edges.shape[0] - 1 if mode == HIST else 1, dtype=np.int64),
             vals=np.empty(cap), idx=np.empty(cap, dtype=np.int64),
             cnt=np.zeros(2, dtype=np.int64)))
