@@ -2,6 +2,8 @@
 
 import threading
 
+import pytest
+
 from bokeh.document import Document
 from bokeh.models import Div
 
@@ -23,6 +25,9 @@ class _ServedDoc(Document):
 
     def add_next_tick_callback(self, callback):
         self.ticks.append(callback)
+
+    def add_timeout_callback(self, callback, timeout_milliseconds):
+        self.ticks.append(callback)     # the test plays "the loop" and decides when it fires
 
 
 def _served_page():
@@ -78,3 +83,56 @@ def test_open_pages_counts_served_pages_until_each_is_gone_once():
     assert Page.open_pages() == before + 1
     second.close()
     assert Page.open_pages() == before
+
+
+def _run_ticks(doc):
+    ticks, doc.ticks = doc.ticks, []
+    for tick in ticks:
+        tick()
+
+
+@pytest.fixture
+def no_other_pages(monkeypatch):
+    """A server with no page yet (the other tests leave theirs open)."""
+    monkeypatch.setattr(Page, "_loading", set())
+    monkeypatch.setattr(Page, "_open", 0)
+
+
+def test_background_work_waits_for_the_other_pages_first_views(no_other_pages):
+    """A page shown early starts its sweep only once every page of the server has shown its
+    first view: until then it re-checks on its loop, and runs the work exactly once."""
+    doc_a, a = _served_page()
+    _, b = _served_page()
+    runs = []
+    a.loaded()
+    a.loaded()                          # told twice: counted once
+    a.after_first_views(lambda: runs.append("sweep"))
+    for _ in range(3):                  # b still loading: a keeps waiting
+        _run_ticks(doc_a)
+        assert runs == [] and len(doc_a.ticks) == 1
+    b.loaded()
+    _run_ticks(doc_a)
+    assert runs == ["sweep"] and doc_a.ticks == []
+    a.close(), b.close()
+
+
+def test_a_page_that_is_gone_or_slow_does_not_hold_the_others_for_ever(no_other_pages):
+    doc_a, a = _served_page()
+    _, closed = _served_page()
+    _, never = _served_page()
+    a.loaded()
+    closed.close()                      # a tab closed before its first view: not loading
+    runs = []
+    a.LOAD_WAIT_S = 0.0                 # ``never`` never shows its first view: the bound
+    a.after_first_views(lambda: runs.append("sweep"))
+    _run_ticks(doc_a)
+    assert runs == ["sweep"]
+    assert Page.pages_loading() == 1    # ``never`` still counts as loading
+    never.close()
+    a.close()
+
+
+def test_without_a_served_page_background_work_runs_at_once():
+    runs = []
+    Page(None).after_first_views(lambda: runs.append(1))
+    assert runs == [1]

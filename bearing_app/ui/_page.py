@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import threading
+import time
 
 import panel as pn
 from bokeh.models import Div
@@ -38,7 +39,12 @@ class Page:
     DETAIL_DELAY_MS = 100
 
     _open = 0                         # served pages of this process not yet gone
+    _loading: set = set()             # ... of which the browser has not shown the first view
     _open_lock = threading.Lock()
+    #: A page's background work waits at most this long for the other pages' first views
+    #: (:meth:`after_first_views`), in s.
+    LOAD_WAIT_S = 30.0
+    _LOAD_POLL_MS = 250
 
     def __init__(self, doc=None):
         self.doc = doc
@@ -46,6 +52,7 @@ class Page:
         if self.served:
             with Page._open_lock:
                 Page._open += 1
+                Page._loading.add(self)
         self.on_close: list = []      # called once when the page is found gone
         self._seen_connection = False
         self._bokeh_panes: list = []
@@ -60,6 +67,36 @@ class Page:
     def open_pages() -> int:
         """Served pages of this server process that are still open."""
         return Page._open
+
+    @staticmethod
+    def pages_loading() -> int:
+        """Served pages of this server process whose first view the browser has not shown
+        (a tab that was closed meanwhile does not count)."""
+        with Page._open_lock:
+            pages = list(Page._loading)
+        return sum(not page._disconnected() for page in pages)
+
+    def loaded(self) -> None:
+        """The browser has shown this page's first view (its document is ready)."""
+        with Page._open_lock:
+            Page._loading.discard(self)
+
+    def after_first_views(self, fn) -> None:
+        """Run ``fn`` on the session's event loop once no page of this server is waiting for its
+        first view, or after :attr:`LOAD_WAIT_S`; at once without a page. When a class opens
+        the app together, background work of the pages already shown (a sweep, and then its
+        ~600 models in each page) would take the cores from the pages still loading."""
+        if not self.served:
+            fn()
+            return
+        deadline = time.monotonic() + self.LOAD_WAIT_S
+
+        def check():
+            if Page.pages_loading() == 0 or time.monotonic() >= deadline:
+                fn()
+            else:
+                self.doc.add_timeout_callback(self._unless_gone(check), self._LOAD_POLL_MS)
+        self.dispatch(check)
 
     @property
     def served(self) -> bool:
@@ -103,17 +140,22 @@ class Page:
             fns, self._soon = self._soon, []
         self.apply(fns)
 
+    def _disconnected(self) -> bool:
+        """Served, and its tab was connected once and is no more (read only: the page's own
+        loop closes it, :meth:`_gone`)."""
+        # Bokeh's ServerSession
+        session = getattr(self.doc.session_context, "_session", None) if self.served else None
+        n = getattr(session, "connection_count", None)
+        if n:
+            self._seen_connection = True
+        return n == 0 and self._seen_connection
+
     def _gone(self) -> bool:
         """Closed, or served and its browser tab has disconnected. Bokeh ends a session only
         ~15–30 s after its tab closed; until then the sweep would run and every update would
         be written to a closed socket."""
-        if not self.closed and self.served:
-            session = getattr(self.doc.session_context, "_session", None)  # Bokeh's ServerSession
-            n = getattr(session, "connection_count", None)
-            if n:
-                self._seen_connection = True
-            elif n == 0 and self._seen_connection:
-                self.close()
+        if not self.closed and self._disconnected():
+            self.close()
         return self.closed
 
     def close(self) -> None:
@@ -121,6 +163,7 @@ class Page:
         if self.closed:
             return
         self.closed = True
+        self.loaded()
         if self.served:
             with Page._open_lock:
                 Page._open -= 1

@@ -89,9 +89,10 @@ class BearingApp(pn.viewable.Viewer):
             page.doc.on_session_destroyed(lambda session_context: self.close())
         if start_sweep:
             if page.served:
-                # served: start the sweep once the page is up (with the URL's settings), so its
-                # threads don't compete with the first render for the two cores
-                pn.state.onload(self._follow_settings)
+                # served: start the sweep (with the URL's settings) once this page and the
+                # server's other new pages are up, so that neither its threads nor its curves
+                # compete with first renders for the cores
+                pn.state.onload(self._on_first_view)
             else:
                 self._follow_settings()
 
@@ -102,6 +103,10 @@ class BearingApp(pn.viewable.Viewer):
         # Jupyter: the views without the template, all resources inline (.notebook), so a
         # classroom without internet sees the app
         return notebook.view(self._template)._repr_mimebundle_(include, exclude)
+
+    def _on_first_view(self):
+        self.page.loaded()
+        self.page.after_first_views(self._follow_settings)
 
     def _follow_settings(self):
         """Sweep now, and again after every change of a sweep input (debounced)."""
