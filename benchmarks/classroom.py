@@ -5,7 +5,8 @@ are opened at the same moment (one browser, one context each), and then each pag
 RIC slider a few times, in turn. Printed per N:
 
 * first page: from the server's start until the page shows its first point (trace data),
-  median and worst over the pages;
+  median and worst over the pages; each page stamps this and the sweep's end itself, by its own
+  clock, so a busy page delays no other page's reading;
 * slider: mouse release → new trace data in the page, median and p95 over all moves;
 * sweep finished: until the page's status line says "100 points", median and worst;
 * the server's peak RSS and its CPU seconds (with ``--num-procs N``: summed over its
@@ -41,12 +42,26 @@ sys.path.insert(0, str(HERE.parent / "tests" / "browser"))
 from helpers import AppServer, MARK_MOUSEUP_JS, drag_slider, launch_chromium  # noqa: E402
 
 LOCAL = re.compile(r"^(https?|wss?)://(localhost|127\.0\.0\.1)(:\d+)?/|^(data|blob|about):")
-_HAS_POINT = ("() => !!(window.Bokeh && Bokeh.documents.length && [...Bokeh.documents[0]"
-              ".all_models].some(m => m.type === 'ColumnDataSource' && 'ax' in m.data && "
-              "m.data.ax.length > 0))")
-_SWEEP_DONE = ("() => !!(window.Bokeh && Bokeh.documents.length && [...Bokeh.documents[0]"
-               ".all_models].some(m => typeof m.text === 'string' && "
-               "m.text.includes('100 points (100 succeeded)')))")
+# Each page stamps its own events (epoch ms, read by the page's clock, as the server's start is
+# by ours): a check every 100 ms in the page, so a stamp is late by at most one check after the
+# page's main thread is free again. Polling the pages from here instead serialises the
+# measurement: one busy page holds up the checks of all the others, and the round trips cost
+# the browser CPU that the pages need (20 pages × 20 checks/s).
+_STAMP_JS = """(() => {
+  const stamps = window.__bench = {first: null, sweep: null};
+  const check = () => {
+    const B = window.Bokeh;
+    if (!B || !B.documents || !B.documents.length) return;
+    for (const m of B.documents[0].all_models) {
+      if (stamps.first === null && m.type === 'ColumnDataSource' && m.data && 'ax' in m.data
+          && m.data.ax.length > 0) stamps.first = Date.now();
+      if (stamps.sweep === null && typeof m.text === 'string'
+          && m.text.includes('100 points (100 succeeded)')) stamps.sweep = Date.now();
+    }
+    if (stamps.first !== null && stamps.sweep !== null) clearInterval(timer);
+  };
+  const timer = setInterval(check, 100);
+})()"""
 _WATCH_TRACE = """() => {
   window.__trace = [];
   const src = [...Bokeh.documents[0].all_models].find(
@@ -98,19 +113,20 @@ def _browser_cpu(server_pid: int) -> float:
                if under(pid, os.getpid()) and pid != os.getpid() and not under(pid, server_pid))
 
 
-def _poll(pages, js, started_epoch, deadline, times):
-    """Until ``deadline``: for each page not yet in ``times``, its epoch-relative time at which
-    ``js`` first held (seconds since the server's start)."""
+def _collect(pages, event, started_epoch, deadline, times):
+    """Until ``deadline``: for each page not yet in ``times``, the time its ``event`` was
+    stamped in the page (seconds since the server's start)."""
     while len(times) < len(pages) and time.time() < deadline:
         for i, page in enumerate(pages):
             if i in times:
                 continue
             try:
-                if page.evaluate(js):
-                    times[i] = time.time() - started_epoch
+                stamp = page.evaluate(f"() => window.__bench && window.__bench.{event}")
             except Exception:  # noqa: BLE001 - a page still loading
-                pass
-        time.sleep(0.05)
+                continue
+            if stamp:
+                times[i] = stamp / 1000 - started_epoch
+        time.sleep(0.5)
     return times
 
 
@@ -125,13 +141,14 @@ def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
                 ctx = browser.new_context(viewport={"width": 1600, "height": 1000})
                 ctx.route("**/*", lambda r: r.continue_() if LOCAL.match(r.request.url)
                           else (outside.append(r.request.url), r.abort()))
+                ctx.add_init_script(_STAMP_JS)
                 contexts.append(ctx)
                 pages.append(ctx.new_page())
             for page in pages:                              # all at once: do not wait
                 page.goto(srv.url, wait_until="commit", timeout=timeout * 1000)
             deadline = time.time() + timeout
             peak_rss = 0.0
-            first = _poll(pages, _HAS_POINT, srv.started_epoch, deadline, {})
+            first = _collect(pages, "first", srv.started_epoch, deadline, {})
             browser_first = _browser_cpu(srv.proc.pid) - cpu0
             lat = []
             for page in pages:
@@ -154,7 +171,7 @@ def run(n: int, moves: int, timeout: float, browser, procs: int = 1) -> dict:
                     except Exception:  # noqa: BLE001 - timed out: counted below
                         lat.append(float("inf"))
                     peak_rss = max(peak_rss, _proc_stats(srv.proc.pid)[0])
-            sweep = _poll(pages, _SWEEP_DONE, srv.started_epoch, deadline, {})
+            sweep = _collect(pages, "sweep", srv.started_epoch, deadline, {})
             rss, cpu = _proc_stats(srv.proc.pid)
             browser_cpu = _browser_cpu(srv.proc.pid) - cpu0
             alive = srv.proc.poll() is None
