@@ -12,7 +12,9 @@ tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cor
 (f) iAAFT, 19 surrogates of one 1520-sample window (42 µm, stepped), at the sweep's 100 rounds
     and to the fixed point, against a plain numpy/scipy implementation (one surrogate at a
     time, a full argsort per round; same random start, same result) — target ≤ 20 ms; also on
-    one thread (a sweep's worker), and the rounds each surrogate took.
+    one thread (a sweep's worker), and the rounds each surrogate took; and the floor that any
+    iAAFT on scipy's FFT has here: the two FFTs of every round alone (the same batches of rows,
+    the same number of rounds), on one thread and on two.
 
     .venv/bin/python benchmarks/windows.py [--repeat 3] [--only iaaft]
 """
@@ -145,6 +147,33 @@ def bench_iaaft(repeat):
     return rows
 
 
+def fft_floor(x, n_sur, rounds, repeat):
+    """(one thread, two threads): seconds of the rfft + irfft of ``rounds`` rounds of ``n_sur``
+    rows of len(x), in the row blocks our iAAFT uses, nothing else."""
+    import threading
+
+    n = x.size
+    halves = [np.tile(x, (k, 1)) for k in (n_sur - n_sur // 2, n_sur // 2)]
+
+    def ffts(rows):
+        for _ in range(rounds):
+            fft.irfft(fft.rfft(rows, axis=1), n, axis=1, overwrite_x=True)
+
+    one, two = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ffts(np.tile(x, (n_sur, 1)))
+        one.append(time.perf_counter() - t0)
+        threads = [threading.Thread(target=ffts, args=(h,)) for h in halves]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        two.append(time.perf_counter() - t0)
+    return min(one), min(two)
+
+
 def verdict(t, target):
     limit = f"{target * 1e3:g} ms" if target < 1 else f"{target:g} s"
     return f"target ≤ {limit}: {'met' if t <= target else 'MISSED'}"
@@ -209,6 +238,12 @@ def print_iaaft(repeat):
         print(f"    one thread: {t_one * 1e3:.1f} ms ({t_peer / t_one:.1f}× the plain one); "
               f"rounds per surrogate: min {rounds.min()}, median {int(np.median(rounds))}, "
               f"max {rounds.max()}, {rounds.sum()} in all")
+        if max_iter == SURROGATE_MAX_ITER:
+            p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
+            one, two = fft_floor(np.asarray(simulate(p, SIM).ax), 19, max_iter, repeat)
+            print(f"    its two FFTs per round alone (scipy.fft, the same row blocks and "
+                  f"rounds): {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on two "
+                  f"({one / two:.2f}×): no iAAFT on this FFT gets below that here")
 
 
 if __name__ == "__main__":
