@@ -203,3 +203,54 @@ def test_disk_budget_from_the_environment(monkeypatch):
         with pytest.raises(ValueError, match=r"BEARING_APP_CACHE_MAX_MB = .* must be a number "
                                              r"of MiB in \(0, inf\)"):
             disk_budget()
+
+
+def test_an_entry_that_lost_an_array_is_dropped_and_recomputed(tmp_path):
+    """A file with its own, valid key record but without one of its arrays (a point without
+    DET): treated as corrupt, not handed to a reader that would fail on every later run."""
+    c = ResultCache(tmp_path)
+    c.put("point", _inputs(), {"DET": np.float64(0.5), "RR": np.float64(0.05),
+                               "x": np.arange(4.0)})
+    path = c._path("point", make_key("point", _inputs()))
+    with np.load(path) as z:
+        meta = z["__meta__"]                              # the entry's own record, kept
+    np.savez(path, __meta__=meta, **cache_mod._pack_scalars(
+        {"RR": np.float64(0.05), "x": np.arange(4.0)}))
+    fresh = ResultCache(tmp_path)
+    assert fresh.get("point", _inputs()) is None
+    assert fresh.stats["corrupt"] == 1 and not path.exists()
+    e = fresh.get_or_compute("point", _inputs(), lambda: (
+        {"DET": np.float64(0.5), "RR": np.float64(0.05), "x": np.arange(4.0)}, {}))
+    assert float(e["DET"]) == 0.5 and ResultCache(tmp_path).get("point", _inputs()) is not None
+
+
+def test_a_point_without_det_on_disk_is_recomputed_by_the_next_run(tmp_path):
+    from bearing_app.dynamics.params import Bearing, ModelParams, SimConfig
+    from bearing_app.recurrence.measures import RQASettings
+    from bearing_app.study.point import analyse_point, point_inputs
+
+    p, sim, rqa = ModelParams(), SimConfig(n_samples=300), RQASettings()
+    first = analyse_point(p, sim, rqa, cache=ResultCache(tmp_path))
+    path = ResultCache(tmp_path)._path("point", make_key("point", point_inputs(
+        p, sim, rqa, Bearing())))
+    with np.load(path) as z:
+        meta, packed = z["__meta__"], cache_mod._unpack_scalars(z["__scalars__"])
+    del packed["DET"]
+    np.savez(path, __meta__=meta, **cache_mod._pack_scalars(packed))
+    again = analyse_point(p, sim, rqa, cache=ResultCache(tmp_path))
+    assert again.measures == first.measures                # recomputed, not a KeyError
+
+
+def test_a_big_file_named_like_an_entry_does_not_evict_the_real_ones(tmp_path):
+    c = ResultCache(tmp_path, memory_bytes=1, disk_bytes=2**20)
+    for i in range(3):
+        c.put("t", {"i": i}, {"x": np.arange(100.0)})
+    junk = c._path("t", "ab" + "0" * 62)
+    junk.parent.mkdir(parents=True, exist_ok=True)
+    with open(junk, "wb") as f:
+        f.truncate(2**22)                                  # 4 MiB of nothing, sparse
+    fresh = ResultCache(tmp_path, memory_bytes=1, disk_bytes=2**20)
+    fresh.put("t", {"i": 3}, {"x": np.arange(100.0)})
+    assert not junk.exists()
+    assert all(fresh.get("t", {"i": i}) is not None for i in range(4))
+    assert fresh.stats["evicted"] == 0 and fresh.stats["corrupt"] == 1

@@ -15,15 +15,17 @@ On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from pla
   fsync: a cache needs no durability, and a file torn by a power loss fails the zip CRC or the
   record check below on reading, so it is recomputed (fsync made a cold sweep ~40 % slower).
 * Read with ``allow_pickle=False``: a foreign file can't run code. The stored metadata repeats
-  the key and the canonical inputs; an entry whose record does not match (a foreign or colliding
-  file) or that fails to load (truncated, corrupt) is ignored, deleted, and recomputed.
+  the key, the canonical inputs and the names of the arrays; an entry whose record does not
+  match (a foreign or colliding file, a member lost) or that fails to load (truncated, corrupt)
+  is ignored, deleted, and recomputed.
 * Why ``.npz`` and not pickle-based stores such as diskcache: the entries are plain arrays, the
   format is NumPy's own, inspectable with ``np.load``, and safe to load from an untrusted dir.
   The 0-d arrays of an entry (a point's measures) are one member ``__scalars__``, a structured
   scalar with a field per name, so a point costs one zip member rather than twenty.
 
 * Bounded: past ``disk_bytes`` (default 1 GiB, or ``$BEARING_APP_CACHE_MAX_MB``) the least
-  recently used files are deleted until 80 % of the budget is left. A read marks its file as
+  recently used files are deleted until 80 % of the budget is left (files that are not zip
+  files at all go first: a stray big file must not push out every entry). A read marks its file as
   used (its mtime), so entries in use survive; the app writes one trajectory (~100 kB) per new
   slider position, which without a bound would fill a disk over months of teaching.
 
@@ -185,7 +187,8 @@ class ResultCache:
             meta: Mapping[str, Any] | None = None) -> Entry:
         key = make_key(kind, inputs)
         record = {"key": key, "kind": kind, "version": __version__,
-                  "inputs": canonical_json(inputs), "meta": dict(meta or {})}
+                  "inputs": canonical_json(inputs), "meta": dict(meta or {}),
+                  "arrays": sorted(arrays)}
         entry = Entry(_readonly({k: np.asarray(v) for k, v in arrays.items()}), record["meta"])
         self._remember(key, entry)
         self._store(kind, key, entry, record)
@@ -250,6 +253,10 @@ class ResultCache:
                 arrays = {name: z[name] for name in z.files if name not in (_META, _SCALARS)}
                 if _SCALARS in z.files:
                     arrays.update(_unpack_scalars(z[_SCALARS]))
+                if sorted(arrays) != record.get("arrays"):
+                    # a member missing or added since the entry was written: its readers
+                    # would fail on every later run
+                    raise ValueError("cache entry does not hold the arrays it was written with")
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError):
             with self._lock:
                 self.stats["corrupt"] += 1
@@ -289,9 +296,22 @@ class ResultCache:
             self._prune()
 
     def _prune(self) -> None:
-        """Delete the least recently used files until 80 % of the disk budget is left."""
-        files = sorted(((st.st_mtime, st.st_size, f) for f, st in self._disk_entries()),
-                       key=lambda t: t[0])
+        """Delete what is not an entry at all (not a zip file), then the least recently used
+        entries until 80 % of the disk budget is left: a stray big file named like an entry
+        must not push every real entry out."""
+        files, junk = [], 0
+        for f, st in self._disk_entries():
+            if zipfile.is_zipfile(f):
+                files.append((st.st_mtime, st.st_size, f))
+                continue
+            try:
+                f.unlink()
+                junk += 1
+            except OSError:
+                files.append((st.st_mtime, st.st_size, f))
+        with self._lock:
+            self.stats["corrupt"] += junk
+        files.sort(key=lambda t: t[0])
         total = sum(size for _, size, _ in files)
         evicted = 0
         for _, size, f in files:
