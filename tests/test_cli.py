@@ -102,7 +102,7 @@ def test_help_shows_units_and_ranges_from_the_field_specs(capsys):
     # the sampling's defaults are the default preset's, i.e. the app's default point
     d = DEFAULT.sim_for()
     assert d.dt == 0.2 and d.n_samples == DEFAULT.n_rp + 4 * 5
-    assert "sampling step Δτ, range (0, 10], default 0.2" in text
+    assert "sampling step Δτ, range [1e-06, 10], default 0.2" in text
     assert (f"number of kept samples N, range [100, 1e+06], default N + (m − 1)τ = "
             f"{d.n_samples} (N = {DEFAULT.n_rp} RQA vectors, m = 5, τ = 5)") in text
     assert "discarded transient τ_transient, range [0, 1e+06], default 1000" in text
@@ -866,7 +866,7 @@ BAD = [
                                                               "--table"),
     # simulate
     (["simulate", "--ric-um", "120"], "argument --ric-um: ric_um = 120 is outside the allowed range [0, 100] (µm)"),
-    (["simulate", "--dt", "0"], "argument --dt: dt = 0 is outside the allowed range (0, 10]"),
+    (["simulate", "--dt", "0"], "argument --dt: dt = 0 is outside the allowed range [1e-06, 10]"),
     (["simulate", "--n-in", "2.5"], "argument --n-in: '2.5' is not an integer"),
     (["simulate", "--damping-law", "cubic"], "argument --damping-law: invalid choice: 'cubic'"),
     # no command

@@ -56,8 +56,8 @@ def test_inputs_load_no_panel_and_no_bokeh():
                          "one of variable, constant. Kept 'variable'."),
     ({"n_rp": "99999"}, "In the link, RQA length N [vectors] = 99999 is not allowed: it must be "
                         "an integer from 100 to 5000 vectors. Kept 300."),
-    ({"dt": "0"}, "In the link, Sampling step Δτ = 0 is not allowed: it must be more than 0 and "
-                  "at most 10. Kept 0.2."),
+    ({"dt": "0"}, "In the link, Sampling step Δτ = 0 is not allowed: it must be from 1e-06 to "
+                  "10. Kept 0.2."),
     ({"ric_um": "nan"}, "In the link, RIC [µm] = nan is not allowed: it must be from 0 to 100 "
                         "µm. Kept 15."),
     ({"show_y": "maybe"}, "In the link, Show horizontal acceleration = 'maybe' is not allowed: it "
@@ -205,3 +205,13 @@ def test_the_core_still_computes_beyond_the_app_limits():
     assert RQASettings(m=31, tau=201).tau == 201
     with pytest.raises(ValueError, match="n_rp = 50 is outside"):
         Preset("x", OperatingPoint(), SimConfig(), RQASettings(), 50)
+
+
+@pytest.mark.parametrize("field, value", [("dt", 1e-300), ("rtol", 1e-2), ("rtol", 1e-5),
+                                          ("atol", 1.0)])
+def test_settings_that_would_succeed_meaninglessly_are_refused(field, value):
+    """Δτ = 1e-300 gave 1500 copies of one instant, rtol = 1e-2 an X″ wrong by tens of percent,
+    both with success (docs/model.md §5, why these ranges)."""
+    from bearing_app.dynamics.params import SimConfig
+    with pytest.raises(ValueError, match=f"SimConfig.{field} = .* outside the allowed range"):
+        SimConfig(**{field: value})

@@ -110,7 +110,7 @@ def test_linear_case_against_closed_form():
 
 def test_tolerance_proportionality_of_a_fifth_order_method():
     """Global error ∝ tol and steps ∝ tol^(−1/5): the signature of an order-5 pair."""
-    rtols = np.array([1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10])
+    rtols = np.array([1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11])
     errs, steps = [], []
     for r in rtols:
         tr = ba.simulate(LIN, ba.SimConfig(t_transient=0.0, n_samples=2000, dt=0.01,

@@ -139,14 +139,15 @@ class SimConfig(_Params):
     after τ ≈ 1000 (two runs with the same settings are bitwise identical).
     """
 
-    dt: float = _f(0.01, 0.0, 10.0, "", "sampling step Δτ", lo_open=True,
+    # the ranges of dt, rtol and atol are those that give a meaningful run (docs/model.md §5)
+    dt: float = _f(0.01, 1e-6, 10.0, "", "sampling step Δτ",
                    plain="sampling step (time units)")
     n_samples: int = _f(1500, 100, 1_000_000, "", "number of kept samples N", integer=True,
                         plain="number of samples kept")
     t_transient: float = _f(1000.0, 0.0, 1.0e6, "", "discarded transient τ_transient",
                             plain="start of the run left out (time units)")
-    rtol: float = _f(1e-10, 1e-13, 1e-2, "", "relative tolerance")
-    atol: float = _f(1e-13, 1e-16, 1.0, "", "absolute tolerance")
+    rtol: float = _f(1e-10, 1e-13, 1e-6, "", "relative tolerance")
+    atol: float = _f(1e-13, 1e-16, 1e-6, "", "absolute tolerance")
     max_steps: int = _f(2_000_000, 1, 100_000_000, "", "step budget (accepted + rejected)",
                         integer=True)
 
