@@ -137,6 +137,14 @@ def test_a_link_mixing_good_and_bad_values_sets_the_good_ones_and_recomputes():
                                   "t_transient": "200"}
 
 
+@pytest.mark.parametrize("search", ["?tau=999&m=7", "?m=7&tau=999"])
+def test_each_key_of_a_link_stands_on_its_own_whatever_its_place(search):
+    s = small_state()
+    UrlSync(s, Location(search=search))
+    assert (s.m, s.tau) == (7, 5)                       # m applied, the bad τ refused
+    assert s.input_error.startswith("In the link, Delay τ [samples] = 999 is not allowed")
+
+
 def test_the_url_holds_changed_controls_exactly_and_leaves_defaults_out():
     """A default such as the speed of ω̃ = 0.38 (8061.834035598569 rpm) stays out of the URL;
     a value the user set is written exactly (repr), so the link gives the very same point."""

@@ -136,3 +136,29 @@ def test_without_a_served_page_background_work_runs_at_once():
     runs = []
     Page(None).after_first_views(lambda: runs.append(1))
     assert runs == [1]
+
+
+def test_a_value_of_the_wrong_type_from_a_page_is_one_warning_line_not_a_traceback():
+    import logging
+    import sys
+
+    from bearing_app.ui._page import _RefusedPatch
+
+    def record_of(exc):
+        try:
+            raise exc
+        except ValueError:
+            info = sys.exc_info()
+        return logging.LogRecord("bokeh.server.protocol_handler", logging.ERROR, __file__, 1,
+                                 "error handling message\n message: %r \n error: %r",
+                                 ("PATCH-DOC", exc), info)
+
+    refused = record_of(ValueError("failed to validate Slider(id='p1', ...).value_throttled: "
+                                   "expected a value of type Real, got abc of type str"))
+    assert _RefusedPatch().filter(refused)
+    line = logging.Formatter().format(refused)
+    assert line == ("refused a value sent by a page: failed to validate Slider(id='p1', ...)"
+                    ".value_throttled: expected a value of type Real, got abc of type str")
+    assert refused.levelno == logging.WARNING
+    other = record_of(ValueError("something else"))
+    assert _RefusedPatch().filter(other) and other.exc_info is not None     # left as it was

@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 import time
 
@@ -22,7 +23,7 @@ import panel as pn
 from bokeh.models import Div
 
 __all__ = ["Page", "NOTE", "text", "heading", "alert", "without_mathjax", "quiet_closed_pages",
-           "local_stylesheets"]
+           "quiet_refused_values", "local_stylesheets"]
 
 NOTE = {"color": "#555", "font-size": "12px"}
 _ALERT = {"warning": {"color": "#664d03", "background-color": "#fff3cd", "border-color": "#ffecb5"},
@@ -319,6 +320,28 @@ def quiet_closed_pages() -> None:
         loop.default_exception_handler(context)
     handler._bearing_app = True
     loop.set_exception_handler(handler)
+
+
+class _RefusedPatch(logging.Filter):
+    """Bokeh's "error handling message" for a value of the wrong type sent from a page (a
+    slider's value "abc" or null: only a hand-made websocket message carries one), as one
+    warning line instead of an error with its traceback. Bokeh refuses the value before the app
+    sees it, so the state is untouched; every other error passes as it is."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        exc = record.exc_info[1] if record.exc_info else None
+        if isinstance(exc, ValueError) and str(exc).startswith("failed to validate "):
+            record.msg, record.args = "refused a value sent by a page: %s", (exc,)
+            record.exc_info = record.exc_text = None
+            record.levelno, record.levelname = logging.WARNING, "WARNING"
+        return True
+
+
+def quiet_refused_values() -> None:
+    """Install :class:`_RefusedPatch` on Bokeh's message handler (once per process)."""
+    log = logging.getLogger("bokeh.server.protocol_handler")
+    if not any(isinstance(f, _RefusedPatch) for f in log.filters):
+        log.addFilter(_RefusedPatch())
 
 
 def text(html: str, height: int | None = None, styles: dict | None = None, **pane_kw):

@@ -22,7 +22,8 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from ._page import Page, alert, local_stylesheets, quiet_closed_pages, without_mathjax
+from ._page import (Page, alert, local_stylesheets, quiet_closed_pages, quiet_refused_values,
+                    without_mathjax)
 from .captions import MEASURE_INFO
 from .controls import Controls
 from .diagnose_view import DiagnoseView
@@ -84,6 +85,7 @@ class BearingApp(pn.viewable.Viewer):
         if page.served:
             # a closed tab: no more sends to its socket, and its sweep stops
             quiet_closed_pages()
+            quiet_refused_values()
             page.on_close.append(state.close)
             page.on_close.append(self.maps.maps.close)
             page.doc.on_session_destroyed(lambda session_context: self.close())

@@ -149,3 +149,28 @@ def test_the_links_values_are_rounded(page, server):
     assert not re.search(r"\d{13,}", page.url), page.url
     assert "speed_rpm" not in page.url
     _wait_sweep(page)
+
+
+_SEND = ("(v) => { const m = [...Bokeh.documents[0].all_models].find(m => m.type === 'Slider'"
+         " && String(m.title).startsWith('RIC')); m.value_throttled = v; }")
+
+
+def test_values_a_websocket_sends_beyond_a_slider_are_said_or_refused_in_one_line(page, server):
+    """What only a hand-made websocket message can send: a number outside the range is said in
+    the page like a typed one; a value of the wrong type is refused by Bokeh before the app, in
+    one line of the log, without a traceback (conftest fails on any)."""
+    _open(page, server.url)
+    for value, shown in ((1e9, "1000000000"), (-5, "-5"), ("Infinity", "inf")):
+        page.evaluate(_SEND.replace("= v;", "= (v === 'Infinity' ? Infinity : v);"), value)
+        page.wait_for_selector(f"text=/RIC \\[µm\\] = {shown} is not allowed/", timeout=15_000)
+        assert "it must be from 0 to 100 µm. Kept 15." in _message(page)
+    before = server.log()
+    for value in ("abc", None):
+        page.evaluate(_SEND, value)
+    deadline = time.time() + 10
+    while server.log().count("refused a value sent by a page") < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    new = server.log()[len(before):]
+    assert new.count("refused a value sent by a page") == 2, new
+    assert slider_title(page, 0) == "RIC [µm]: 15"
+    _wait_sweep(page)
