@@ -16,17 +16,24 @@ process and so shared by every session (page) of a server:
   for good; in any other thread it returns at once. A pause changes only when a piece runs,
   never its numbers.
 
+* :func:`stop_background` — the server is shutting down: from then on a background thread's
+  next checkpoint raises ``concurrent.futures.CancelledError``, so a sweep ends within one
+  piece instead of computing its remaining points before the process may exit (nothing of an
+  unfinished point is stored). :func:`stop_at_exit` arranges it for the server process.
+
 No deadlock: interactive work never waits for the gate, and a background thread waits on it
 with a time limit only.
 """
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import contextlib
 import threading
 import time
 
-__all__ = ["interactive", "checkpoint", "mark_background", "Gate", "GATE"]
+__all__ = ["interactive", "checkpoint", "mark_background", "stop_background", "stop_at_exit",
+           "Gate", "GATE"]
 
 #: The gate stays closed this long after the last interactive point ended: the page receives
 #: its two messages (the second ~0.1 s after the first) and paints them meanwhile.
@@ -45,6 +52,7 @@ class Gate:
         self._active = 0
         self._open_at = 0.0            # time.monotonic() at which the hold ends
         self._local = threading.local()
+        self._stopping = False
         #: Background waits so far and their total seconds (tests, benchmarks).
         self.waits = 0
         self.waited_s = 0.0
@@ -69,14 +77,23 @@ class Gate:
         """The calling thread's checkpoints wait while the gate is closed."""
         self._local.background = True
 
+    def stop_background(self) -> None:
+        """Every background thread's next checkpoint raises (see the module docstring)."""
+        with self._cond:
+            self._stopping = True
+            self._cond.notify_all()
+
     def checkpoint(self) -> float:
-        """Wait while the gate is closed, if this is a background thread; the seconds waited."""
+        """Wait while the gate is closed, if this is a background thread; the seconds waited.
+        Raises ``concurrent.futures.CancelledError`` once :meth:`stop_background` was called."""
         if not getattr(self._local, "background", False):
             return 0.0
         t0 = time.monotonic()
         deadline = t0 + self.max_wait_s
         with self._cond:
             while True:
+                if self._stopping:
+                    raise cf.CancelledError("stopped: the server is shutting down")
                 now = time.monotonic()
                 if now >= deadline:
                     break
@@ -98,3 +115,20 @@ GATE = Gate()
 interactive = GATE.interactive
 checkpoint = GATE.checkpoint
 mark_background = GATE.mark_background
+stop_background = GATE.stop_background
+
+
+def stop_at_exit() -> None:
+    """Stop the background work when the interpreter begins to exit (Ctrl-C of the server).
+    ``threading``'s exit hooks run before the thread pools are joined, in reverse order of
+    registration, so this runs before ``concurrent.futures`` waits for its workers (whose
+    queued points would otherwise all be computed first: a server with three sweeps of
+    windows and surrogates took 75 s to stop). Where that hook does not exist, ``atexit``."""
+    import concurrent.futures.thread  # noqa: F401  (its hook first, so that it runs after ours)
+
+    register = getattr(threading, "_register_atexit", None)
+    if register is None:
+        import atexit
+        atexit.register(stop_background)
+    else:
+        register(stop_background)

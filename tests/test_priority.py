@@ -6,6 +6,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 from bearing_app import _priority
 from bearing_app._priority import Gate
@@ -141,3 +142,45 @@ def test_the_apps_map_workers_are_background_too(monkeypatch):
     t.start()
     t.join()
     assert seen == {"background": True, "threads": 1}
+
+
+def test_stopping_ends_background_work_at_its_next_checkpoint_and_nothing_else():
+    import concurrent.futures as cf
+
+    gate = Gate(hold_s=0.0, max_wait_s=60.0)
+    raised = []
+
+    passed = []
+
+    def background():
+        gate.mark_background()
+        try:
+            while True:
+                gate.checkpoint()
+                passed.append(1)
+                time.sleep(0.01)
+        except cf.CancelledError as exc:
+            raised.append(str(exc))
+
+    t = threading.Thread(target=background, daemon=True)
+    t.start()
+    time.sleep(0.1)
+    assert passed                         # before the stop its checkpoints pass
+    with gate.interactive():              # a stop reaches it even while it waits at the gate
+        time.sleep(0.1)
+        gate.stop_background()
+        t.join(5)
+    assert not t.is_alive() and raised == ["stopped: the server is shutting down"]
+    assert gate.checkpoint() == 0.0       # a thread that is not background never raises
+
+
+def test_a_stopped_sweep_raises_at_once_and_stores_no_point(monkeypatch, tmp_path):
+    import concurrent.futures as cf
+
+    from bearing_app.study.cache import ResultCache
+    monkeypatch.setattr(_priority.GATE, "_stopping", True)
+    store = ResultCache(tmp_path)
+    with pytest.raises(cf.CancelledError):
+        sweep_mod.sweep(ric_um=[20.0, 30.0], laws=["constant"], windows=2, surrogates=2,
+                        cache=store, workers=2, nice=1)
+    assert store.stats["writes"] == 0 and not list(tmp_path.rglob("*.npz"))

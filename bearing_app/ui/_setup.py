@@ -14,4 +14,8 @@ with without_numba_blas_probe():
 import bearing_app.ui.app  # noqa: E402,F401  (panel, bokeh models, the other kernels)
 
 warm_up()
+# Ctrl-C: the sweeps stop at their next piece instead of finishing first
+from bearing_app._priority import stop_at_exit  # noqa: E402
+
+stop_at_exit()
 print(f"bearing_app: UI imported and kernels warm in {time.perf_counter() - t0:.1f} s", flush=True)
