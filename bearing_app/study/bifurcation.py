@@ -28,12 +28,13 @@ from ..dynamics.damping import as_law
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..dynamics.poincare import (MAX_REVOLUTIONS, classify_section, count_distinct,
                                  poincare_section)
+from .cache import EntryKey, entry_key
 from .exports import table_csv
 from .point import resolve_cache
 from .sweep import check_base, check_grid, point_params
 from .tasks import run_points
 
-__all__ = ["bifurcation", "BifurcationResult", "section_task", "section_inputs",
+__all__ = ["bifurcation", "BifurcationResult", "section_task", "section_inputs", "section_key",
            "DEFAULT_TOL_UM", "DEFAULT_MAX_PERIOD"]
 
 #: Two section points closer than this in x and in y (µm) are the same point: 1/1000 of the
@@ -61,34 +62,39 @@ def section_task(spec) -> dict:
             "message": sec.message}
 
 
-def section_from_cache(store, params: ModelParams, sim: SimConfig, n: int) -> dict | None:
+def section_key(params: ModelParams, sim: SimConfig, n_revolutions: int) -> EntryKey:
+    """The cache key of one section (kind ``"section"``)."""
+    return entry_key("section", section_inputs(params, sim, n_revolutions))
+
+
+def section_from_cache(store, key: EntryKey) -> dict | None:
     if store is None:
         return None
-    entry = store.get("section", section_inputs(params, sim, n))
+    entry = store.get_keyed(key)
     if entry is None:
         return None
     return {"x": entry["x"], "y": entry["y"], "success": bool(entry["success"]),
             "message": str(entry.meta.get("message", ""))}
 
 
-def section_to_cache(store, params: ModelParams, sim: SimConfig, n: int, res: dict) -> None:
+def section_to_cache(store, key: EntryKey, res: dict) -> None:
     if store is not None:
-        store.put("section", section_inputs(params, sim, n),
-                  {"x": res["x"], "y": res["y"], "success": np.bool_(res["success"])},
-                  {"message": res["message"]})
+        store.put_keyed(key, {"x": res["x"], "y": res["y"], "success": np.bool_(res["success"])},
+                        {"message": res["message"]})
 
 
 def cached_sections(jobs: list, sim: SimConfig, n: int, store, *, executor=None,
                     progress=None, label=repr) -> list[dict]:
     """The section of every ModelParams of ``jobs``: from the cache, the rest computed on
     ``executor`` and cached one by one as they arrive."""
-    out = [section_from_cache(store, p, sim, n) for p in jobs]
+    keys = [None if store is None else section_key(p, sim, n) for p in jobs]
+    out = [section_from_cache(store, k) for k in keys]
     todo = [i for i, r in enumerate(out) if r is None]
     specs = [(jobs[i].to_dict(), sim.to_dict(), n) for i in todo]
 
     def keep(j, res):
         out[todo[j]] = res
-        section_to_cache(store, jobs[todo[j]], sim, n, res)
+        section_to_cache(store, keys[todo[j]], res)
 
     run_points(section_task, specs, executor=executor, progress=progress, on_result=keep,
                label=lambda s: label(ModelParams.from_dict(s[0])))

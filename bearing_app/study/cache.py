@@ -21,7 +21,8 @@ On disk (directory: ``$BEARING_APP_CACHE_DIR``, else the user cache dir from pla
 * Why ``.npz`` and not pickle-based stores such as diskcache: the entries are plain arrays, the
   format is NumPy's own, inspectable with ``np.load``, and safe to load from an untrusted dir.
   The 0-d arrays of an entry (a point's measures) are one member ``__scalars__``, a structured
-  scalar with a field per name, so a point costs one zip member rather than twenty.
+  scalar with a field per name, so a point costs one zip member rather than twenty. The file is
+  built in memory (:mod:`._npz`, the bytes ``np.savez`` writes) and written in one piece.
 
 * Bounded: past ``disk_bytes`` (default 1 GiB, or ``$BEARING_APP_CACHE_MAX_MB``) the least
   recently used files are deleted until 80 % of the budget is left (files that are not zip
@@ -44,15 +45,17 @@ import zipfile
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
 from .._io import atomic_writer
 from .._version import __version__
+from ._npz import npz_bytes, pack_scalars
+from ._npz import unpack_scalars as _unpack_scalars
 
-__all__ = ["ResultCache", "Entry", "default_cache", "cache_dir", "canonical_json", "make_key",
-           "ENV_VAR", "MAX_ENV_VAR"]
+__all__ = ["ResultCache", "Entry", "EntryKey", "entry_key", "default_cache", "cache_dir",
+           "canonical_json", "make_key", "ENV_VAR", "MAX_ENV_VAR"]
 
 ENV_VAR = "BEARING_APP_CACHE_DIR"
 MAX_ENV_VAR = "BEARING_APP_CACHE_MAX_MB"
@@ -92,9 +95,28 @@ def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
+class EntryKey(NamedTuple):
+    """What addresses an entry and checks its record: made once by :func:`entry_key`, then
+    reusable for the lookup and the store of the same entry."""
+
+    kind: str
+    inputs_json: str   # canonical_json(inputs)
+    digest: str        # make_key(kind, inputs)
+
+
+def entry_key(kind: str, inputs: Mapping[str, Any]) -> EntryKey:
+    """The key of ``(kind, inputs)``; the inputs' canonical JSON is computed once for both the
+    digest and the record (the digest's payload is ``canonical_json({"inputs", "kind",
+    "version"})`` spelled out in its sorted order)."""
+    inputs_json = canonical_json(inputs)
+    payload = (f'{{"inputs":{inputs_json},"kind":{json.dumps(kind)},'
+               f'"version":{json.dumps(__version__)}}}')
+    return EntryKey(kind, inputs_json, hashlib.sha256(payload.encode()).hexdigest())
+
+
 def make_key(kind: str, inputs: Mapping[str, Any]) -> str:
-    payload = canonical_json({"kind": kind, "version": __version__, "inputs": inputs})
-    return hashlib.sha256(payload.encode()).hexdigest()
+    """The SHA-256 hex digest of the canonical JSON of ``kind``, the version and ``inputs``."""
+    return entry_key(kind, inputs).digest
 
 
 @dataclass(frozen=True)
@@ -140,6 +162,7 @@ class ResultCache:
         if self.disk_bytes <= 0:
             raise ValueError(f"disk_bytes = {disk_bytes!r} must be > 0")
         self._disk_used: int | None = None   # bytes on disk, scanned at the first write
+        self._made: set[Path] = set()        # directories this cache created or found
         self._mem: OrderedDict[str, tuple[Entry, int]] = OrderedDict()
         self._mem_used = 0
         self._lock = threading.RLock()
@@ -166,32 +189,40 @@ class ResultCache:
 
     # -- public API ------------------------------------------------------------------------
     def get(self, kind: str, inputs: Mapping[str, Any]) -> Entry | None:
-        key = make_key(kind, inputs)
+        return self.get_keyed(entry_key(kind, inputs))
+
+    def put(self, kind: str, inputs: Mapping[str, Any], arrays: Mapping[str, Any],
+            meta: Mapping[str, Any] | None = None) -> Entry:
+        return self.put_keyed(entry_key(kind, inputs), arrays, meta)
+
+    def get_keyed(self, key: EntryKey) -> Entry | None:
+        """:meth:`get` by a key made with :func:`entry_key`."""
+        digest = key.digest
         with self._lock:
-            hit = self._mem.get(key)
+            hit = self._mem.get(digest)
             if hit is not None:
-                self._mem.move_to_end(key)
+                self._mem.move_to_end(digest)
                 self.stats["memory_hits"] += 1
                 return hit[0]
-        entry = self._load(kind, key, canonical_json(inputs))
+        entry = self._load(key)
         if entry is None:
             with self._lock:
                 self.stats["misses"] += 1
             return None
         with self._lock:
             self.stats["disk_hits"] += 1
-        self._remember(key, entry)
+        self._remember(digest, entry)
         return entry
 
-    def put(self, kind: str, inputs: Mapping[str, Any], arrays: Mapping[str, Any],
-            meta: Mapping[str, Any] | None = None) -> Entry:
-        key = make_key(kind, inputs)
-        record = {"key": key, "kind": kind, "version": __version__,
-                  "inputs": canonical_json(inputs), "meta": dict(meta or {}),
+    def put_keyed(self, key: EntryKey, arrays: Mapping[str, Any],
+                  meta: Mapping[str, Any] | None = None) -> Entry:
+        """:meth:`put` by a key made with :func:`entry_key`."""
+        record = {"key": key.digest, "kind": key.kind, "version": __version__,
+                  "inputs": key.inputs_json, "meta": dict(meta or {}),
                   "arrays": sorted(arrays)}
         entry = Entry(_readonly({k: np.asarray(v) for k, v in arrays.items()}), record["meta"])
-        self._remember(key, entry)
-        self._store(kind, key, entry, record)
+        self._remember(key.digest, entry)
+        self._store(key, entry, record)
         return entry
 
     def get_or_compute(self, kind: str, inputs: Mapping[str, Any],
@@ -212,6 +243,8 @@ class ResultCache:
                 self._mem_used = 0
         if disk:
             self._disk_used = None
+            with self._lock:
+                self._made.clear()
         if disk and self.directory is not None:
             root = self.directory / _FORMAT
             if root.exists():
@@ -240,14 +273,14 @@ class ResultCache:
         return len(sizes), sum(sizes)
 
     # -- disk layer ------------------------------------------------------------------------
-    def _load(self, kind: str, key: str, inputs_json: str) -> Entry | None:
-        path = self._path(kind, key)
+    def _load(self, key: EntryKey) -> Entry | None:
+        path = self._path(key.kind, key.digest)
         if path is None or not path.is_file():
             return None
         try:
             with np.load(path, allow_pickle=False) as z:
                 record = json.loads(str(z[_META][()]))
-                if (record.get("key") != key or record.get("inputs") != inputs_json
+                if (record.get("key") != key.digest or record.get("inputs") != key.inputs_json
                         or record.get("version") != __version__):
                     raise ValueError("foreign cache entry")
                 arrays = {name: z[name] for name in z.files if name not in (_META, _SCALARS)}
@@ -271,18 +304,20 @@ class ResultCache:
             pass
         return Entry(_readonly(arrays), record.get("meta", {}))
 
-    def _store(self, kind: str, key: str, entry: Entry, record: dict) -> None:
-        path = self._path(kind, key)
+    def _store(self, key: EntryKey, entry: Entry, record: dict) -> None:
+        path = self._path(key.kind, key.digest)
         if path is None:
             return
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with atomic_writer(path, "wb") as f:
-                np.savez(f, **{_META: np.array(canonical_json(record))},
-                         **_pack_scalars(entry.arrays))
-            size = path.stat().st_size
+            data = npz_bytes({_META: np.array(canonical_json(record)),
+                              **_pack_scalars(entry.arrays)})
+        except ValueError:
+            return  # an object array has no pickle-free file: the entry stays in memory
+        try:
+            self._write(path, data)
         except OSError:
             return  # a read-only or full disk degrades the cache to memory only
+        size = len(data)
         with self._lock:
             self.stats["writes"] += 1
             if self._disk_used is not None:
@@ -294,6 +329,25 @@ class ResultCache:
                 self._disk_used = used
         if used > self.disk_bytes:
             self._prune()
+
+    def _write(self, path: Path, data: bytes) -> None:
+        """``data`` to ``path`` atomically; its directory is made once per cache, and again if
+        it has gone (removed by hand or by another process) since."""
+        parent = path.parent
+        for attempt in (0, 1):
+            if parent not in self._made:
+                parent.mkdir(parents=True, exist_ok=True)
+                with self._lock:
+                    self._made.add(parent)
+            try:
+                with atomic_writer(path, "wb") as f:
+                    f.write(data)
+                return
+            except FileNotFoundError:
+                with self._lock:
+                    self._made.discard(parent)
+                if attempt:
+                    raise
 
     def _prune(self) -> None:
         """Delete what is not an entry at all (not a zip file), then the least recently used
@@ -329,22 +383,7 @@ class ResultCache:
 
 
 def _pack_scalars(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The 0-d arrays as the fields of one structured scalar: a point's 20 numbers are then one
-    zip member instead of 20, which makes a write ~3× cheaper (zip and .npy headers dominate)."""
-    scalars = {k: v for k, v in arrays.items() if v.ndim == 0 and v.dtype.kind in "biufcUS"}
-    out = {k: v for k, v in arrays.items() if k not in scalars}
-    if scalars:
-        packed = np.zeros((), np.dtype([(k, v.dtype) for k, v in scalars.items()]))
-        for k, v in scalars.items():
-            packed[k] = v
-        out[_SCALARS] = packed
-    return out
-
-
-def _unpack_scalars(packed: np.ndarray) -> dict[str, np.ndarray]:
-    if packed.ndim != 0 or packed.dtype.names is None:
-        raise ValueError("malformed scalar record")
-    return {name: np.array(packed[name]) for name in packed.dtype.names}
+    return pack_scalars(arrays, _SCALARS)
 
 
 _default: ResultCache | None = None

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._flight import FLIGHT
-from .cache import ResultCache, default_cache
+from .cache import EntryKey, ResultCache, default_cache, entry_key
 from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..dynamics.integrator import Trajectory, simulate
@@ -151,16 +151,17 @@ def point_from_arrays(a, message: str, params: ModelParams) -> PointResult:
                        params)
 
 
-def get_point(store: ResultCache, kind: str, inputs: dict, params: ModelParams):
-    """A cached PointResult, or None."""
-    entry = store.get(kind, inputs)
+def get_point(store: ResultCache, key: EntryKey, params: ModelParams):
+    """The PointResult cached under ``key`` (:func:`~bearing_app.study.cache.entry_key`), or
+    None."""
+    entry = store.get_keyed(key)
     if entry is None:
         return None
     return point_from_arrays(entry.arrays, entry.meta.get("message", ""), params)
 
 
-def put_point(store: ResultCache, kind: str, inputs: dict, res: PointResult) -> None:
-    store.put(kind, inputs, point_arrays(res), {"message": res.message})
+def put_point(store: ResultCache, key: EntryKey, res: PointResult) -> None:
+    store.put_keyed(key, point_arrays(res), {"message": res.message})
 
 
 def compute_point(params: ModelParams, sim: SimConfig, settings: RQASettings,
@@ -179,12 +180,12 @@ def analyse_point(params: ModelParams, sim: SimConfig | None = None,
     bearing = Bearing() if bearing is None else bearing
     settings.check_length(sim.n_samples)
     store = resolve_cache(cache)
-    inputs = point_inputs(params, sim, settings, bearing)
     if store is not None:
-        hit = get_point(store, "point", inputs, params)
+        key = entry_key("point", point_inputs(params, sim, settings, bearing))
+        hit = get_point(store, key, params)
         if hit is not None:
             return hit
     res = _compute_point(params, sim, settings, bearing)
     if store is not None:
-        put_point(store, "point", inputs, res)
+        put_point(store, key, res)
     return res

@@ -40,7 +40,8 @@ from ..dynamics.poincare import MAX_REVOLUTIONS, section_period, simulate_with_s
 from ..dynamics.units import scales
 from ..recurrence.measures import MEASURES, RQASettings
 from .bifurcation import (DEFAULT_MAX_PERIOD, DEFAULT_TOL_UM, distinct_points, section_from_cache,
-                          section_task, section_to_cache)
+                          section_key, section_task, section_to_cache)
+from .cache import entry_key
 from .exports import table_csv
 from .point import (STAT_COLUMNS, get_point, point_arrays, point_from_arrays, point_inputs,
                     put_point, resolve_cache)
@@ -251,15 +252,19 @@ def regime_map(ric_um, speed_rpm=None, load_n=None, laws=DEFAULT_LAWS, windows: 
 
 def _compute(jobs, sim, rqa, bearing, n, n_win, store, executor, progress, axis):
     """Per job its K window results and its section: cached ones read, the rest computed."""
-    points, sections, keys = [], [], []
-    for _, _, _, p in jobs:
-        keys.append(window_keys(point_inputs(p, sim, rqa, bearing), n_win))
-        points.append([None if store is None else get_point(store, kind, inp, p)
-                       for kind, inp in keys[-1]])
-        sections.append(section_from_cache(store, p, sim, n))
+    # each entry's key is made once, for its lookup and for its store
+    keys = [None] * len(jobs)
+    points, sections = [[None] * n_win for _ in jobs], [None] * len(jobs)
+    for i, (_, _, _, p) in enumerate(jobs if store is not None else ()):
+        keys[i] = ([entry_key(kind, inp)
+                    for kind, inp in window_keys(point_inputs(p, sim, rqa, bearing), n_win)],
+                   section_key(p, sim, n))
+        points[i] = [get_point(store, k, p) for k in keys[i][0]]
+        sections[i] = section_from_cache(store, keys[i][1])
     todo = [i for i in range(len(jobs))
             if any(w is None for w in points[i]) or sections[i] is None]
-    specs = [(jobs[i][3].to_dict(), sim.to_dict(), rqa.to_dict(), bearing.to_dict(), n, n_win,
+    sim_d, rqa_d, bearing_d = sim.to_dict(), rqa.to_dict(), bearing.to_dict()
+    specs = [(jobs[i][3].to_dict(), sim_d, rqa_d, bearing_d, n, n_win,
               tuple(w is None for w in points[i]), sections[i] is None) for i in todo]
     unit = AXES[axis][2]
 
@@ -270,10 +275,11 @@ def _compute(jobs, sim, rqa, bearing, n, n_win, store, executor, progress, axis)
             if got is not None:
                 points[i][k] = point_from_arrays(got[0], got[1], p)
                 if store is not None:
-                    put_point(store, *keys[i][k], points[i][k])
+                    put_point(store, keys[i][0][k], points[i][k])
         if res["section"] is not None:
             sections[i] = res["section"]
-            section_to_cache(store, p, sim, n, res["section"])
+            if store is not None:
+                section_to_cache(store, keys[i][1], res["section"])
 
     def label(spec):
         i = todo[specs.index(spec)] if spec in specs else 0

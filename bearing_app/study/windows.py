@@ -36,7 +36,7 @@ from ..dynamics.params import Bearing, ModelParams, SimConfig
 from ..recurrence.measures import MEASURES, RQASettings, rqa
 from ..recurrence.surrogates import check_seed, check_surrogate_count, iaaft
 from ._flight import FLIGHT
-from .cache import make_key
+from .cache import entry_key, make_key
 from .point import (PointResult, analyse_samples, failed_point, get_point, point_inputs,
                     put_point, resolve_cache)
 
@@ -125,7 +125,7 @@ def analyse_windows(params: ModelParams, sim: SimConfig, settings: RQASettings, 
     def lookup_or_compute():
         got, sur = [None] * n_win, [None] * n_win
         if store is not None:
-            got = [get_point(store, kind, inp, params) for kind, inp in keys]
+            got = [get_point(store, entry_key(kind, inp), params) for kind, inp in keys]
             if n_sur:
                 sur = [store.get(f"{kind}-surrogates", inp) for kind, inp in sur_keys]
         if any(g is None for g in got) or (n_sur and any(s is None for s in sur)):
@@ -160,7 +160,7 @@ def _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got,
         if got[k] is None:
             got[k] = fresh[k]
             if store is not None:
-                put_point(store, kind, inp, got[k])
+                put_point(store, entry_key(kind, inp), got[k])
         if n_sur and sur[k] is None:
             meas, eps = _surrogate_rqa(ax[sl] if valid else None, n_sur,
                                        _surrogate_seed(seed, kind, inp, k), settings)
