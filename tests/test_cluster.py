@@ -14,7 +14,7 @@ import pytest
 
 import bearing_app as ba
 from bearing_app.study.cache import ResultCache
-from bearing_app.study.tasks import PointFailed, connect
+from bearing_app.study.tasks import PointFailed, batch_size, connect, task_spans
 
 SIM = ba.SimConfig(t_transient=50.0, n_samples=400)
 RQA = ba.RQASettings(m=3, tau=2)
@@ -56,6 +56,21 @@ def test_local_cluster_of_two_processes_equals_the_local_run(local):
     finally:
         client.close()
         client.cluster.close()
+
+
+@pytest.mark.parametrize("total, workers", [(1, 1), (7, 2), (90, 2), (1650, 2), (1650, 8),
+                                            (10000, 3)])
+def test_tasks_cover_every_point_once_in_order_and_end_with_single_points(total, workers):
+    spans = task_spans(total, workers)
+    assert spans[0][0] == 0 and spans[-1][1] == total
+    assert all(e == s for (_, e), (s, _) in zip(spans, spans[1:]))     # contiguous, in order
+    sizes = [e - s for s, e in spans]
+    assert min(sizes) == 1 and max(sizes) == batch_size(total, workers)
+    assert sizes == sorted(sizes, reverse=True)
+    assert sizes[-min(total, 2 * workers):] == [1] * min(total, 2 * workers)
+    # the shrinking costs few tasks: at most 2·workers per halving of the batch, plus the singles
+    plain = -(-total // batch_size(total, workers))
+    assert len(spans) <= plain + 2 * workers * (batch_size(total, workers).bit_length() + 2)
 
 
 def test_process_pool_equals_the_local_run(local):

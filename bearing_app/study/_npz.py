@@ -38,6 +38,7 @@ _LIMIT = 0xFFFF_FFFF - 2**20                 # below the ZIP64 limit, with room 
 _MAX_HEADERS = 256
 
 _headers: dict[tuple, bytes] = {}
+_records: dict[tuple, np.dtype] = {}
 _lock = threading.Lock()
 
 
@@ -103,10 +104,14 @@ def pack_scalars(arrays: Mapping[str, np.ndarray], member: str) -> dict[str, np.
     scalars = {k: v for k, v in arrays.items() if v.ndim == 0 and v.dtype.kind in "biufcUS"}
     out = {k: v for k, v in arrays.items() if k not in scalars}
     if scalars:
-        packed = np.zeros((), np.dtype([(k, v.dtype) for k, v in scalars.items()]))
-        for k, v in scalars.items():
-            packed[k] = v
-        out[member] = packed
+        fields = tuple((k, v.dtype) for k, v in scalars.items())
+        dtype = _records.get(fields)
+        if dtype is None:      # making the dtype costs as much as the rest of the packing
+            with _lock:
+                if len(_records) >= _MAX_HEADERS:
+                    _records.clear()
+                dtype = _records[fields] = np.dtype(list(fields))
+        out[member] = np.array(tuple(v[()] for v in scalars.values()), dtype)
     return out
 
 

@@ -162,7 +162,7 @@ class ResultCache:
         if self.disk_bytes <= 0:
             raise ValueError(f"disk_bytes = {disk_bytes!r} must be > 0")
         self._disk_used: int | None = None   # bytes on disk, scanned at the first write
-        self._made: set[Path] = set()        # directories this cache created or found
+        self._made: set[str] = set()         # directories this cache created or found
         self._mem: OrderedDict[str, tuple[Entry, int]] = OrderedDict()
         self._mem_used = 0
         self._lock = threading.RLock()
@@ -171,9 +171,14 @@ class ResultCache:
 
     # -- paths -----------------------------------------------------------------------------
     def _path(self, kind: str, key: str) -> Path | None:
+        file = self._file(kind, key)
+        return None if file is None else Path(file)
+
+    def _file(self, kind: str, key: str) -> str | None:
+        # a string: four pathlib joins per lookup and per write cost more than the lookup
         if self.directory is None:
             return None
-        return self.directory / _FORMAT / kind / key[:2] / f"{key}.npz"
+        return os.path.join(self.directory, _FORMAT, kind, key[:2], f"{key}.npz")
 
     # -- memory layer ----------------------------------------------------------------------
     def _remember(self, key: str, entry: Entry) -> None:
@@ -220,7 +225,7 @@ class ResultCache:
         record = {"key": key.digest, "kind": key.kind, "version": __version__,
                   "inputs": key.inputs_json, "meta": dict(meta or {}),
                   "arrays": sorted(arrays)}
-        entry = Entry(_readonly({k: np.asarray(v) for k, v in arrays.items()}), record["meta"])
+        entry = Entry(_readonly(arrays), record["meta"])
         self._remember(key.digest, entry)
         self._store(key, entry, record)
         return entry
@@ -243,8 +248,7 @@ class ResultCache:
                 self._mem_used = 0
         if disk:
             self._disk_used = None
-            with self._lock:
-                self._made.clear()
+            self._made.clear()
         if disk and self.directory is not None:
             root = self.directory / _FORMAT
             if root.exists():
@@ -274,8 +278,8 @@ class ResultCache:
 
     # -- disk layer ------------------------------------------------------------------------
     def _load(self, key: EntryKey) -> Entry | None:
-        path = self._path(key.kind, key.digest)
-        if path is None or not path.is_file():
+        path = self._file(key.kind, key.digest)
+        if path is None or not os.path.isfile(path):
             return None
         try:
             with np.load(path, allow_pickle=False) as z:
@@ -294,7 +298,7 @@ class ResultCache:
             with self._lock:
                 self.stats["corrupt"] += 1
             try:
-                path.unlink()
+                os.unlink(path)
             except OSError:
                 pass
             return None
@@ -305,23 +309,21 @@ class ResultCache:
         return Entry(_readonly(arrays), record.get("meta", {}))
 
     def _store(self, key: EntryKey, entry: Entry, record: dict) -> None:
-        path = self._path(key.kind, key.digest)
+        path = self._file(key.kind, key.digest)
         if path is None:
             return
         try:
             data = npz_bytes({_META: np.array(canonical_json(record)),
                               **_pack_scalars(entry.arrays)})
-        except ValueError:
-            return  # an object array has no pickle-free file: the entry stays in memory
-        try:
             self._write(path, data)
-        except OSError:
-            return  # a read-only or full disk degrades the cache to memory only
-        size = len(data)
+        except (OSError, ValueError):
+            # a read-only or full disk degrades the cache to memory only; an object array (no
+            # pickle-free file) stays in memory
+            return
         with self._lock:
             self.stats["writes"] += 1
             if self._disk_used is not None:
-                self._disk_used += size
+                self._disk_used += len(data)
             used = self._disk_used
         if used is None:   # once per process: what earlier runs left (this file included)
             used = self.disk_usage()[1]
@@ -330,22 +332,20 @@ class ResultCache:
         if used > self.disk_bytes:
             self._prune()
 
-    def _write(self, path: Path, data: bytes) -> None:
+    def _write(self, path: str, data: bytes) -> None:
         """``data`` to ``path`` atomically; its directory is made once per cache, and again if
         it has gone (removed by hand or by another process) since."""
-        parent = path.parent
+        parent = os.path.dirname(path)
         for attempt in (0, 1):
-            if parent not in self._made:
-                parent.mkdir(parents=True, exist_ok=True)
-                with self._lock:
-                    self._made.add(parent)
+            if parent not in self._made:   # (two threads may both make it: exist_ok)
+                os.makedirs(parent, exist_ok=True)
+                self._made.add(parent)
             try:
                 with atomic_writer(path, "wb") as f:
                     f.write(data)
                 return
             except FileNotFoundError:
-                with self._lock:
-                    self._made.discard(parent)
+                self._made.discard(parent)
                 if attempt:
                     raise
 

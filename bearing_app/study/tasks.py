@@ -3,9 +3,11 @@ dask cluster, with the same results in the same order.
 
 * :func:`run_points` — ``[fn(item) for item in items]``, batched into tasks of several points
   (a task of a few hundred ms keeps a cluster's per-task overhead, ~1 ms on a LocalCluster and
-  more across a network, small against the work); results are returned in item order, whatever
-  order the tasks finish in. ``fn`` and the items must be picklable for a process pool or a
-  cluster: module-level functions and plain data.
+  more across a network, small against the work), the last tasks smaller and smaller down to
+  single points (:func:`task_spans`), so that the workers finish together rather than one
+  computing a whole batch alone while the others wait; results are returned in item order,
+  whatever order the tasks finish in. ``fn`` and the items must be picklable for a process
+  pool or a cluster: module-level functions and plain data.
 * :func:`connect` — a ``dask.distributed.Client`` on a scheduler address, or on a LocalCluster
   of N worker processes; a scheduler that does not answer is an error within ``timeout``.
 
@@ -27,7 +29,7 @@ from typing import Callable, Sequence
 
 from ..recurrence import _parallel
 
-__all__ = ["run_points", "connect", "PointFailed", "CLUSTER_EXTRA", "batch_size"]
+__all__ = ["run_points", "connect", "PointFailed", "CLUSTER_EXTRA", "batch_size", "task_spans"]
 
 CLUSTER_EXTRA = "pip install bearing-app[cluster]"
 #: Upper bound of points per task: ~16 × 10–20 ms, a few hundred ms per task.
@@ -63,6 +65,18 @@ def _n_workers(executor) -> int:
 def batch_size(total: int, workers: int) -> int:
     """Points per task: about eight tasks per worker, at most :data:`MAX_BATCH` points."""
     return max(1, min(MAX_BATCH, math.ceil(total / (8 * workers))))
+
+
+def task_spans(total: int, workers: int) -> list[tuple[int, int]]:
+    """``(start, stop)`` of each task over ``total`` points: :func:`batch_size` points, but never
+    more than the points left over twice the workers, so the tasks shrink to single points at
+    the end (guided self-scheduling; ~2·workers·ln(batch) tasks more)."""
+    size, spans, start = batch_size(total, workers), [], 0
+    while start < total:
+        n = max(1, min(size, (total - start) // (2 * workers)))
+        spans.append((start, start + n))
+        start += n
+    return spans
 
 
 def _run_batch(fn: Callable, batch: Sequence) -> list:
@@ -101,18 +115,17 @@ def run_points(fn: Callable, items: Sequence, *, executor=None, label: Callable 
     if total == 0:
         return results
     pool, owned = _as_executor(executor)
-    size = batch_size(total, _n_workers(executor))
-    starts = list(range(0, total, size))
     done = 0
     try:
-        futures = {pool.submit(_run_batch, fn, list(items[s:s + size])): s for s in starts}
+        futures = {pool.submit(_run_batch, fn, list(items[s:e])): (s, e)
+                   for s, e in task_spans(total, _n_workers(executor))}
         try:
             for fut in cf.as_completed(futures):
-                s = futures[fut]
+                s, e = futures[fut]
                 try:
                     out = fut.result()
                 except Exception as exc:   # a dead worker, a lost connection, a bug
-                    n = min(size, total - s)
+                    n = e - s
                     raise PointFailed(
                         f"point {label(items[s])} (and the {n - 1} others of its task) could not "
                         f"be computed: {type(exc).__name__}: {exc}") from exc
