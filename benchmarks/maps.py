@@ -11,7 +11,10 @@
 
 JIT compilation is excluded (``warm_up()`` first, in the workers too). Besides wall time, the
 CPU seconds of every process involved are printed: on a shared machine they are what the run
-costs, and CPU/2 is its wall time on two idle cores. Target on 2 cores:
+costs, and CPU/2 is its wall time on two idle cores. So is the CPU of the calling thread per
+point (the cache look-ups before, the cache writes of every result as it arrives, the
+assembly after): the map's own overhead, which on two cores competes with the two workers and
+which, unlike the workers' CPU, a busy host barely changes. Target on 2 cores:
 (a) ≤ 15 s, (b)/(a) ≤ 1.2, (c) ≤ 5 s. The machine may be shared: run twice, report the best
 and ``uptime``.
 
@@ -50,14 +53,16 @@ def _cpu(client):
 
 
 def _map(ric, speeds, settings, executor=None):
-    """(wall s, CPU s of all processes involved, map)."""
+    """(wall s, CPU s of all processes involved, CPU s of the calling thread, map)."""
     sim, rqa = SETTINGS[settings]
     with tempfile.TemporaryDirectory() as d:
         c0, t0 = _cpu(executor), time.perf_counter()
+        own = time.thread_time()
         m = ba.regime_map(ric, speed_rpm=speeds, laws=("stepped",),
                           base=to_model(DEFAULT.operating), sim=sim, rqa=rqa,
                           executor=executor, cache=ResultCache(d))
-        return time.perf_counter() - t0, _cpu(executor) - c0, m
+        own = time.thread_time() - own
+        return time.perf_counter() - t0, _cpu(executor) - c0, own, m
 
 
 def main() -> None:
@@ -73,15 +78,16 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, map {len(ric)} RIC × {len(speeds)} speeds = {n} points, "
           f"settings {settings}")
 
-    t_local, cpu_local, m_local = _map(ric, speeds, settings)
+    t_local, cpu_local, own_local, m_local = _map(ric, speeds, settings)
     print(f"(a) local threads      {t_local:7.2f} s   {n / t_local:7.1f} points/s   "
           f"CPU {cpu_local:.1f} s ({cpu_local / n * 1e3:.1f} ms/point; on 2 idle cores "
-          f"≈ {cpu_local / 2:.1f} s)")
+          f"≈ {cpu_local / 2:.1f} s); calling thread {own_local / n * 1e3:.2f} ms/point")
 
     client = connect(workers=2)
     try:
         client.run(warm_up)
-        t_cluster, cpu_cluster, m_cluster = _map(ric, speeds, settings, executor=client)
+        t_cluster, cpu_cluster, own_cluster, m_cluster = _map(ric, speeds, settings,
+                                                              executor=client)
     finally:
         cluster = client.cluster
         client.close()
@@ -90,7 +96,8 @@ def main() -> None:
                               equal_nan=True) for k in ("DET", "rms_m_s2", "n_distinct"))
     print(f"(b) LocalCluster 2 × 1 {t_cluster:7.2f} s   {n / t_cluster:7.1f} points/s   "
           f"{t_cluster / t_local:.2f}× (a); CPU {cpu_cluster:.1f} s = "
-          f"{cpu_cluster / cpu_local:.2f}× (a); identical to (a): {same}")
+          f"{cpu_cluster / cpu_local:.2f}× (a); calling thread {own_cluster / n * 1e3:.2f} "
+          f"ms/point; identical to (a): {same}")
 
     bif_ric = np.linspace(0.5, 50.0, 20 if small else 100)
     with tempfile.TemporaryDirectory() as d:
