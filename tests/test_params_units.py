@@ -72,7 +72,7 @@ def test_model_params_reject_bad_values(field, value, fragment):
 
 
 @pytest.mark.parametrize("field, value, fragment", [
-    ("dt", 0.0, "SimConfig.dt = 0 is outside the allowed range (0, 10]"),
+    ("dt", 0.0, "SimConfig.dt = 0 is outside the allowed range [1e-06, 10]"),
     ("dt", -0.01, "SimConfig.dt"),
     ("n_samples", 99, "SimConfig.n_samples = 99 is outside the allowed range [100,"),
     ("rtol", 0.0, "SimConfig.rtol = 0 is outside"),
