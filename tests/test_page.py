@@ -162,3 +162,13 @@ def test_a_value_of_the_wrong_type_from_a_page_is_one_warning_line_not_a_traceba
     assert refused.levelno == logging.WARNING
     other = record_of(ValueError("something else"))
     assert _RefusedPatch().filter(other) and other.exc_info is not None     # left as it was
+
+
+def test_a_session_no_page_connected_to_stops_counting_as_loading(no_other_pages):
+    """A session made for a request that never opened its websocket (a link preview, a script
+    fetching the HTML) holds the others' background work only for NO_SOCKET_S."""
+    _, fetched = _served_page()
+    assert Page.pages_loading() == 1
+    fetched.NO_SOCKET_S = 0.0
+    assert Page.pages_loading() == 0
+    fetched.close()

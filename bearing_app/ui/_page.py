@@ -45,6 +45,9 @@ class Page:
     #: A page's background work waits at most this long for the other pages' first views
     #: (:meth:`after_first_views`), in s.
     LOAD_WAIT_S = 30.0
+    #: A session whose page has not connected its websocket this long after it was made (a
+    #: link preview, a script fetching the HTML) is not a page still loading.
+    NO_SOCKET_S = 10.0
     _LOAD_POLL_MS = 250
 
     def __init__(self, doc=None):
@@ -54,6 +57,7 @@ class Page:
             with Page._open_lock:
                 Page._open += 1
                 Page._loading.add(self)
+        self._made = time.monotonic()
         self.on_close: list = []      # called once when the page is found gone
         self._seen_connection = False
         self._bokeh_panes: list = []
@@ -72,10 +76,16 @@ class Page:
     @staticmethod
     def pages_loading() -> int:
         """Served pages of this server process whose first view the browser has not shown
-        (a tab that was closed meanwhile does not count)."""
+        (a tab that was closed meanwhile, or a session no page connected to within
+        :attr:`NO_SOCKET_S`, does not count)."""
         with Page._open_lock:
             pages = list(Page._loading)
-        return sum(not page._disconnected() for page in pages)
+        return sum(page._still_loading() for page in pages)
+
+    def _still_loading(self) -> bool:
+        if self._disconnected():
+            return False
+        return self._seen_connection or time.monotonic() - self._made < self.NO_SOCKET_S
 
     def loaded(self) -> None:
         """The browser has shown this page's first view (its document is ready)."""

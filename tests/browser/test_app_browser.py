@@ -27,7 +27,8 @@ def _open(page, url):
 
 
 def _caption(page) -> str:
-    return page.locator("text=/RIC .* µm \\(/").first.inner_text()
+    # the visible one: compare's section, built ahead while hidden, holds captions of its own
+    return page.locator("text=/RIC .* µm \\(/ >> visible=true").first.inner_text()
 
 
 def _wait_sweep(page, timeout_ms=180_000):
