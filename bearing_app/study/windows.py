@@ -123,13 +123,17 @@ def analyse_windows(params: ModelParams, sim: SimConfig, settings: RQASettings, 
                         "max_iter": SURROGATE_MAX_ITER}) for kind, inp in keys]
 
     def lookup_or_compute():
-        got, sur = [None] * n_win, [None] * n_win
+        got, sur, cached = [None] * n_win, [None] * n_win, None
         if store is not None:
-            got = [get_point(store, entry_key(kind, inp), params) for kind, inp in keys]
+            # each entry's key made once, for its lookup and, if missing, its store
+            cached = ([entry_key(kind, inp) for kind, inp in keys],
+                      [entry_key(f"{kind}-surrogates", inp) for kind, inp in sur_keys]
+                      if n_sur else [])
+            got = [get_point(store, key, params) for key in cached[0]]
             if n_sur:
-                sur = [store.get(f"{kind}-surrogates", inp) for kind, inp in sur_keys]
+                sur = [store.get_keyed(key) for key in cached[1]]
         if any(g is None for g in got) or (n_sur and any(s is None for s in sur)):
-            _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got, sur,
+            _compute_missing(params, sim, settings, bearing, store, keys, cached, got, sur,
                              n_sur, seed)
         return got, sur
 
@@ -145,9 +149,10 @@ def analyse_windows(params: ModelParams, sim: SimConfig, settings: RQASettings, 
     return WindowsResult(tuple(got), s_meas, s_eps, params)
 
 
-def _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got, sur, n_sur,
+def _compute_missing(params, sim, settings, bearing, store, keys, cached, got, sur, n_sur,
                      seed) -> None:
-    """Simulate the whole run once and fill in the windows (and surrogates) not cached."""
+    """Simulate the whole run once and fill in the windows (and surrogates) not cached;
+    ``cached``: the windows' and the surrogates' entry keys (None without a store)."""
     n_win, n = len(keys), sim.n_samples
     run = sim if n_win == 1 else sim.replace(n_samples=n_win * n)
     checkpoint()
@@ -160,14 +165,13 @@ def _compute_missing(params, sim, settings, bearing, store, keys, sur_keys, got,
         if got[k] is None:
             got[k] = fresh[k]
             if store is not None:
-                put_point(store, entry_key(kind, inp), got[k])
+                put_point(store, cached[0][k], got[k])
         if n_sur and sur[k] is None:
             meas, eps = _surrogate_rqa(ax[sl] if valid else None, n_sur,
                                        _surrogate_seed(seed, kind, inp, k), settings)
             sur[k] = {"measures": meas, "eps": eps}
             if store is not None:
-                skind, sinp = sur_keys[k]
-                store.put(f"{kind}-surrogates", sinp, sur[k])
+                store.put_keyed(cached[1][k], sur[k])
 
 
 def _surrogate_rqa(x, n_sur: int, seed: int, settings: RQASettings):
