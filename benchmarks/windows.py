@@ -13,8 +13,9 @@ tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cor
     and to the fixed point, against a plain numpy/scipy implementation (one surrogate at a
     time, a full argsort per round; same random start, same result) — target ≤ 20 ms; also on
     one thread (a sweep's worker), and the rounds each surrogate took; and the floor that any
-    iAAFT on scipy's FFT has here: the two FFTs of every round alone (the same batches of rows,
-    the same number of rounds), on one thread and on two.
+    iAAFT on pocketfft has here: the two FFTs of every round alone (the same batches of rows,
+    the same number of rounds), on one thread and on two, called as ours calls them (numpy.fft
+    into buffers made once) and through scipy.fft (which allocates its results).
 
     .venv/bin/python benchmarks/windows.py [--repeat 3] [--only iaaft]
 """
@@ -147,17 +148,23 @@ def bench_iaaft(repeat):
     return rows
 
 
-def fft_floor(x, n_sur, rounds, repeat):
+def fft_floor(x, n_sur, rounds, repeat, into_buffers=True):
     """(one thread, two threads): seconds of the rfft + irfft of ``rounds`` rounds of ``n_sur``
-    rows of len(x), in the row blocks our iAAFT uses, nothing else."""
+    rows of len(x), in the row blocks our iAAFT uses, nothing else: numpy.fft writing into
+    buffers made once, as our iAAFT calls it, or (``into_buffers=False``) scipy.fft, which
+    allocates its results (the same pocketfft, the same bits)."""
     import threading
 
     n = x.size
     halves = [np.tile(x, (k, 1)) for k in (n_sur - n_sur // 2, n_sur // 2)]
 
     def ffts(rows):
+        spec, back = np.empty((rows.shape[0], n // 2 + 1), complex), np.empty(rows.shape)
         for _ in range(rounds):
-            fft.irfft(fft.rfft(rows, axis=1), n, axis=1, overwrite_x=True)
+            if into_buffers:
+                np.fft.irfft(np.fft.rfft(rows, axis=1, out=spec), n, axis=1, out=back)
+            else:
+                fft.irfft(fft.rfft(rows, axis=1), n, axis=1, overwrite_x=True)
 
     one, two = [], []
     for _ in range(repeat):
@@ -240,11 +247,13 @@ def print_iaaft(repeat):
               f"max {rounds.max()}, {rounds.sum()} in all")
         if max_iter == SURROGATE_MAX_ITER:
             p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
-            one, two = fft_floor(np.asarray(simulate(p, SIM).ax), 19, max_iter, repeat)
-            print(f"    its two FFTs per round alone (scipy.fft, the same row blocks and "
-                  f"rounds): {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on two "
-                  f"({one / two:.2f}×): no iAAFT on this FFT gets below that here")
-
+            x = np.asarray(simulate(p, SIM).ax)
+            for label, buffers in (("numpy.fft into buffers, as ours", True),
+                                   ("scipy.fft, allocating", False)):
+                one, two = fft_floor(x, 19, max_iter, repeat, buffers)
+                print(f"    its two FFTs per round alone ({label}; the same row blocks and "
+                      f"rounds): {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on two "
+                      f"({one / two:.2f}×)")
 
 if __name__ == "__main__":
     main()

@@ -16,10 +16,10 @@ end in a cycle that never reaches a fixed point, but none was seen (docs/rqa.md 
 surrogates of 22 windows of the default sweep, each to an exact fixed point in 33–1066
 rounds), so the rule stays Schreiber & Schmitz's; ``max_iter`` bounds the rounds either way.
 
-The surrogates are iterated in blocks of rows, one block per thread (scipy's FFT, NumPy's sort
-and the numba kernels release the GIL; rows are independent, so the split does not change a
-bit), each block as one array: one batched real FFT per round, and rows that have converged drop
-out. The rank-ordering is one SIMD sort of float64 keys per row: each value with the lowest
+The surrogates are iterated in blocks of rows, one block per thread (NumPy's FFT and sort and
+the numba kernels release the GIL; rows are independent, so the split does not change a bit),
+each block as one array: one batched real FFT each way per round, written into buffers made
+once, and rows that have converged drop out. The rank-ordering is one SIMD sort of float64 keys per row: each value with the lowest
 mantissa bits replaced by its position, so the sorted keys carry the order and the positions in
 one array (NumPy's argsort of float64 is ≈ 3× slower); keys whose other bits are equal (values a
 few ulps apart) are then put in order of their values, so the order is exactly the stable
@@ -79,11 +79,9 @@ def iaaft(x, n_surrogates: int = 19, *, seed: int = 0, max_iter: int = 1000,
 
 def _iaaft(x: np.ndarray, n_sur: int, rng: np.random.Generator, max_iter: int,
            threads: int) -> np.ndarray:
-    from scipy import fft
-
     n = x.shape[0]
     xs = np.sort(x)
-    amp = np.abs(fft.rfft(x))
+    amp = np.abs(np.fft.rfft(x))
     out = np.empty((n_sur, n))
     if n_sur == 0:
         return out
@@ -100,25 +98,29 @@ def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray
              max_iter: int) -> None:
     """Iterate the rows of ``out`` (and their ``order``) in place until each is a fixed point
     or ``max_iter`` rounds have run."""
-    from scipy import fft
-
     n = xs.shape[0]
     shift = max(1, (n - 1).bit_length())       # low bits of a sort key that hold the position
     active = np.arange(out.shape[0])
     changed = np.empty(out.shape[0], dtype=np.bool_)
     keys = np.empty(out.shape)
+    spec = np.empty((out.shape[0], n // 2 + 1), dtype=np.complex128)
+    back = np.empty(out.shape)
     for _ in range(max_iter):
         checkpoint()    # a round is a piece of background work (bearing_app._priority)
-        rows = out if active.size == out.shape[0] else out[active]
-        spec = fft.rfft(rows, axis=1)
-        _adjust_amplitudes(spec, amp)
-        y = fft.irfft(spec, n, axis=1, overwrite_x=True)   # spec is scratch: ≈ 10 % faster
-        k = keys[:active.size]
+        a = active.size
+        rows = out if a == out.shape[0] else out[active]
+        # numpy's FFT is scipy's pocketfft (the same bits) and writes into buffers made once;
+        # scipy.fft allocates its results each call and holds the GIL longer, so two threads
+        # gain ≈ 1.3× on it against ≈ 1.7× here (benchmarks/windows.py)
+        s, y, k = spec[:a], back[:a], keys[:a]
+        np.fft.rfft(rows, axis=1, out=s)
+        _adjust_amplitudes(s, amp)
+        np.fft.irfft(s, n, axis=1, out=y)
         _sort_keys(y, y.view(np.int64), shift, k.view(np.int64))
         # NumPy's SIMD sort (GIL released); on float64 it is ≈ 1.3× faster than on int64
         k.sort(axis=1)
         _rank_order(k.view(np.int64), y, shift, active, order, xs, out, changed)
-        active = active[changed[:active.size]]
+        active = active[changed[:a]]
         if active.size == 0:
             break
 
@@ -198,10 +200,8 @@ def _rank_order(keys, y, shift, active, order, xs, out, changed):
 def spectrum_error(x, s) -> float:
     """Relative L2 distance of the Fourier amplitudes of ``s`` from those of ``x``:
     ‖|F s| − |F x|‖ / ‖|F x|‖ (the quantity iAAFT drives down)."""
-    from scipy import fft
-
-    ax = np.abs(fft.rfft(np.asarray(x, dtype=float)))
-    a_s = np.abs(fft.rfft(np.asarray(s, dtype=float), axis=-1))
+    ax = np.abs(np.fft.rfft(np.asarray(x, dtype=float)))
+    a_s = np.abs(np.fft.rfft(np.asarray(s, dtype=float), axis=-1))
     return float(np.max(np.linalg.norm(a_s - ax, axis=-1)) / math.sqrt(float(np.sum(ax * ax))))
 
 
