@@ -15,7 +15,8 @@ tolerances, m = τ = 5, RR = 5 %), 50 clearances × 2 laws = 100 points, all cor
     one thread (a sweep's worker), and the rounds each surrogate took; and the floor that any
     iAAFT on pocketfft has here: the two FFTs of every round alone (the same batches of rows,
     the same number of rounds), on one thread and on two, called as ours calls them (numpy.fft
-    into buffers made once) and through scipy.fft (which allocates its results).
+    into buffers made once) and through scipy.fft (which allocates its results); and every step
+    of ours but the sort, the floor that no faster rank-ordering can go below.
 
     .venv/bin/python benchmarks/windows.py [--repeat 3] [--only iaaft]
 """
@@ -148,30 +149,51 @@ def bench_iaaft(repeat):
     return rows
 
 
-def fft_floor(x, n_sur, rounds, repeat, into_buffers=True):
-    """(one thread, two threads): seconds of the rfft + irfft of ``rounds`` rounds of ``n_sur``
-    rows of len(x), in the row blocks our iAAFT uses, nothing else: numpy.fft writing into
-    buffers made once, as our iAAFT calls it, or (``into_buffers=False``) scipy.fft, which
-    allocates its results (the same pocketfft, the same bits)."""
+FLOORS = {
+    "numpy": "its two FFTs per round alone, numpy.fft into buffers (as ours)",
+    "scipy": "its two FFTs per round alone, scipy.fft (allocating its results)",
+    "nosort": "every step of ours but the sort (FFTs, amplitudes, placing the values)",
+}
+
+
+def floor(x, n_sur, rounds, repeat, kind):
+    """(one thread, two threads): seconds of ``rounds`` rounds of ``n_sur`` rows of len(x), in
+    the row blocks our iAAFT uses, of part of a round (FLOORS): the two FFTs through numpy.fft
+    into buffers made once, as our iAAFT calls them, or through scipy.fft (the same pocketfft,
+    the same bits); or every step of our round except making and sorting the keys (the keys of
+    the first round are reused), which no faster sort can go below."""
     import threading
 
-    n = x.size
-    halves = [np.tile(x, (k, 1)) for k in (n_sur - n_sur // 2, n_sur // 2)]
+    from bearing_app.recurrence import surrogates as sur
 
-    def ffts(rows):
-        spec, back = np.empty((rows.shape[0], n // 2 + 1), complex), np.empty(rows.shape)
+    n = x.size
+    xs, amp, shift = np.sort(x), np.abs(np.fft.rfft(x)), max(1, (n - 1).bit_length())
+
+    def part(rows):
+        r = rows.shape[0]
+        spec, back, keys = np.empty((r, n // 2 + 1), complex), np.empty(rows.shape), None
+        order, active, changed = np.zeros((r, n), np.int64), np.arange(r), np.empty(r, bool)
         for _ in range(rounds):
-            if into_buffers:
-                np.fft.irfft(np.fft.rfft(rows, axis=1, out=spec), n, axis=1, out=back)
-            else:
+            if kind == "scipy":
                 fft.irfft(fft.rfft(rows, axis=1), n, axis=1, overwrite_x=True)
+                continue
+            np.fft.irfft(np.fft.rfft(rows, axis=1, out=spec), n, axis=1, out=back)
+            if kind == "nosort":
+                sur._adjust_amplitudes(spec, amp)
+                if keys is None:
+                    keys = np.empty(rows.shape)
+                    sur._sort_keys(back, back.view(np.int64), shift, keys.view(np.int64))
+                    keys.sort(axis=1)
+                sur._rank_order(keys.view(np.int64), back, shift, active, order, xs, rows,
+                                changed)
 
     one, two = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        ffts(np.tile(x, (n_sur, 1)))
+        part(np.tile(x, (n_sur, 1)))
         one.append(time.perf_counter() - t0)
-        threads = [threading.Thread(target=ffts, args=(h,)) for h in halves]
+        halves = [np.tile(x, (k, 1)) for k in (n_sur - n_sur // 2, n_sur // 2)]
+        threads = [threading.Thread(target=part, args=(h,)) for h in halves]
         t0 = time.perf_counter()
         for t in threads:
             t.start()
@@ -248,12 +270,11 @@ def print_iaaft(repeat):
         if max_iter == SURROGATE_MAX_ITER:
             p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
             x = np.asarray(simulate(p, SIM).ax)
-            for label, buffers in (("numpy.fft into buffers, as ours", True),
-                                   ("scipy.fft, allocating", False)):
-                one, two = fft_floor(x, 19, max_iter, repeat, buffers)
-                print(f"    its two FFTs per round alone ({label}; the same row blocks and "
-                      f"rounds): {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on two "
-                      f"({one / two:.2f}×)")
+            for kind, label in FLOORS.items():
+                one, two = floor(x, 19, max_iter, repeat, kind)
+                print(f"    {label}: {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on "
+                      f"two ({one / two:.2f}×)")
+
 
 if __name__ == "__main__":
     main()
