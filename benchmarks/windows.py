@@ -270,6 +270,11 @@ def print_iaaft(repeat):
         if max_iter == SURROGATE_MAX_ITER:
             p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
             x = np.asarray(simulate(p, SIM).ax)
+            half = min(timed(lambda: iaaft(x, 10, seed=1, max_iter=max_iter, threads=1),
+                             repeat)[0])
+            print(f"    the larger half of the two threads' rows, 10 surrogates, alone on one "
+                  f"core: {half * 1e3:.1f} ms (two cores at no cost to each other would give "
+                  f"this)")
             for kind, label in FLOORS.items():
                 one, two = floor(x, 19, max_iter, repeat, kind)
                 print(f"    {label}: {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on "
