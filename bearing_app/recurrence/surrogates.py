@@ -19,12 +19,12 @@ rounds), so the rule stays Schreiber & Schmitz's; ``max_iter`` bounds the rounds
 The surrogates are iterated in blocks of rows, one block per thread (NumPy's FFT and sort and
 the numba kernels release the GIL; rows are independent, so the split does not change a bit),
 each block as one array: one batched real FFT each way per round, written into buffers made
-once, and rows that have converged drop out. The rank-ordering is one SIMD sort of float64 keys per row: each value with the lowest
-mantissa bits replaced by its position, so the sorted keys carry the order and the positions in
-one array (NumPy's argsort of float64 is ≈ 3× slower); keys whose other bits are equal (values a
-few ulps apart) are then put in order of their values, so the order is exactly the stable
-argsort's. Seeded through :class:`numpy.random.Generator`, so the same ``seed`` gives the same
-surrogates bit for bit.
+once, and rows that have converged drop out. The rank-ordering is one SIMD sort of float64 keys
+per row: each value with the lowest mantissa bits replaced by its position, so the sorted keys
+carry the order and the positions in one array (NumPy's argsort of float64 is ≈ 3× slower);
+keys whose other bits are equal (values a few ulps apart) are then put in order of their values,
+so the order is exactly the stable argsort's. Seeded through :class:`numpy.random.Generator`, so
+the same ``seed`` gives the same surrogates bit for bit.
 """
 
 from __future__ import annotations
@@ -110,8 +110,8 @@ def _iterate(out: np.ndarray, order: np.ndarray, xs: np.ndarray, amp: np.ndarray
         a = active.size
         rows = out if a == out.shape[0] else out[active]
         # numpy's FFT is scipy's pocketfft (the same bits) and writes into buffers made once;
-        # scipy.fft allocates its results each call and holds the GIL longer, so two threads
-        # gain ≈ 1.3× on it against ≈ 1.7× here (benchmarks/windows.py)
+        # scipy.fft allocates its results on every call and passes through scipy's Python
+        # layer, and two threads gain less on it (benchmarks/windows.py prints both)
         s, y, k = spec[:a], back[:a], keys[:a]
         np.fft.rfft(rows, axis=1, out=s)
         _adjust_amplitudes(s, amp)
