@@ -47,6 +47,7 @@ from bearing_app.warmup import warm_up
 SIM, RQA = DEFAULT.sim_for(), DEFAULT.rqa
 BASE = to_model(DEFAULT.operating)
 K = 8
+N_SUR = 19         # surrogates per window in (f)
 COLD_TARGET_S, CACHE_TARGET_S, IAAFT_TARGET_S = 4.0, 0.050, 0.020
 
 
@@ -129,21 +130,24 @@ def timed(fn, repeat):
     return ts, res
 
 
-def bench_iaaft(repeat):
+def iaaft_window():
+    """The window the iAAFT part works on: 42 µm, stepped law, the default preset."""
+    return np.asarray(simulate(point_params(BASE, 42.0, as_law("stepped"), Bearing()), SIM).ax)
+
+
+def bench_iaaft(x, repeat):
     """Ours on all cores, ours on one thread (as a sweep's worker runs it) and the peer, timed
     in turn so that a load spike on the shared machine hits all three alike."""
-    p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
-    x = np.asarray(simulate(p, SIM).ax)
     rows = []
     for max_iter in (SURROGATE_MAX_ITER, 1000):
         t_ours, t_one, t_peer = [], [], []
         for k in range(repeat):
-            t_ours += timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter), 1)[0]
-            t_one += timed(lambda: iaaft(x, 19, seed=1, max_iter=max_iter, threads=1), 1)[0]
+            t_ours += timed(lambda: iaaft(x, N_SUR, seed=1, max_iter=max_iter), 1)[0]
+            t_one += timed(lambda: iaaft(x, N_SUR, seed=1, max_iter=max_iter, threads=1), 1)[0]
             if k % 2 == 0:
-                t, (s_peer, rounds) = timed(lambda: plain_iaaft(x, 19, 1, max_iter), 1)
+                t, (s_peer, rounds) = timed(lambda: plain_iaaft(x, N_SUR, 1, max_iter), 1)
                 t_peer += t
-        s_ours = iaaft(x, 19, seed=1, max_iter=max_iter)
+        s_ours = iaaft(x, N_SUR, seed=1, max_iter=max_iter)
         rows.append((max_iter, min(t_ours), min(t_one), min(t_peer), spectrum_error(x, s_ours),
                      bool(np.array_equal(s_ours, s_peer)), rounds))
     return rows
@@ -152,7 +156,8 @@ def bench_iaaft(repeat):
 FLOORS = {
     "numpy": "its two FFTs per round alone, numpy.fft into buffers (as ours)",
     "scipy": "its two FFTs per round alone, scipy.fft (allocating its results)",
-    "nosort": "every step of ours but the sort (FFTs, amplitudes, placing the values)",
+    "nosort": "every step of ours but making and sorting the keys (FFTs, amplitudes, placing "
+              "the values)",
 }
 
 
@@ -260,23 +265,23 @@ def sweeps(args):
 
 
 def print_iaaft(repeat):
-    for max_iter, t_ours, t_one, t_peer, err, same, rounds in bench_iaaft(repeat):
-        print(f"(f) iAAFT 19 × 1520, max_iter {max_iter:4d}: {t_ours * 1e3:7.1f} ms vs plain "
-              f"{t_peer * 1e3:7.1f} ms ({t_peer / t_ours:.1f}× faster), spectrum error "
+    x = iaaft_window()
+    for max_iter, t_ours, t_one, t_peer, err, same, rounds in bench_iaaft(x, repeat):
+        print(f"(f) iAAFT {N_SUR} × {x.size}, max_iter {max_iter:4d}: {t_ours * 1e3:7.1f} ms "
+              f"vs plain {t_peer * 1e3:7.1f} ms ({t_peer / t_ours:.1f}× faster), spectrum error "
               f"{err:.3f}, identical to the plain one: {same}   {verdict(t_ours, IAAFT_TARGET_S)}")
         print(f"    one thread: {t_one * 1e3:.1f} ms ({t_peer / t_one:.1f}× the plain one); "
               f"rounds per surrogate: min {rounds.min()}, median {int(np.median(rounds))}, "
               f"max {rounds.max()}, {rounds.sum()} in all")
         if max_iter == SURROGATE_MAX_ITER:
-            p = point_params(BASE, 42.0, as_law("stepped"), Bearing())
-            x = np.asarray(simulate(p, SIM).ax)
-            half = min(timed(lambda: iaaft(x, 10, seed=1, max_iter=max_iter, threads=1),
+            big = N_SUR - N_SUR // 2
+            half = min(timed(lambda: iaaft(x, big, seed=1, max_iter=max_iter, threads=1),
                              repeat)[0])
-            print(f"    the larger half of the two threads' rows, 10 surrogates, alone on one "
+            print(f"    the larger half of the two threads' rows, {big} surrogates, alone on one "
                   f"core: {half * 1e3:.1f} ms (two cores at no cost to each other would give "
                   f"this)")
             for kind, label in FLOORS.items():
-                one, two = floor(x, 19, max_iter, repeat, kind)
+                one, two = floor(x, N_SUR, max_iter, repeat, kind)
                 print(f"    {label}: {one * 1e3:.1f} ms on one thread, {two * 1e3:.1f} ms on "
                       f"two ({one / two:.2f}×)")
 
